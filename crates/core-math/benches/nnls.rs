@@ -1,0 +1,2 @@
+//! Criterion benchmarks of `core_math::nnls` (being written).
+fn main() {}

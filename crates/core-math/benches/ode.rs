@@ -1,0 +1,2 @@
+//! Criterion benchmarks of `core_math::ode` (being written).
+fn main() {}

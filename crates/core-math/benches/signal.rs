@@ -1,0 +1,2 @@
+//! Criterion benchmarks of `core_math::signal` (being written).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Criterion benchmarks of `core_math::stats` (being written).
+fn main() {}

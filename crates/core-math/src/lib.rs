@@ -1,0 +1,31 @@
+//! # core-math: the numerical foundation of the suspension toolkit
+//!
+//! Numerics that two or more crates of the workspace share, each module stating its method
+//! and its source:
+//!
+//! | module | what | used by |
+//! | --- | --- | --- |
+//! | [`saturation`] | smooth step $s(y)$ of thesis App. A.1 | `models-3dof`, `estimator`, `bike-planar` |
+//! | [`ode`] | adaptive Dormand-Prince 5(4) (MATLAB `ode45`) with dense output and events; fixed-step RK4 | `models-3dof`, `bike-planar` |
+//! | [`nnls`] | Lawson-Hanson non-negative least squares, fixed-size (warm-started) and general | `estimator` |
+//! | [`signal`] | FIR lowpass design, FIR differentiator, leaky integrators, bilinear biquads, causal and zero-phase filtering | `estimator`, `metrics` |
+//! | [`stats`] | empirical CDF, quantiles, Pearson correlation matrix | `metrics`, `optim-nsga2`, `bike-planar` |
+//! | [`linalg`] | least-squares polynomial fit, lookup tables, continuous Lyapunov solver | `bike-planar`, `models-3dof`, `estimator` |
+//! | [`rng`] | seeded counter-based random streams (Philox4x32-10) | `road`, `optim-nsga2`, `bike-planar` |
+//!
+//! Bad input (NaN, mismatched sizes, impossible specifications) is an [`Error`] that names
+//! what was wrong; numerical outcomes (a stopped integration, an iteration cap) are statuses
+//! on the result types. Nothing here reads files, the clock or global state.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod linalg;
+pub mod nnls;
+pub mod ode;
+pub mod rng;
+pub mod saturation;
+pub mod signal;
+pub mod stats;
+
+pub use error::{Error, Result};

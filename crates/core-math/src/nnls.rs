@@ -1,0 +1,1 @@
+//! Module `nnls`: being written.

@@ -1,0 +1,1 @@
+//! Module `ode`: being written.

@@ -1,0 +1,1 @@
+//! Module `signal`: being written.
