@@ -367,13 +367,15 @@ impl Lookup1d {
             return self.value_and_slope(x, None).map(|v| v.0);
         }
         let in_interval = |i: usize| {
-            i + 1 < n && self.x[i] <= x && (x < self.x[i + 1] || (i + 2 == n && x <= self.x[i + 1]))
+            i < n - 1
+                && self.x[i] <= x
+                && (x < self.x[i + 1] || (i == n - 2 && x <= self.x[i + 1]))
         };
         let h = *hint;
         let i = if in_interval(h) {
             h
         } else if in_interval(h.wrapping_add(1)) {
-            h + 1
+            h.wrapping_add(1)
         } else if h > 0 && in_interval(h - 1) {
             h - 1
         } else {
