@@ -13,6 +13,11 @@
 //! with complete pivoting (Golub & Van Loan, *Matrix Computations*, 4th ed., §3.4.8), whose
 //! pivots reveal that rank deficiency; the solution is reported as an error when the smallest
 //! pivot is below $8\,m\,\varepsilon$ times the largest. Symmetry is exact by construction.
+//! $A$ is first balanced by a diagonal similarity of powers of 2, $A' = D^{-1} A D$
+//! (Parlett & Reinsch 1969, as LAPACK `dgebal`), solved with $Q' = D^{-1} Q D^{-1}$ and mapped
+//! back by $L = D L' D$ (exact): state-space models in SI units mix entries such as
+//! $k_t/m_w \sim 10^4$ and $1$, and balancing keeps the pivot test about the eigenvalues
+//! rather than about the units.
 //!
 //! Cost: $O(n^3)$ to assemble, $\tfrac{2}{3} m^3 \approx n^6/12$ flops to factor (about
 //! 700 flops for $n = 4$, $10^4$ for $n = 6$, $2\cdot 10^5$ for $n = 12$), $m^2$ memory.
@@ -26,8 +31,9 @@
 //! the controllability Gramian $L$ solves $A L + L A^T + B B^T = 0$ and
 //! $\lVert H \rVert_2^2 = \operatorname{tr}(C L C^T)$ is the steady-state
 //! $E[z^T z]$ (thesis eq. 5.1.8; Zhou, Doyle & Glover, *Robust and Optimal Control*, 1996,
-//! Lemma 4.6). Stability is certified with the same factorisation: $A$ is Hurwitz if and
-//! only if the solution $P$ of $A P + P A^T + I = 0$ is positive definite (Lyapunov's
+//! Lemma 4.6). Stability is certified with the same factorisation: $A$ (equivalently the
+//! balanced $A'$) is Hurwitz if and only if the solution $P$ of $A' P + P A'^T + I = 0$ is
+//! positive definite (Lyapunov's
 //! theorem, e.g. Khalil, *Nonlinear Systems*, 3rd ed., Thm. 4.6), checked by a Cholesky
 //! factorisation of $P$.
 //!
@@ -66,8 +72,9 @@ pub struct Lyapunov {
     /// $\lVert A L + L A^T + Q \rVert_F / (2 \lVert A \rVert_F \lVert L \rVert_F + \lVert Q
     /// \rVert_F)$: near $\varepsilon$ for a well-posed problem.
     pub relative_residual: f64,
-    /// Smallest over largest pivot of the eliminated Kronecker system: a reciprocal-condition
-    /// indicator (1 is perfect; values near $10^{-14}$ mean $\lambda_i + \lambda_j \approx 0$).
+    /// Smallest over largest pivot of the eliminated Kronecker system of the balanced $A'$: a
+    /// reciprocal-condition indicator (1 is perfect; values near $10^{-14}$ mean
+    /// $\lambda_i + \lambda_j \approx 0$ relative to $\lVert A' \rVert$).
     pub pivot_ratio: f64,
 }
 
@@ -195,11 +202,62 @@ fn check_square(what: &'static str, a: &DMatrix<f64>) -> Result<usize> {
     Ok(n)
 }
 
-/// A factorised problem: the packed index map and the LU of the Kronecker matrix.
+/// A factorised problem: the packed index map, the balancing and the LU of the Kronecker
+/// matrix of the balanced $A' = D^{-1} A D$.
 struct Prepared {
     n: usize,
     pairs: Vec<(usize, usize)>,
+    /// Diagonal of $D$ (powers of 2).
+    d: Vec<f64>,
     lu: KronLu,
+}
+
+/// Parlett-Reinsch balancing by powers of 2 (Numerical Recipes, 3rd ed., §11.6.1 `balance`;
+/// LAPACK `dgebal` without permutations): returns $D$ and overwrites `a` with
+/// $D^{-1} A D$, whose rows and columns have comparable norms. Exact in floating point.
+fn balance(a: &mut DMatrix<f64>) -> Vec<f64> {
+    const RADIX: f64 = 2.0;
+    let n = a.nrows();
+    let mut d = vec![1.0; n];
+    for _sweep in 0..64 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut r, mut c) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut g = r / RADIX;
+            while c < g && f < 1e150 {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+            }
+            g = r * RADIX;
+            while c > g && f > 1e-150 {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+            }
+            if (c + r) / f < 0.95 * s {
+                done = false;
+                d[i] *= f;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    d
 }
 
 fn prepare(a: &DMatrix<f64>) -> Result<Prepared> {
@@ -211,7 +269,9 @@ fn prepare(a: &DMatrix<f64>) -> Result<Prepared> {
         index[i * n + j] = p;
         index[j * n + i] = p;
     }
-    let lu = KronLu::new(a, &pairs, &index);
+    let mut ab = a.clone();
+    let d = balance(&mut ab);
+    let lu = KronLu::new(&ab, &pairs, &index);
     let threshold = 8.0 * pairs.len() as f64 * f64::EPSILON;
     if lu.pivot_ratio.is_nan() || lu.pivot_ratio <= threshold {
         return Err(Error::InvalidInput(format!(
@@ -220,15 +280,16 @@ fn prepare(a: &DMatrix<f64>) -> Result<Prepared> {
             lu.pivot_ratio
         )));
     }
-    Ok(Prepared { n, pairs, lu })
+    Ok(Prepared { n, pairs, d, lu })
 }
 
 impl Prepared {
-    /// Solves for the symmetric $L$ with right-hand side $-Q$ (only the upper triangle of
-    /// `q` is read).
-    fn solve(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
-        let n = self.n;
-        let mut rhs: Vec<f64> = self.pairs.iter().map(|&(i, j)| -q[(i, j)]).collect();
+    /// Solves the balanced equation $A' L' + L' A'^T + Q' = 0$ for the packed upper triangle
+    /// of $L'$, given the packed upper triangle of $Q'$.
+    fn solve_packed(&self, mut rhs: Vec<f64>) -> Result<Vec<f64>> {
+        for v in rhs.iter_mut() {
+            *v = -*v;
+        }
         self.lu.solve(&mut rhs);
         if let Some(p) = rhs.iter().position(|v| !v.is_finite()) {
             return Err(Error::InvalidInput(format!(
@@ -237,12 +298,45 @@ impl Prepared {
                 self.lu.pivot_ratio
             )));
         }
+        Ok(rhs)
+    }
+
+    /// Solves $A L + L A^T + Q = 0$ in the original coordinates (only the upper triangle of
+    /// `q` is read): $Q' = D^{-1} Q D^{-1}$, $L = D L' D$.
+    fn solve(&self, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+        let n = self.n;
+        let d = &self.d;
+        let rhs = self
+            .pairs
+            .iter()
+            .map(|&(i, j)| q[(i, j)] / (d[i] * d[j]))
+            .collect();
+        let packed = self.solve_packed(rhs)?;
         let mut l = DMatrix::zeros(n, n);
-        for (&(i, j), &v) in self.pairs.iter().zip(&rhs) {
+        for (&(i, j), &v) in self.pairs.iter().zip(&packed) {
+            let v = v * d[i] * d[j];
             l[(i, j)] = v;
             l[(j, i)] = v;
         }
         Ok(l)
+    }
+
+    /// Whether the balanced $A'$ (similar to $A$) is Hurwitz: the solution of
+    /// $A' P + P A'^T + I = 0$ is positive definite.
+    fn is_hurwitz(&self) -> Result<bool> {
+        let n = self.n;
+        let rhs = self
+            .pairs
+            .iter()
+            .map(|&(i, j)| if i == j { 1.0 } else { 0.0 })
+            .collect();
+        let packed = self.solve_packed(rhs)?;
+        let mut p = DMatrix::zeros(n, n);
+        for (&(i, j), &v) in self.pairs.iter().zip(&packed) {
+            p[(i, j)] = v;
+            p[(j, i)] = v;
+        }
+        Ok(p.cholesky().is_some())
     }
 }
 
@@ -310,8 +404,7 @@ pub fn h2_norm(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<f
     check_len("h2_norm: C columns", n, c.ncols())?;
     check_finite("h2_norm: B (column-major)", b.as_slice())?;
     check_finite("h2_norm: C (column-major)", c.as_slice())?;
-    let p = prep.solve(&DMatrix::identity(n, n))?;
-    if p.cholesky().is_none() {
+    if !prep.is_hurwitz()? {
         return Err(Error::InvalidInput(
             "h2_norm: A is not Hurwitz (the solution of A P + P A^T + I = 0 is not positive \
              definite), so the H2 norm is not finite"
