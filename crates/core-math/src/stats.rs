@@ -197,7 +197,11 @@ impl RunningMoments {
 #[inline]
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
     let d = b - a;
-    if t >= 0.5 { b - d * (1.0 - t) } else { a + d * t }
+    if t >= 0.5 {
+        b - d * (1.0 - t)
+    } else {
+        a + d * t
+    }
 }
 
 fn check_probability(p: f64) -> Result<()> {

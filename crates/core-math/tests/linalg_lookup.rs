@@ -1,6 +1,9 @@
 //! Known answers, extrapolation modes, validation rules and properties of
 //! `core_math::linalg::Lookup1d`.
 
+// Index loops over small matrices read more clearly than iterator chains here.
+#![allow(clippy::needless_range_loop)]
+
 use approx::assert_relative_eq;
 use core_math::Error;
 use core_math::linalg::{Extrapolation, Interpolation, Lookup1d, Lookup1dSpec};
@@ -112,7 +115,12 @@ fn pchip_matches_scipy() {
         65500.00000000003,
     ];
     for i in 0..q.len() {
-        assert_relative_eq!(t.eval(q[i]).unwrap(), v[i], max_relative = 1e-13, epsilon = 1e-12);
+        assert_relative_eq!(
+            t.eval(q[i]).unwrap(),
+            v[i],
+            max_relative = 1e-13,
+            epsilon = 1e-12
+        );
         assert_relative_eq!(t.derivative(q[i]).unwrap(), d[i], max_relative = 1e-13);
     }
     // knot slopes (SciPy `p(XK, 1)`)
@@ -142,7 +150,12 @@ fn pchip_non_monotone_matches_scipy() {
         Extrapolation::Error,
     )
     .unwrap();
-    for (x, y) in [(0.5, 1.4375), (1.5, 1.5), (2.5, 1.0), (3.7, 1.5284740740740743)] {
+    for (x, y) in [
+        (0.5, 1.4375),
+        (1.5, 1.5),
+        (2.5, 1.0),
+        (3.7, 1.5284740740740743),
+    ] {
         assert_relative_eq!(t.eval(x).unwrap(), y, max_relative = 1e-14);
     }
     for (x, s) in [
@@ -192,7 +205,10 @@ fn rejects_fewer_than_two_knots() {
 #[test]
 fn rejects_non_increasing_x() {
     let e = Lookup1d::linear(vec![0.0, 1.0, 1.0], vec![0.0; 3], Extrapolation::Clamp).unwrap_err();
-    assert!(matches!(e, Error::InvalidInput(ref s) if s.contains("x[2]")), "{e}");
+    assert!(
+        matches!(e, Error::InvalidInput(ref s) if s.contains("x[2]")),
+        "{e}"
+    );
     assert!(Lookup1d::linear(vec![0.0, 2.0, 1.0], vec![0.0; 3], Extrapolation::Clamp).is_err());
 }
 
@@ -207,7 +223,11 @@ fn rejects_nan_in_x() {
 #[test]
 fn rejects_nan_in_y() {
     assert!(matches!(
-        Lookup1d::linear(vec![0.0, 1.0], vec![f64::INFINITY, 0.0], Extrapolation::Clamp),
+        Lookup1d::linear(
+            vec![0.0, 1.0],
+            vec![f64::INFINITY, 0.0],
+            Extrapolation::Clamp
+        ),
         Err(Error::NonFinite { index: 0, .. })
     ));
 }

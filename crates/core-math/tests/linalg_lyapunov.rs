@@ -1,6 +1,9 @@
 //! Known answers, residuals, error cases and properties of `core_math::linalg::{lyapunov,
 //! h2_norm}`.
 
+// Index loops over small matrices read more clearly than iterator chains here.
+#![allow(clippy::needless_range_loop)]
+
 use approx::assert_relative_eq;
 use core_math::Error;
 use core_math::linalg::{LYAPUNOV_MAX_ORDER, h2_norm, lyapunov};
@@ -78,7 +81,9 @@ fn diagonal_closed_form() {
     let d = [-0.5, -2.0, -7.0, -0.1];
     let n = d.len();
     let a = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&d));
-    let q = DMatrix::from_fn(n, n, |i, j| 1.0 + (i + j) as f64 + if i == j { 3.0 } else { 0.0 });
+    let q = DMatrix::from_fn(n, n, |i, j| {
+        1.0 + (i + j) as f64 + if i == j { 3.0 } else { 0.0 }
+    });
     let s = lyapunov(&a, &q).unwrap();
     for i in 0..n {
         for j in 0..n {
@@ -293,7 +298,10 @@ fn zero_and_opposite_eigenvalues_are_singular() {
         &DMatrix::from_element(1, 1, 1.0)
     )));
     let saddle = dmatrix![1.0, 0.0; 0.0, -1.0];
-    assert!(is_singular_error(lyapunov(&saddle, &DMatrix::identity(2, 2))));
+    assert!(is_singular_error(lyapunov(
+        &saddle,
+        &DMatrix::identity(2, 2)
+    )));
     // the same saddle in another basis
     let t = dmatrix![1.0, 2.0; 0.5, 3.0];
     let a = &t * saddle * t.try_inverse().unwrap();
@@ -308,7 +316,11 @@ fn lightly_damped_mode_is_solved_and_flagged() {
     let a = dmatrix![0.0, 1.0; -w * w, -2.0 * z * w];
     let q = dmatrix![0.0, 0.0; 0.0, 1.0];
     let s = lyapunov(&a, &q).unwrap();
-    assert_relative_eq!(s.l[(0, 0)], 1.0 / (4.0 * z * w * w * w), max_relative = 1e-8);
+    assert_relative_eq!(
+        s.l[(0, 0)],
+        1.0 / (4.0 * z * w * w * w),
+        max_relative = 1e-8
+    );
     assert!(s.pivot_ratio < 1e-5, "{}", s.pivot_ratio);
     assert!(s.relative_residual < 1e-12);
 }
@@ -321,7 +333,10 @@ fn unstable_a_solves_but_has_no_h2_norm() {
     let one = DMatrix::from_element(1, 1, 1.0);
     assert_relative_eq!(lyapunov(&a, &one).unwrap().l[(0, 0)], -0.25);
     let e = h2_norm(&a, &one, &one).unwrap_err();
-    assert!(matches!(e, Error::InvalidInput(ref s) if s.contains("Hurwitz")), "{e}");
+    assert!(
+        matches!(e, Error::InvalidInput(ref s) if s.contains("Hurwitz")),
+        "{e}"
+    );
     // an unstable mode that B does not excite still makes the norm undefined here
     let a = dmatrix![-1.0, 0.0; 0.0, 0.5];
     let b = dmatrix![1.0; 0.0];
@@ -357,8 +372,14 @@ fn rejects_mismatched_b_and_c() {
     let c_bad = DMatrix::from_element(1, 3, 1.0);
     let b = DMatrix::from_element(2, 1, 1.0);
     let c = DMatrix::from_element(1, 2, 1.0);
-    assert!(matches!(h2_norm(&a, &b_bad, &c), Err(Error::DimensionMismatch { .. })));
-    assert!(matches!(h2_norm(&a, &b, &c_bad), Err(Error::DimensionMismatch { .. })));
+    assert!(matches!(
+        h2_norm(&a, &b_bad, &c),
+        Err(Error::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        h2_norm(&a, &b, &c_bad),
+        Err(Error::DimensionMismatch { .. })
+    ));
 }
 
 #[test]
@@ -366,7 +387,10 @@ fn rejects_empty_and_oversized_a() {
     assert!(lyapunov(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 0)).is_err());
     let n = LYAPUNOV_MAX_ORDER + 1;
     let a = -DMatrix::<f64>::identity(n, n);
-    assert!(matches!(lyapunov(&a, &DMatrix::identity(n, n)), Err(Error::InvalidInput(_))));
+    assert!(matches!(
+        lyapunov(&a, &DMatrix::identity(n, n)),
+        Err(Error::InvalidInput(_))
+    ));
 }
 
 #[test]
@@ -381,7 +405,10 @@ fn rejects_nonfinite_entries() {
     q[(1, 1)] = f64::INFINITY;
     assert!(matches!(lyapunov(&a, &q), Err(Error::NonFinite { .. })));
     let b = dmatrix![1.0; f64::NAN];
-    assert!(matches!(h2_norm(&a, &b, &dmatrix![1.0, 0.0]), Err(Error::NonFinite { .. })));
+    assert!(matches!(
+        h2_norm(&a, &b, &dmatrix![1.0, 0.0]),
+        Err(Error::NonFinite { .. })
+    ));
     let b = dmatrix![1.0; 0.0];
     assert!(matches!(
         h2_norm(&a, &b, &dmatrix![1.0, f64::INFINITY]),

@@ -67,7 +67,11 @@ fn line_fit_residuals_by_hand() {
     let m = fit.polynomial.to_monomial();
     assert_relative_eq!(m[0], 1.0 / 3.0, max_relative = 1e-15);
     assert!(m[1].abs() < 1e-15);
-    assert_relative_eq!(fit.residual_rms, (2.0_f64 / 9.0).sqrt(), max_relative = 1e-15);
+    assert_relative_eq!(
+        fit.residual_rms,
+        (2.0_f64 / 9.0).sqrt(),
+        max_relative = 1e-15
+    );
     assert_relative_eq!(fit.max_abs_residual, 2.0 / 3.0, max_relative = 1e-15);
 }
 
@@ -102,7 +106,10 @@ fn centring_keeps_conditioning_sane() {
 #[test]
 fn rejects_degree_not_below_distinct_points() {
     let e = polyfit(&[0.0, 0.0, 1.0, 1.0], &[0.0; 4], 2).unwrap_err();
-    assert!(matches!(e, Error::InvalidInput(ref s) if s.contains("distinct")), "{e}");
+    assert!(
+        matches!(e, Error::InvalidInput(ref s) if s.contains("distinct")),
+        "{e}"
+    );
     assert!(polyfit(&[0.0, 1.0], &[0.0, 1.0], 2).is_err());
 }
 
@@ -137,7 +144,10 @@ fn rejects_nan_in_x_or_y() {
 fn rejects_numerically_rank_deficient_fit() {
     let x = [0.0, 1.0, 1.0 + 1e-15, 1.0 + 2e-15];
     let r = polyfit(&x, &[0.0, 1.0, 2.0, 3.0], 3);
-    assert!(matches!(r, Err(Error::InvalidInput(ref s)) if s.contains("rank")), "{r:?}");
+    assert!(
+        matches!(r, Err(Error::InvalidInput(ref s)) if s.contains("rank")),
+        "{r:?}"
+    );
 }
 
 #[test]

@@ -3,6 +3,9 @@
 //! Reference values marked "numpy 2.4" were computed with numpy 2.4.6
 //! (`np.quantile`, `np.var`, `np.corrcoef`); the others are worked by hand in the comments.
 
+// Index loops over small matrices read more clearly than iterator chains here.
+#![allow(clippy::needless_range_loop)]
+
 use approx::assert_relative_eq;
 use core_math::Error;
 use core_math::stats::{

@@ -21,7 +21,7 @@
 //! Outside the knots the [`Extrapolation`] fixed at construction decides: an error, the end
 //! value, the tangent at the end knot, or a given constant. There is no silent default.
 //!
-//! Uses: the measured elastic force of each suspension (force [N] against travel [m]),
+//! Uses: the measured elastic force of each suspension (force \[N\] against travel \[m\]),
 //! scaled by the gain $k$ of thesis eq. 5.2.2 (Fig. 5.2.6), and leverage-ratio tables of the
 //! rear linkage.
 //!
@@ -73,9 +73,9 @@ pub enum Extrapolation {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Lookup1dSpec {
-    /// Knots, strictly increasing (units of the query, e.g. travel [m]).
+    /// Knots, strictly increasing (units of the query, e.g. travel \[m\]).
     pub x: Vec<f64>,
-    /// Values at the knots (units of the result, e.g. force [N]).
+    /// Values at the knots (units of the result, e.g. force \[N\]).
     pub y: Vec<f64>,
     /// Interpolation between knots; default [`Interpolation::Linear`].
     #[serde(default)]
@@ -118,7 +118,11 @@ impl From<Lookup1d> for Lookup1dSpec {
 #[inline]
 fn lerp(a: f64, b: f64, t: f64) -> f64 {
     let d = b - a;
-    if t >= 0.5 { b - d * (1.0 - t) } else { a + d * t }
+    if t >= 0.5 {
+        b - d * (1.0 - t)
+    } else {
+        a + d * t
+    }
 }
 
 #[inline]
@@ -367,9 +371,7 @@ impl Lookup1d {
             return self.value_and_slope(x, None).map(|v| v.0);
         }
         let in_interval = |i: usize| {
-            i < n - 1
-                && self.x[i] <= x
-                && (x < self.x[i + 1] || (i == n - 2 && x <= self.x[i + 1]))
+            i < n - 1 && self.x[i] <= x && (x < self.x[i + 1] || (i == n - 2 && x <= self.x[i + 1]))
         };
         let h = *hint;
         let i = if in_interval(h) {

@@ -33,9 +33,8 @@
 //! $E[z^T z]$ (thesis eq. 5.1.8; Zhou, Doyle & Glover, *Robust and Optimal Control*, 1996,
 //! Lemma 4.6). Stability is certified with the same factorisation: $A$ (equivalently the
 //! balanced $A'$) is Hurwitz if and only if the solution $P$ of $A' P + P A'^T + I = 0$ is
-//! positive definite (Lyapunov's
-//! theorem, e.g. Khalil, *Nonlinear Systems*, 3rd ed., Thm. 4.6), checked by a Cholesky
-//! factorisation of $P$.
+//! positive definite (Lyapunov's theorem, e.g. Khalil, *Nonlinear Systems*, 3rd ed.,
+//! Thm. 4.6), checked by a Cholesky factorisation of $P$.
 //!
 //! ```
 //! use core_math::linalg::{lyapunov, h2_norm};
@@ -168,18 +167,14 @@ impl KronLu {
         let m = self.m;
         let mut z: Vec<f64> = self.row_perm.iter().map(|&r| b[r]).collect();
         for r in 0..m {
-            let mut s = z[r];
-            for c in 0..r {
-                s -= self.lu[r * m + c] * z[c];
-            }
-            z[r] = s;
+            let row = &self.lu[r * m..r * m + r];
+            let s: f64 = row.iter().zip(&z[..r]).map(|(l, zc)| l * zc).sum();
+            z[r] -= s;
         }
         for r in (0..m).rev() {
-            let mut s = z[r];
-            for c in (r + 1)..m {
-                s -= self.lu[r * m + c] * z[c];
-            }
-            z[r] = s / self.lu[r * m + r];
+            let row = &self.lu[r * m + r + 1..(r + 1) * m];
+            let s: f64 = row.iter().zip(&z[r + 1..]).map(|(u, zc)| u * zc).sum();
+            z[r] = (z[r] - s) / self.lu[r * m + r];
         }
         for (k, &c) in self.col_perm.iter().enumerate() {
             b[c] = z[k];

@@ -143,18 +143,16 @@ impl Polynomial {
     pub fn to_monomial(&self) -> Vec<f64> {
         // Horner in polynomial arithmetic: q <- q * (x - c)/s + a_k.
         let (inv_s, shift) = (1.0 / self.scale, -self.centre / self.scale);
-        let mut q = vec![0.0; self.coeffs.len()];
-        let mut len = 0usize; // number of meaningful entries of q
+        let mut q: Vec<f64> = Vec::with_capacity(self.coeffs.len());
         for &a in self.coeffs.iter().rev() {
-            // q * (inv_s x + shift)
-            let mut next = vec![0.0; len + 1];
-            for (i, &qi) in q.iter().take(len).enumerate() {
+            // q <- q * (inv_s x + shift) + a
+            let mut next = vec![0.0; q.len() + 1];
+            for (i, &qi) in q.iter().enumerate() {
                 next[i] += qi * shift;
                 next[i + 1] += qi * inv_s;
             }
             next[0] += a;
-            len += 1;
-            q[..len].copy_from_slice(&next);
+            q = next;
         }
         q
     }
