@@ -31,4 +31,4 @@ mod polyfit;
 
 pub use lookup::{Extrapolation, Interpolation, Lookup1d, Lookup1dSpec};
 pub use lyapunov::{LYAPUNOV_MAX_ORDER, Lyapunov, h2_norm, lyapunov};
-pub use polyfit::{PolyFit, Polynomial, polyfit};
+pub use polyfit::{MAX_DEGREE as POLYFIT_MAX_DEGREE, PolyFit, Polynomial, polyfit};

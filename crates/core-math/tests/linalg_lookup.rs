@@ -233,6 +233,15 @@ fn rejects_nan_in_y() {
 }
 
 #[test]
+fn rejects_overflowing_slope() {
+    let e = Lookup1d::linear(vec![0.0, 1e-300], vec![-1e10, 1e10], Extrapolation::Clamp);
+    assert!(
+        matches!(e, Err(Error::InvalidInput(ref s)) if s.contains("overflows")),
+        "{e:?}"
+    );
+}
+
+#[test]
 fn rejects_nonfinite_constant_extrapolation() {
     assert!(
         Lookup1d::linear(

@@ -114,6 +114,16 @@ fn rejects_degree_not_below_distinct_points() {
 }
 
 #[test]
+fn rejects_degree_above_cap() {
+    let x: Vec<f64> = (0..100).map(f64::from).collect();
+    let e = polyfit(&x, &x, core_math::linalg::POLYFIT_MAX_DEGREE + 1).unwrap_err();
+    assert!(
+        matches!(e, Error::InvalidParameter { name: "degree", .. }),
+        "{e}"
+    );
+}
+
+#[test]
 fn rejects_empty_input() {
     assert!(polyfit(&[], &[], 0).is_err());
 }

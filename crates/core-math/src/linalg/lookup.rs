@@ -175,7 +175,8 @@ fn pchip_slopes(x: &[f64], y: &[f64]) -> Vec<f64> {
 impl Lookup1d {
     /// Builds a table. Errors: `x` and `y` of different lengths, fewer than 2 knots,
     /// non-finite entries, `x` not strictly increasing (the first offending index is named),
-    /// a non-finite [`Extrapolation::Constant`].
+    /// a secant slope that overflows (knots closer than the values allow), a non-finite
+    /// [`Extrapolation::Constant`].
     pub fn new(
         x: Vec<f64>,
         y: Vec<f64>,
@@ -198,6 +199,16 @@ impl Lookup1d {
                 x[i + 1],
                 i,
                 x[i]
+            )));
+        }
+        if let Some(i) =
+            (0..x.len() - 1).position(|i| !((y[i + 1] - y[i]) / (x[i + 1] - x[i])).is_finite())
+        {
+            return Err(Error::InvalidInput(format!(
+                "Lookup1d: the slope between x[{i}] = {} and x[{}] = {} overflows",
+                x[i],
+                i + 1,
+                x[i + 1]
             )));
         }
         if let Extrapolation::Constant(v) = extrapolation {

@@ -158,6 +158,10 @@ impl Polynomial {
     }
 }
 
+/// Largest degree [`polyfit`] accepts: the monomial basis on $[-1, 1]$ has a condition number
+/// growing like $(1 + \sqrt 2)^d$ even on Chebyshev points, $10^{15}$ at $d = 40$.
+pub const MAX_DEGREE: usize = 40;
+
 /// A least-squares polynomial fit with its diagnostics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PolyFit {
@@ -174,7 +178,8 @@ pub struct PolyFit {
 
 /// Least-squares fit of a polynomial of degree `degree` to the points $(x_i, y_i)$.
 ///
-/// Errors: `x` and `y` of different lengths; non-finite entries; `degree` not smaller than the
+/// Errors: `x` and `y` of different lengths; non-finite entries; `degree` above
+/// [`POLYFIT_MAX_DEGREE`](crate::linalg::POLYFIT_MAX_DEGREE) (40); `degree` not smaller than the
 /// number of distinct abscissae (the fit would not be unique); a scaled Vandermonde matrix
 /// that is numerically rank deficient ($\min|R_{kk}| \le N\varepsilon \max|R_{kk}|$, numpy's
 /// default `rcond`), which happens only for nearly coincident abscissae or very high
@@ -195,9 +200,15 @@ pub fn polyfit(x: &[f64], y: &[f64], degree: usize) -> Result<PolyFit> {
     check_finite("polyfit: x", x)?;
     check_finite("polyfit: y", y)?;
     let n = x.len();
-    let m = degree
-        .checked_add(1)
-        .ok_or_else(|| Error::InvalidInput("polyfit: degree too large".into()))?;
+    if degree > MAX_DEGREE {
+        return Err(Error::InvalidParameter {
+            name: "degree",
+            value: degree as f64,
+            reason: "must be <= 40: beyond, the monomial basis is numerically rank deficient \
+                     even on [-1, 1]",
+        });
+    }
+    let m = degree + 1;
     let mut sorted = x.to_vec();
     sorted.sort_unstable_by(f64::total_cmp);
     let distinct = if n == 0 {
