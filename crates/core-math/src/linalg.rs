@@ -3,11 +3,12 @@
 //!
 //! | item | method | thesis use |
 //! | --- | --- | --- |
-//! | [`polyfit`], [`Polynomial`] | Householder QR of a centred and scaled Vandermonde matrix | rear linkage $\alpha_r(z_r)$ and its first two derivatives, eq. 3.3.3-3.3.4 |
+//! | [`polyfit`](fn@polyfit), [`Polynomial`] | Householder QR of a centred and scaled Vandermonde matrix | rear linkage $\alpha_r(z_r)$ and its first two derivatives, eq. 3.3.3-3.3.4 |
 //! | [`Lookup1d`] | linear or PCHIP interpolation, explicit [`Extrapolation`] | measured spring curves (Fig. 5.2.6, eq. 5.2.2), leverage-ratio tables |
-//! | [`lyapunov`], [`h2_norm`] | symmetric Kronecker form solved by LU with complete pivoting | $\lVert H \rVert_2^2 = \operatorname{tr}(C L C^T)$, $A L + L A^T + B B^T = 0$, eq. 5.1.8 |
+//! | [`lyapunov`](fn@lyapunov), [`h2_norm`] | symmetric Kronecker form solved by LU with complete pivoting | $\lVert H \rVert_2^2 = \operatorname{tr}(C L C^T)$, $A L + L A^T + B B^T = 0$, eq. 5.1.8 |
 //!
-//! Each submodule's docs state the method, its cost and its sources.
+//! Each submodule's docs ([`polyfit`](mod@polyfit), [`lookup`], [`lyapunov`](mod@lyapunov))
+//! state the method, its cost and its sources; the items are re-exported here.
 //!
 //! ```
 //! use core_math::linalg::{polyfit, Lookup1d, Extrapolation, h2_norm};
@@ -25,9 +26,9 @@
 //! # Ok::<(), core_math::Error>(())
 //! ```
 
-mod lookup;
-mod lyapunov;
-mod polyfit;
+pub mod lookup;
+pub mod lyapunov;
+pub mod polyfit;
 
 pub use lookup::{Extrapolation, Interpolation, Lookup1d, Lookup1dSpec};
 pub use lyapunov::{LYAPUNOV_MAX_ORDER, Lyapunov, h2_norm, lyapunov};
