@@ -272,11 +272,19 @@ fn streaming_equals_slice_and_aligned_is_the_shifted_causal_output() {
         .fir;
     let x = noise(3000, 3);
     let y = lp.filter(&x).unwrap();
-    // One sample at a time, then in uneven blocks: the same dot products over the same
-    // windows, so bit-identical.
+    // One sample at a time, then in uneven blocks. The slice method sums each output over the
+    // taps in order, the stream with eight partial sums: the same products, added in another
+    // order, so they agree to the summation bound 2 N eps sum|h| max|x| (Higham, Accuracy and
+    // Stability of Numerical Algorithms, Sec. 4.2), below 1e-12 here.
+    let tol = 2.0
+        * lp.len() as f64
+        * f64::EPSILON
+        * lp.taps().iter().map(|h| h.abs()).sum::<f64>()
+        * x.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| (u - v).abs() <= tol);
     let mut s = lp.stream();
     let ys: Vec<f64> = x.iter().map(|&v| s.process(v).unwrap()).collect();
-    assert_eq!(ys, y);
+    assert!(close(&ys, &y));
     let mut s = lp.stream();
     let mut yb = vec![0.0; x.len()];
     let (a, rest) = x.split_at(1000);
@@ -284,12 +292,13 @@ fn streaming_equals_slice_and_aligned_is_the_shifted_causal_output() {
     s.process_slice(a, &mut yb[..1000]).unwrap();
     s.process_slice(b, &mut yb[1000..1007]).unwrap();
     s.process_slice(c, &mut yb[1007..]).unwrap();
-    assert_eq!(yb, y);
+    assert!(close(&yb, &y));
+    assert_eq!(yb, ys); // the stream is the same arithmetic in any block sizes
     // Aligned = causal advanced by D wherever the padding is not involved.
     let d = lp.delay_samples().unwrap();
     let ya = lp.filter_aligned(&x, Padding::Odd).unwrap();
     for n in d..x.len() - d {
-        assert_eq!(ya[n], y[n + d], "n = {n}");
+        assert!((ya[n] - y[n + d]).abs() <= tol, "n = {n}");
     }
 }
 
@@ -575,4 +584,17 @@ proptest! {
             prop_assert!((gm[i] - (a * gx[i] + gz[i])).abs() < 1e-10);
         }
     }
+}
+
+#[test]
+fn specs_deserialise_from_config_and_reject_unknown_fields() {
+    let json = r#"{"pass_edge_hz": 20, "stop_edge_hz": 40, "sample_rate_hz": 1600,
+                   "passband_ripple_db": 0.1, "stopband_attenuation_db": 60}"#;
+    let spec: LowpassSpec = serde_json::from_str(json).unwrap();
+    assert_eq!(spec, LowpassSpec::thesis_preprocessing());
+    let typo = json.replace("passband_ripple_db", "passband_ripple");
+    assert!(serde_json::from_str::<LowpassSpec>(&typo).is_err());
+    let d = serde_json::to_string(&DifferentiatorSpec::thesis_preprocessing()).unwrap();
+    let back: DifferentiatorSpec = serde_json::from_str(&d).unwrap();
+    assert_eq!(back, DifferentiatorSpec::thesis_preprocessing());
 }

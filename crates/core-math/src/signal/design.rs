@@ -26,6 +26,7 @@
 use super::Complex;
 use super::fir::{Fir, response_at};
 use crate::error::{Error, Result, check_finite, check_positive};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
 /// Largest filter length the designers produce (5.1 s at 1600 Hz).
@@ -109,8 +110,10 @@ pub fn kaiser_window(n_taps: usize, beta: f64) -> Result<Vec<f64>> {
     Ok(w)
 }
 
-/// Specification of a lowpass filter. All frequencies in Hz.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Specification of a lowpass filter. All frequencies in Hz. Deserialisable from a config
+/// (unknown fields rejected); [`LowpassSpec::check`] validates it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LowpassSpec {
     /// Pass edge $f_p$ \[Hz\], `0 < f_p < stop_edge_hz`.
     pub pass_edge_hz: f64,
@@ -147,8 +150,10 @@ impl LowpassSpec {
     }
 }
 
-/// Specification of a band-limited differentiator. All frequencies in Hz.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Specification of a band-limited differentiator. All frequencies in Hz. Deserialisable
+/// from a config; [`DifferentiatorSpec::check`] validates it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DifferentiatorSpec {
     /// Pass edge $f_p$ \[Hz\]: the response is $j 2\pi f$ (times the delay) up to here.
     pub pass_edge_hz: f64,

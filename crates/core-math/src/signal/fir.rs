@@ -50,10 +50,29 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
-/// `out[i] = dot(rev, ext[i .. i + rev.len()])` ("valid" convolution with reversed taps).
+/// Outputs computed together by [`convolve_valid`]: the block's partial sums stay in registers
+/// and every tap is loaded once per block.
+const BLOCK: usize = 16;
+
+/// `out[i] = sum_k rev[k] ext[i + k]` for `i` in `0..out.len()` ("valid" convolution with
+/// reversed taps; `ext.len() >= out.len() + rev.len() - 1`). Outputs are computed in blocks of
+/// [`BLOCK`], each summed over `k` in order; the tail uses [`dot`].
 fn convolve_valid(rev: &[f64], ext: &[f64], out: &mut [f64]) {
-    for (w, o) in ext.windows(rev.len()).zip(out.iter_mut()) {
-        *o = dot(rev, w);
+    let n = rev.len();
+    let mut blocks = out.chunks_exact_mut(BLOCK);
+    let mut i0 = 0;
+    for block in blocks.by_ref() {
+        let mut acc = [0.0_f64; BLOCK];
+        for (&h, w) in rev.iter().zip(ext[i0..i0 + n + BLOCK - 1].windows(BLOCK)) {
+            for (a, &x) in acc.iter_mut().zip(w) {
+                *a += h * x;
+            }
+        }
+        block.copy_from_slice(&acc);
+        i0 += BLOCK;
+    }
+    for (j, o) in blocks.into_remainder().iter_mut().enumerate() {
+        *o = dot(rev, &ext[i0 + j..i0 + j + n]);
     }
 }
 
@@ -187,7 +206,9 @@ impl Fir {
     }
 
     /// Zero-phase forward-backward filtering with odd padding of [`Fir::default_padlen`]
-    /// samples (SciPy `filtfilt(h, [1], x)`): magnitude $|H|^2$, no delay.
+    /// samples (SciPy `filtfilt(h, [1], x)`): magnitude $|H|^2$, no delay. For a
+    /// differentiator this is $|j\omega|^2 = \omega^2$, i.e. *minus the second* derivative; use
+    /// [`Fir::filter_aligned`] for a delay-free first derivative.
     pub fn filtfilt(&self, x: &[f64]) -> Result<Vec<f64>> {
         self.filtfilt_with(x, FiltFiltOptions::default())
     }

@@ -44,9 +44,11 @@
 //!   $\frac{b_0 + b_1 z^{-1} + b_2 z^{-2}}{1 + a_1 z^{-1} + a_2 z^{-2}}$, cascaded in an
 //!   [`Sos`] with an overall gain.
 //! * **Causal filtering**: IIR sections in direct form II transposed (O&S Sec. 6.5), FIR
-//!   filters as a convolution (a ring buffer when streaming). The streaming types
-//!   ([`SosStream`], [`FirStream`]) do not allocate per sample and give the same numbers as
-//!   the slice methods.
+//!   filters as a convolution (slices: 16 outputs at a time, each summed over the taps in
+//!   order; streaming: a doubled ring buffer and one dot product per sample). The streaming
+//!   types ([`SosStream`], [`FirStream`]) do not allocate per sample; [`SosStream`] gives the
+//!   same bits as [`Sos::filter`], [`FirStream`] the same values as [`Fir::filter`] up to the
+//!   order of summation (a few ulps of $\sum_k |h_k|\max|x|$).
 //! * **Zero-phase filtering** (`filtfilt`, as SciPy's `filtfilt`/`sosfiltfilt` with
 //!   `padtype="odd"`): the signal is extended at both ends (odd reflection by default, see
 //!   [`Padding`]), filtered forward from the steady state of its first sample (SciPy's
