@@ -248,12 +248,13 @@ impl Biquad {
         Some(num - den)
     }
 
-    /// One direct-form-II-transposed step: $y = b_0 v + z_1$, $z_1 \leftarrow b_1 v - a_1 y +
-    /// z_2$, $z_2 \leftarrow b_2 v - a_2 y$.
+    /// One direct-form-II-transposed step: $y = b_0 v + z_1$, $z_1 \leftarrow (b_1 v + z_2) -
+    /// a_1 y$, $z_2 \leftarrow b_2 v - a_2 y$. The bracket is formed before $y$ is known, so
+    /// the recursion $y \to z_1 \to y$ costs one multiply and two adds of latency.
     #[inline(always)]
     fn step(&self, z: &mut [f64; 2], v: f64) -> f64 {
         let y = self.b0 * v + z[0];
-        z[0] = self.b1 * v - self.a1 * y + z[1];
+        z[0] = (self.b1 * v + z[1]) - self.a1 * y;
         z[1] = self.b2 * v - self.a2 * y;
         y
     }
