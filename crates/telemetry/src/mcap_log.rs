@@ -1,0 +1,1010 @@
+//! Logs as MCAP files that Foxglove can plot: JSON messages with a JSON schema, in
+//! zstd-compressed chunks, with the log's metadata (the experiment config) in the file.
+//!
+//! # Mapping
+//!
+//! One message per sample would cost an MCAP record per value; one message per topic per
+//! sample holding every channel of the topic costs one record per sample, and compresses well
+//! (16,000 samples of 15 channels: about 6.4 MB of JSON, 1.9 MB after zstd).
+//!
+//! - **Topics.** Ungrouped channels go on the log topic ([`McapOptions::topic`], `/log` by
+//!   default); a channel named `group/field` goes on topic `/group` as field `field`. A
+//!   virtual experiment thus writes its sensors on `/log` and its ground truth (`truth/N_f`,
+//!   ...) on `/truth`, and Foxglove plots `/truth.N_f`.
+//! - **Messages.** Sample $i$ of a topic is one JSON object `{"field": value, ...}` (the
+//!   shortest decimal that reads back to the same `f64`), message encoding `json`, with
+//!   `log_time = publish_time = t_0 + round(i \cdot 10^9 / f_s)` [ns] and `sequence = i`.
+//!   Topics are interleaved sample by sample, so chunks are in time order.
+//! - **Schemas.** One `jsonschema` schema per topic: an object whose properties are the
+//!   fields, type `number`, with the unit as description.
+//! - **Channel metadata** (the MCAP channel record's string map): `telemetry.sample_rate_hz`,
+//!   `telemetry.start_time_ns`, `telemetry.samples`, and JSON arrays `telemetry.names`,
+//!   `telemetry.units`, `telemetry.indices` (full channel names, units, and their positions
+//!   in the log), so a log reads back exactly, channel order included.
+//! - **Log metadata** (key/value strings, such as [`crate::CONFIG_KEY`] holding the experiment's
+//!   TOML) is one MCAP metadata record named [`METADATA_NAME`]; `mcap get metadata` or
+//!   Foxglove's metadata panel shows it.
+//!
+//! Compression threads are fixed at 0 (zstd in the calling thread), so the bytes of a file
+//! depend only on the log and the options, not on the machine.
+//!
+//! # Reading
+//!
+//! The reader walks the records itself so that every error names the byte offset of the
+//! record at fault (for a record inside a chunk, the chunk's offset and the message's
+//! topic and index); chunk, data-section and summary CRCs are checked; a file that ends
+//! before its footer and closing magic is reported as truncated at the offset where it
+//! ends. Topics whose message encoding is not `json` are skipped. MCAP files from other
+//! writers are read too when their JSON messages hold top-level numbers: channels are then
+//! named `topic/field` (without the leading `/`), units are empty, and the sample rate is
+//! inferred from the log times as for a CSV time column (the simplest rate within two
+//! standard errors of the least-squares fit), and the times must lie within half a sample
+//! period of the uniform grid.
+//!
+//! Round trip: [`write_mcap`] then [`read_mcap_bytes`] gives back an equal [`Log`], every
+//! sample bit for bit (serde_json's `float_roundtrip` parsing).
+//!
+//! ```
+//! use telemetry::{Channel, Log, mcap_log};
+//! let mut log = Log::new(1600.0, 0, vec![
+//!     Channel::new("fork_travel", "m", vec![0.0, 0.0125, 0.025]),
+//!     Channel::new("truth/N_f", "N", vec![800.0, 812.5, 790.25]),
+//! ])?;
+//! log.metadata.insert(telemetry::CONFIG_KEY.into(), "[[experiment]]\nname = \"demo\"\n".into());
+//! let bytes = mcap_log::to_mcap_bytes(&log, &mcap_log::McapOptions::default())?;
+//! assert_eq!(mcap_log::read_mcap_bytes(&bytes)?, log);
+//! # Ok::<(), telemetry::Error>(())
+//! ```
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::{Cursor, Read, Seek, Write};
+use std::path::Path;
+
+use mcap::records::{MessageHeader, Metadata, Record};
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, Visitor};
+
+use crate::atomic::write_atomic;
+use crate::error::{Error, Result};
+use crate::log::{Channel, Log};
+
+/// Name of the MCAP metadata record that holds the log's metadata.
+pub const METADATA_NAME: &str = "telemetry.log";
+
+const FORMAT: &str = "MCAP";
+const KEY_RATE: &str = "telemetry.sample_rate_hz";
+const KEY_START: &str = "telemetry.start_time_ns";
+const KEY_SAMPLES: &str = "telemetry.samples";
+const KEY_NAMES: &str = "telemetry.names";
+const KEY_UNITS: &str = "telemetry.units";
+const KEY_INDICES: &str = "telemetry.indices";
+
+/// Chunk compression of a written file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum McapCompression {
+    /// zstd at its default level (the MCAP default; Foxglove reads it).
+    #[default]
+    Zstd,
+    /// lz4: faster, larger.
+    Lz4,
+    /// No compression.
+    None,
+}
+
+/// How [`write_mcap`] lays out a file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct McapOptions {
+    /// Chunk compression (default zstd).
+    pub compression: McapCompression,
+    /// Target uncompressed chunk size [bytes] (default 1 MiB).
+    pub chunk_size: u64,
+    /// Topic of the ungrouped channels (default `/log`).
+    pub topic: String,
+}
+
+impl Default for McapOptions {
+    fn default() -> Self {
+        Self {
+            compression: McapCompression::Zstd,
+            chunk_size: 1024 * 1024,
+            topic: "/log".into(),
+        }
+    }
+}
+
+fn mcap_err(offset: u64, context: impl fmt::Display, e: mcap::McapError) -> Error {
+    Error::format(FORMAT, offset, format!("{context}: {e}"))
+}
+
+fn json_err(e: serde_json::Error) -> Error {
+    Error::InvalidLog(format!("JSON encoding failed: {e}"))
+}
+
+/// One topic of the log being written: its channel indices and the JSON keys of its fields.
+struct TopicPlan {
+    topic: String,
+    indices: Vec<usize>,
+    keys: Vec<Vec<u8>>,
+}
+
+fn plan(log: &Log, options: &McapOptions) -> Result<Vec<TopicPlan>> {
+    let mut plans: Vec<TopicPlan> = Vec::new();
+    for (i, c) in log.channels().iter().enumerate() {
+        let topic = match c.group() {
+            Some(g) => format!("/{g}"),
+            None => options.topic.clone(),
+        };
+        let key = serde_json::to_vec(c.field()).map_err(json_err)?;
+        match plans.iter_mut().find(|p| p.topic == topic) {
+            Some(p) => {
+                if p
+                    .indices
+                    .iter()
+                    .any(|&j| log.channels()[j].field() == c.field())
+                {
+                    return Err(Error::InvalidLog(format!(
+                        "channels {:?} and another map to the same field {:?} of topic {topic}",
+                        c.name,
+                        c.field()
+                    )));
+                }
+                p.indices.push(i);
+                p.keys.push(key);
+            }
+            None => plans.push(TopicPlan {
+                topic,
+                indices: vec![i],
+                keys: vec![key],
+            }),
+        }
+    }
+    Ok(plans)
+}
+
+fn schema_json(log: &Log, p: &TopicPlan) -> Result<Vec<u8>> {
+    let mut props = serde_json::Map::new();
+    for &i in &p.indices {
+        let c = &log.channels()[i];
+        let desc = if c.unit.is_empty() {
+            c.name.clone()
+        } else {
+            format!("{} [{}]", c.name, c.unit)
+        };
+        props.insert(
+            c.field().to_string(),
+            serde_json::json!({ "type": "number", "description": desc }),
+        );
+    }
+    let required: Vec<&str> = p
+        .indices
+        .iter()
+        .map(|&i| log.channels()[i].field())
+        .collect();
+    let schema = serde_json::json!({
+        "title": p.topic,
+        "type": "object",
+        "properties": props,
+        "required": required,
+    });
+    serde_json::to_vec(&schema).map_err(json_err)
+}
+
+/// Writes `log` as MCAP to `writer` (see the module docs for the layout) and returns the
+/// writer. The file is complete only when this returns `Ok`.
+pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) -> Result<W> {
+    let compression = match options.compression {
+        McapCompression::Zstd => Some(mcap::Compression::Zstd),
+        McapCompression::Lz4 => Some(mcap::Compression::Lz4),
+        McapCompression::None => None,
+    };
+    let wrap = |e: mcap::McapError| Error::InvalidLog(format!("MCAP writer: {e}"));
+    let mut w = mcap::WriteOptions::new()
+        .compression(compression)
+        .chunk_size(Some(options.chunk_size.max(1)))
+        .compression_threads(0)
+        .create(writer)
+        .map_err(wrap)?;
+    let plans = plan(log, options)?;
+    let mut ids = Vec::with_capacity(plans.len());
+    for p in &plans {
+        let schema = schema_json(log, p)?;
+        let schema_id = w
+            .add_schema(&format!("telemetry{}", p.topic.replace('/', ".")), "jsonschema", &schema)
+            .map_err(wrap)?;
+        let names: Vec<&str> = p.indices.iter().map(|&i| log.channels()[i].name.as_str()).collect();
+        let units: Vec<&str> = p.indices.iter().map(|&i| log.channels()[i].unit.as_str()).collect();
+        let meta = BTreeMap::from([
+            (KEY_RATE.to_string(), format!("{:?}", log.sample_rate_hz())),
+            (KEY_START.to_string(), log.start_time_ns().to_string()),
+            (KEY_SAMPLES.to_string(), log.len().to_string()),
+            (KEY_NAMES.to_string(), serde_json::to_string(&names).map_err(json_err)?),
+            (KEY_UNITS.to_string(), serde_json::to_string(&units).map_err(json_err)?),
+            (KEY_INDICES.to_string(), serde_json::to_string(&p.indices).map_err(json_err)?),
+        ]);
+        ids.push(w.add_channel(schema_id, &p.topic, "json", &meta).map_err(wrap)?);
+    }
+    w.write_metadata(&Metadata {
+        name: METADATA_NAME.to_string(),
+        metadata: log.metadata.clone(),
+    })
+    .map_err(wrap)?;
+    let mut buf = Vec::with_capacity(32 * log.channels().len() + 2);
+    for i in 0..log.len() {
+        let t = log.timestamp_ns(i).ok_or_else(|| {
+            Error::InvalidLog(format!("time stamp of sample {i} exceeds u64 nanoseconds"))
+        })?;
+        for (p, &channel_id) in plans.iter().zip(&ids) {
+            buf.clear();
+            buf.push(b'{');
+            for (j, (&ci, key)) in p.indices.iter().zip(&p.keys).enumerate() {
+                if j > 0 {
+                    buf.push(b',');
+                }
+                buf.extend_from_slice(key);
+                buf.push(b':');
+                serde_json::to_writer(&mut buf, &log.channels()[ci].samples[i]).map_err(json_err)?;
+            }
+            buf.push(b'}');
+            w.write_to_known_channel(
+                &MessageHeader {
+                    channel_id,
+                    sequence: u32::try_from(i).unwrap_or(u32::MAX),
+                    log_time: t,
+                    publish_time: t,
+                },
+                &buf,
+            )
+            .map_err(wrap)?;
+        }
+    }
+    w.finish().map_err(wrap)?;
+    Ok(w.into_inner())
+}
+
+/// Writes `log` as MCAP into a new byte vector.
+pub fn to_mcap_bytes(log: &Log, options: &McapOptions) -> Result<Vec<u8>> {
+    Ok(write_mcap(log, Cursor::new(Vec::new()), options)?.into_inner())
+}
+
+/// Writes `log` as an MCAP file at `path`, atomically (temporary file, then rename).
+pub fn write_mcap_file(log: &Log, path: &Path, options: &McapOptions) -> Result<()> {
+    write_atomic(path, |w| write_mcap(log, w, options).map(|_| ()))
+}
+
+/// Reads an MCAP file from a reader (see the module docs).
+pub fn read_mcap<R: Read>(mut reader: R) -> Result<Log> {
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(Path::new("<reader>"), e))?;
+    read_mcap_bytes(&bytes)
+}
+
+/// Reads the MCAP file at `path`; errors name the file.
+pub fn read_mcap_file(path: &Path) -> Result<Log> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    read_mcap_bytes(&bytes).map_err(|e| e.in_file(path))
+}
+
+/// What the channel record of a topic declares (our own files) and what its messages hold.
+struct TopicRead {
+    topic: String,
+    schema_encoding_ok: bool,
+    fields: Vec<String>,
+    names: Vec<String>,
+    units: Vec<String>,
+    indices: Option<Vec<usize>>,
+    rate: Option<f64>,
+    start: Option<u64>,
+    samples: Option<usize>,
+    columns: Vec<Vec<f64>>,
+    times: Vec<u64>,
+    /// Field discovery is pending (a foreign topic before its first message).
+    discover: bool,
+    row: Vec<f64>,
+    seen: Vec<bool>,
+}
+
+fn parse_meta<T: std::str::FromStr>(
+    meta: &BTreeMap<String, String>,
+    key: &str,
+    offset: u64,
+    topic: &str,
+) -> Result<Option<T>> {
+    match meta.get(key) {
+        None => Ok(None),
+        Some(s) => s.parse::<T>().map(Some).map_err(|_| {
+            Error::format(
+                FORMAT,
+                offset,
+                format!("channel {topic}: metadata {key} = {s:?} does not parse"),
+            )
+        }),
+    }
+}
+
+fn parse_meta_json<T: serde::de::DeserializeOwned>(
+    meta: &BTreeMap<String, String>,
+    key: &str,
+    offset: u64,
+    topic: &str,
+) -> Result<Option<T>> {
+    match meta.get(key) {
+        None => Ok(None),
+        Some(s) => serde_json::from_str(s).map(Some).map_err(|e| {
+            Error::format(
+                FORMAT,
+                offset,
+                format!("channel {topic}: metadata {key}: {e}"),
+            )
+        }),
+    }
+}
+
+impl TopicRead {
+    fn new(ch: &mcap::records::Channel, offset: u64) -> Result<Self> {
+        let topic = ch.topic.clone();
+        let meta = &ch.metadata;
+        let names: Option<Vec<String>> = parse_meta_json(meta, KEY_NAMES, offset, &topic)?;
+        let units: Option<Vec<String>> = parse_meta_json(meta, KEY_UNITS, offset, &topic)?;
+        let indices: Option<Vec<usize>> = parse_meta_json(meta, KEY_INDICES, offset, &topic)?;
+        let rate: Option<f64> = parse_meta(meta, KEY_RATE, offset, &topic)?;
+        let start: Option<u64> = parse_meta(meta, KEY_START, offset, &topic)?;
+        let samples: Option<usize> = parse_meta(meta, KEY_SAMPLES, offset, &topic)?;
+        let bad = |what: &str| {
+            Error::format(
+                FORMAT,
+                offset,
+                format!("channel {topic}: metadata {what}"),
+            )
+        };
+        let (names, units, discover) = match names {
+            Some(n) => {
+                let u = units.unwrap_or_else(|| vec![String::new(); n.len()]);
+                if u.len() != n.len() {
+                    return Err(bad("telemetry.units does not match telemetry.names in length"));
+                }
+                if let Some(ix) = &indices
+                    && ix.len() != n.len()
+                {
+                    return Err(bad("telemetry.indices does not match telemetry.names in length"));
+                }
+                (n, u, false)
+            }
+            None => (Vec::new(), Vec::new(), true),
+        };
+        let fields: Vec<String> = names
+            .iter()
+            .map(|n| n.rsplit_once('/').map_or(n.as_str(), |(_, f)| f).to_string())
+            .collect();
+        let k = fields.len();
+        Ok(Self {
+            schema_encoding_ok: ch.message_encoding == "json",
+            topic,
+            fields,
+            names,
+            units,
+            indices,
+            rate,
+            start,
+            samples,
+            columns: vec![Vec::new(); k],
+            times: Vec::new(),
+            discover,
+            row: vec![0.0; k],
+            seen: vec![false; k],
+        })
+    }
+
+    fn discover_fields(&mut self, data: &[u8]) -> std::result::Result<(), String> {
+        let obj: serde_json::Map<String, serde_json::Value> =
+            serde_json::from_slice(data).map_err(|e| e.to_string())?;
+        let prefix = self.topic.trim_start_matches('/');
+        for (k, v) in obj {
+            if v.is_number() {
+                self.names.push(if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}/{k}")
+                });
+                self.units.push(String::new());
+                self.fields.push(k);
+            }
+        }
+        if self.fields.is_empty() {
+            return Err("the first message has no numeric top-level field".into());
+        }
+        let k = self.fields.len();
+        self.columns = vec![Vec::new(); k];
+        self.row = vec![0.0; k];
+        self.seen = vec![false; k];
+        self.discover = false;
+        Ok(())
+    }
+
+    fn push_message(&mut self, log_time: u64, data: &[u8]) -> std::result::Result<(), String> {
+        if self.discover {
+            self.discover_fields(data)?;
+        }
+        self.seen.iter_mut().for_each(|s| *s = false);
+        let mut de = serde_json::Deserializer::from_slice(data);
+        RowSeed {
+            fields: &self.fields,
+            out: &mut self.row,
+            seen: &mut self.seen,
+        }
+        .deserialize(&mut de)
+        .and_then(|()| de.end())
+        .map_err(|e| e.to_string())?;
+        if let Some(j) = self.seen.iter().position(|s| !s) {
+            return Err(format!("field {:?} is missing", self.fields[j]));
+        }
+        for (c, &v) in self.columns.iter_mut().zip(&self.row) {
+            c.push(v);
+        }
+        self.times.push(log_time);
+        Ok(())
+    }
+}
+
+/// Deserialises one JSON object into `out`, by field name, without allocating.
+struct RowSeed<'a> {
+    fields: &'a [String],
+    out: &'a mut [f64],
+    seen: &'a mut [bool],
+}
+
+impl<'de> DeserializeSeed<'de> for RowSeed<'_> {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> std::result::Result<(), D::Error> {
+        d.deserialize_map(self)
+    }
+}
+
+impl<'de> Visitor<'de> for RowSeed<'_> {
+    type Value = ();
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a JSON object of numbers")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> std::result::Result<(), A::Error> {
+        let mut next = 0;
+        while let Some(idx) = map.next_key_seed(FieldIndex {
+            fields: self.fields,
+            hint: next,
+        })? {
+            match idx {
+                Some(i) => {
+                    self.out[i] = map.next_value::<f64>()?;
+                    self.seen[i] = true;
+                    next = i + 1;
+                }
+                None => {
+                    map.next_value::<IgnoredAny>()?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Looks a key up among the fields, trying the expected position first.
+struct FieldIndex<'a> {
+    fields: &'a [String],
+    hint: usize,
+}
+
+impl<'de> DeserializeSeed<'de> for FieldIndex<'_> {
+    type Value = Option<usize>;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> std::result::Result<Self::Value, D::Error> {
+        d.deserialize_str(self)
+    }
+}
+
+impl<'de> Visitor<'de> for FieldIndex<'_> {
+    type Value = Option<usize>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a field name")
+    }
+    fn visit_str<E: serde::de::Error>(self, s: &str) -> std::result::Result<Self::Value, E> {
+        if self.fields.get(self.hint).is_some_and(|f| f == s) {
+            return Ok(Some(self.hint));
+        }
+        Ok(self.fields.iter().position(|f| f == s))
+    }
+}
+
+/// Reader state across records.
+#[derive(Default)]
+struct State {
+    schemas: BTreeMap<u16, String>,
+    channels: BTreeMap<u16, usize>,
+    topics: Vec<TopicRead>,
+    metadata: Option<BTreeMap<String, String>>,
+    seen_header: bool,
+    seen_footer: bool,
+}
+
+impl State {
+    /// Handles one record; `offset` is the byte offset of the record (or of its chunk) and
+    /// `where_` says which for messages.
+    fn record(&mut self, rec: Record<'_>, offset: u64, in_chunk: bool) -> Result<()> {
+        let at = |reason: String| Error::format(FORMAT, offset, reason);
+        let ctx = if in_chunk { "in the chunk at this offset: " } else { "" };
+        match rec {
+            Record::Header(_) => {
+                if self.seen_header || in_chunk {
+                    return Err(at("a second header record".into()));
+                }
+                self.seen_header = true;
+            }
+            Record::Footer(_) => self.seen_footer = true,
+            Record::Schema { header, .. } => {
+                self.schemas.entry(header.id).or_insert(header.encoding);
+            }
+            Record::Channel(ch) => {
+                if self.channels.contains_key(&ch.id) {
+                    return Ok(()); // repeated in the summary section
+                }
+                if ch.schema_id != 0 && !self.schemas.contains_key(&ch.schema_id) {
+                    return Err(at(format!(
+                        "{ctx}channel {} references unknown schema {}",
+                        ch.topic, ch.schema_id
+                    )));
+                }
+                let t = TopicRead::new(&ch, offset)?;
+                self.channels.insert(ch.id, self.topics.len());
+                self.topics.push(t);
+            }
+            Record::Message { header, data } => {
+                let &ti = self.channels.get(&header.channel_id).ok_or_else(|| {
+                    at(format!(
+                        "{ctx}message {} references unknown channel {}",
+                        header.sequence, header.channel_id
+                    ))
+                })?;
+                let t = &mut self.topics[ti];
+                if !t.schema_encoding_ok {
+                    return Ok(());
+                }
+                let k = t.times.len();
+                t.push_message(header.log_time, &data).map_err(|e| {
+                    at(format!("{ctx}message {k} on topic {}: {e}", t.topic))
+                })?;
+            }
+            Record::Metadata(m) => {
+                if m.name == METADATA_NAME {
+                    self.metadata = Some(m.metadata);
+                }
+            }
+            // Indexes, statistics, attachments, data end, unknown records: not needed for
+            // the log (CRCs are checked by the record reader).
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn finish(self, end: u64) -> Result<Log> {
+        if !self.seen_header {
+            return Err(Error::format(FORMAT, 8, "no header record"));
+        }
+        let json: Vec<TopicRead> = self
+            .topics
+            .into_iter()
+            .filter(|t| t.schema_encoding_ok)
+            .collect();
+        if json.is_empty() {
+            return Err(Error::format(FORMAT, end, "no topic with JSON messages"));
+        }
+        let mut rate: Option<(f64, String)> = None;
+        let mut start: Option<(u64, String)> = None;
+        let mut n: Option<(usize, String)> = None;
+        let mut placed: Vec<(usize, Channel)> = Vec::new();
+        let mut next_free = 0usize;
+        let any_indexed = json.iter().any(|t| t.indices.is_some());
+        for t in json {
+            let m = t.times.len();
+            if let Some(s) = t.samples
+                && s != m
+            {
+                return Err(Error::format(
+                    FORMAT,
+                    end,
+                    format!("topic {} declares {s} samples but holds {m} messages", t.topic),
+                ));
+            }
+            let r = match t.rate {
+                Some(r) => r,
+                None => infer_rate(&t.times).map_err(|e| {
+                    Error::format(FORMAT, end, format!("topic {}: {e}", t.topic))
+                })?,
+            };
+            crate::log::check_rate(r)
+                .map_err(|e| Error::format(FORMAT, end, format!("topic {}: {e}", t.topic)))?;
+            let t0 = t.start.or(t.times.first().copied()).unwrap_or(0);
+            check_grid(&t.times, t0, r).map_err(|e| {
+                Error::format(FORMAT, end, format!("topic {}: {e}", t.topic))
+            })?;
+            for (what, prev, this) in [
+                ("sample rate", rate.as_ref().map(|(v, s)| (v.to_bits(), s)), r.to_bits()),
+                ("start time", start.as_ref().map(|(v, s)| (*v, s)), t0),
+                ("sample count", n.as_ref().map(|(v, s)| (*v as u64, s)), m as u64),
+            ] {
+                if let Some((p, other)) = prev
+                    && p != this
+                {
+                    return Err(Error::format(
+                        FORMAT,
+                        end,
+                        format!("topic {} and topic {other} differ in {what}", t.topic),
+                    ));
+                }
+            }
+            rate.get_or_insert((r, t.topic.clone()));
+            start.get_or_insert((t0, t.topic.clone()));
+            n.get_or_insert((m, t.topic.clone()));
+            let TopicRead {
+                names,
+                units,
+                columns,
+                indices,
+                ..
+            } = t;
+            let k = names.len();
+            let idx = indices.unwrap_or_else(|| {
+                let base = if any_indexed { usize::MAX / 2 } else { 0 } + next_free;
+                (base..base + k).collect()
+            });
+            next_free += k;
+            for ((name, unit), (col, i)) in names.into_iter().zip(units).zip(columns.into_iter().zip(idx)) {
+                placed.push((i, Channel::new(name, unit, col)));
+            }
+        }
+        placed.sort_by_key(|(i, _)| *i);
+        let (r, _) = rate.unwrap_or((1.0, String::new()));
+        let (t0, _) = start.unwrap_or((0, String::new()));
+        let mut log = Log::new(r, t0, placed.into_iter().map(|(_, c)| c).collect())?;
+        log.metadata = self.metadata.unwrap_or_default();
+        Ok(log)
+    }
+}
+
+/// Rate [Hz] from log times [ns]: the nominal rate of the least-squares fit (as for CSV).
+fn infer_rate(times: &[u64]) -> std::result::Result<f64, String> {
+    if times.len() < 2 {
+        return Err("cannot infer a sample rate from fewer than two messages".into());
+    }
+    if let Some(i) = (1..times.len()).find(|&i| times[i] < times[i - 1]) {
+        return Err(format!("message {i} has a log time before the previous message's"));
+    }
+    if times[times.len() - 1] == times[0] {
+        return Err("log times do not advance".into());
+    }
+    let rel: Vec<f64> = times.iter().map(|&t| (t - times[0]) as f64 * 1e-9).collect();
+    crate::log::nominal_rate(&rel).ok_or_else(|| "cannot infer a sample rate".to_string())
+}
+
+/// Every time within half a period of the uniform grid from `t0` at `rate`.
+fn check_grid(times: &[u64], t0: u64, rate: f64) -> std::result::Result<(), String> {
+    let half = 0.5e9 / rate;
+    for (i, &t) in times.iter().enumerate() {
+        let expected = t0 as f64 + (i as f64 * 1e9 / rate).round();
+        if (t as f64 - expected).abs() > half {
+            return Err(format!(
+                "message {i} has log time {t} ns, more than half a period from the uniform \
+                 grid ({expected} ns at {rate} Hz)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Reads the records of one chunk record (`record`: opcode, length and body, as in the
+/// file), validating the chunk CRC before any record is used and bounding every allocation by
+/// `limit` bytes.
+fn read_chunk(record: &[u8], limit: usize, here: u64, state: &mut State) -> Result<()> {
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_skip_start_magic(true)
+            .with_skip_end_magic(true)
+            .with_validate_chunk_crcs(true)
+            .with_prevalidate_chunk_crcs(true)
+            .with_record_length_limit(limit),
+    );
+    let mut fed = 0usize;
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(record.len() - fed);
+                reader.insert(n).copy_from_slice(&record[fed..fed + n]);
+                reader.notify_read(n); // 0 at the end: EOF
+                fed += n;
+            }
+            Ok(LinearReadEvent::Record { data, opcode }) => {
+                let rec = mcap::parse_record(opcode, data)
+                    .map_err(|e| mcap_err(here, format_args!("chunk: record 0x{opcode:02X}"), e))?;
+                state.record(rec, here, true)?;
+            }
+            Err(e) => return Err(mcap_err(here, "chunk", e)),
+        }
+    }
+    Ok(())
+}
+
+/// Largest uncompressed chunk accepted [bytes]. Writers target about 1 MiB.
+const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
+/// Rejects a chunk header whose uncompressed size cannot be right, before the chunk reader
+/// allocates that size: mcap 0.26's `ChunkReader` reserves `uncompressed_size` bytes up front,
+/// so a corrupted size aborts the process on allocation failure (this reader reads chunks
+/// through [`read_chunk`] with a record-length limit, and checks the size first). No zstd frame expands more
+/// than 32768:1 (a 128 KiB RLE block from 4 bytes), lz4 far less; an uncompressed chunk is
+/// its own size.
+fn check_chunk_sizes(header: &mcap::records::ChunkHeader, offset: u64) -> Result<()> {
+    let (c, u) = (header.compressed_size, header.uncompressed_size);
+    let ok = if header.compression.is_empty() {
+        u == c
+    } else {
+        u <= c.saturating_mul(32_768).saturating_add(4096) && u <= MAX_CHUNK_BYTES
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::format(
+            FORMAT,
+            offset,
+            format!(
+                "chunk declares {u} uncompressed bytes for {c} {} bytes: corrupt chunk header",
+                if header.compression.is_empty() { "uncompressed" } else { &header.compression }
+            ),
+        ))
+    }
+}
+
+/// Reads an MCAP file held in memory (see the module docs).
+pub fn read_mcap_bytes(bytes: &[u8]) -> Result<Log> {
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_emit_chunks(true)
+            .with_validate_data_section_crc(true)
+            .with_validate_summary_section_crc(true)
+            .with_record_length_limit(bytes.len()),
+    );
+    let mut state = State::default();
+    let mut fed = 0usize;
+    // Byte offset of the next record: the reader yields records in file order, each framed
+    // as opcode (1) + length (8) + body.
+    let mut offset = mcap::MAGIC.len() as u64;
+    if bytes.len() < mcap::MAGIC.len() || &bytes[..mcap::MAGIC.len()] != mcap::MAGIC {
+        return Err(Error::format(FORMAT, 0, "not an MCAP file: bad or missing magic"));
+    }
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(bytes.len() - fed);
+                if n == 0 {
+                    return Err(Error::format(
+                        FORMAT,
+                        offset,
+                        format!(
+                            "truncated: the file ends at byte {} inside or before the record \
+                             at this offset (no footer and closing magic)",
+                            bytes.len()
+                        ),
+                    ));
+                }
+                reader.insert(n).copy_from_slice(&bytes[fed..fed + n]);
+                reader.notify_read(n);
+                fed += n;
+            }
+            Ok(LinearReadEvent::Record { data, opcode }) => {
+                let rec = mcap::parse_record(opcode, data)
+                    .map_err(|e| mcap_err(offset, format_args!("record 0x{opcode:02X}"), e))?;
+                let here = offset;
+                offset += 9 + data.len() as u64;
+                match rec {
+                    Record::Chunk { header, .. } => {
+                        check_chunk_sizes(&header, here)?;
+                        let start = usize::try_from(here).unwrap_or(usize::MAX);
+                        let end = start.saturating_add(9 + data.len());
+                        let record = bytes.get(start..end).ok_or_else(|| {
+                            Error::format(FORMAT, here, "chunk record outside the file")
+                        })?;
+                        let limit = usize::try_from(header.uncompressed_size)
+                            .unwrap_or(usize::MAX)
+                            .max(record.len());
+                        read_chunk(record, limit, here, &mut state)?;
+                    }
+                    other => state.record(other, here, false)?,
+                }
+            }
+            Err(e) => return Err(mcap_err(offset, "record", e)),
+        }
+    }
+    if !state.seen_footer {
+        return Err(Error::format(FORMAT, offset, "truncated: no footer record"));
+    }
+    state.finish(offset)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn demo() -> Log {
+        let n = 50;
+        let mut log = Log::new(
+            1600.0,
+            1_700_000_000_000_000_000,
+            vec![
+                Channel::new("a_x", "m/s^2", (0..n).map(|i| (i as f64 * 0.37).sin()).collect()),
+                Channel::new("truth/N_f", "N", (0..n).map(|i| 800.0 + i as f64 / 3.0).collect()),
+                Channel::new("fork \"q\"", "m", (0..n).map(|i| -(i as f64) * 1e-300).collect()),
+                Channel::new("truth/N_r", "N", (0..n).map(|i| 1e20 / (i as f64 + 1.0)).collect()),
+            ],
+        )
+        .unwrap();
+        log.metadata
+            .insert(crate::CONFIG_KEY.into(), "a = 1\n[b]\nc = \"x\"\n".into());
+        log
+    }
+
+    #[test]
+    fn round_trip_every_compression_is_bit_exact_and_keeps_order() {
+        let log = demo();
+        for compression in [McapCompression::Zstd, McapCompression::Lz4, McapCompression::None] {
+            let opts = McapOptions {
+                compression,
+                ..McapOptions::default()
+            };
+            let back = read_mcap_bytes(&to_mcap_bytes(&log, &opts).unwrap()).unwrap();
+            assert_eq!(back, log, "{compression:?}");
+            for (a, b) in back.channels().iter().zip(log.channels()) {
+                assert!(a.samples.iter().zip(&b.samples).all(|(x, y)| x.to_bits() == y.to_bits()));
+            }
+        }
+    }
+
+    #[test]
+    fn same_log_same_bytes() {
+        let a = to_mcap_bytes(&demo(), &McapOptions::default()).unwrap();
+        let b = to_mcap_bytes(&demo(), &McapOptions::default()).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn topics_and_messages_as_documented() {
+        let bytes = to_mcap_bytes(&demo(), &McapOptions::default()).unwrap();
+        let mut topics = BTreeMap::new();
+        let mut first = BTreeMap::new();
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            *topics.entry(m.channel.topic.clone()).or_insert(0) += 1;
+            assert_eq!(m.channel.message_encoding, "json");
+            let s = m.channel.schema.as_ref().unwrap();
+            assert_eq!(s.encoding, "jsonschema");
+            first
+                .entry(m.channel.topic.clone())
+                .or_insert_with(|| (m.log_time, String::from_utf8(m.data.to_vec()).unwrap()));
+        }
+        assert_eq!(topics, BTreeMap::from([("/log".to_string(), 50), ("/truth".to_string(), 50)]));
+        let (t, msg) = &first["/truth"];
+        assert_eq!(*t, 1_700_000_000_000_000_000);
+        assert_eq!(msg, r#"{"N_f":800.0,"N_r":1e+20}"#);
+    }
+
+    #[test]
+    fn empty_channels_round_trip() {
+        let log = Log::new(100.0, 0, vec![Channel::new("x", "m", vec![])]).unwrap();
+        let back = read_mcap_bytes(&to_mcap_bytes(&log, &McapOptions::default()).unwrap()).unwrap();
+        assert_eq!(back, log);
+    }
+
+    #[test]
+    fn truncation_anywhere_is_an_error_with_an_offset_never_a_panic() {
+        let bytes = to_mcap_bytes(&demo(), &McapOptions::default()).unwrap();
+        let step = (bytes.len() / 300).max(1);
+        for cut in (0..bytes.len()).step_by(step).chain(bytes.len() - 8..bytes.len()) {
+            let e = read_mcap_bytes(&bytes[..cut]).unwrap_err();
+            let off = e.offset().unwrap_or_else(|| panic!("{cut}: {e}"));
+            assert!(off <= cut as u64, "cut {cut}: offset {off}: {e}");
+        }
+    }
+
+    #[test]
+    fn corrupted_bytes_are_errors_never_panics() {
+        let log = demo();
+        let bytes = to_mcap_bytes(&log, &McapOptions::default()).unwrap();
+        let step = (bytes.len() / 400).max(1);
+        let mut detected = 0;
+        let mut total = 0;
+        for i in (8..bytes.len()).step_by(step) {
+            let mut b = bytes.clone();
+            b[i] ^= 0x5A;
+            total += 1;
+            match read_mcap_bytes(&b) {
+                Err(e) => {
+                    assert!(e.offset().is_some() || matches!(e, Error::InvalidLog(_)), "{e}");
+                    detected += 1;
+                }
+                // A flip in a part the log does not use (an index, statistics) may go
+                // unnoticed, but must never change the log.
+                Ok(back) => assert_eq!(back, log, "flip at {i} changed the log silently"),
+            }
+        }
+        assert!(detected * 2 > total, "{detected} of {total}");
+    }
+
+    #[test]
+    fn not_mcap_and_bad_messages() {
+        assert_eq!(read_mcap_bytes(b"SST\x03abcd").unwrap_err().offset(), Some(0));
+        // A message whose field is not a number.
+        let mut buf = Cursor::new(Vec::new());
+        {
+            let mut w = mcap::Writer::new(&mut buf).unwrap();
+            let s = w.add_schema("x", "jsonschema", b"{}").unwrap();
+            let c = w.add_channel(s, "/imu", "json", &BTreeMap::new()).unwrap();
+            for (i, body) in [r#"{"ax":1.0}"#, r#"{"ax":"oops"}"#].iter().enumerate() {
+                let h = MessageHeader {
+                    channel_id: c,
+                    sequence: i as u32,
+                    log_time: i as u64 * 1_000_000,
+                    publish_time: 0,
+                };
+                w.write_to_known_channel(&h, body.as_bytes()).unwrap();
+            }
+            w.finish().unwrap();
+        }
+        let e = read_mcap_bytes(buf.get_ref()).unwrap_err();
+        let s = e.to_string();
+        assert!(s.contains("message 1 on topic /imu"), "{s}");
+        assert!(e.offset().is_some());
+    }
+
+    fn foreign(times: &[u64]) -> Vec<u8> {
+        let mut buf = Cursor::new(Vec::new());
+        {
+            let mut w = mcap::Writer::new(&mut buf).unwrap();
+            let s = w.add_schema("imu", "jsonschema", b"{}").unwrap();
+            let c = w.add_channel(s, "/imu", "json", &BTreeMap::new()).unwrap();
+            let c2 = w.add_channel(0, "/camera", "cdr", &BTreeMap::new()).unwrap();
+            for (i, &t) in times.iter().enumerate() {
+                let body = format!(r#"{{"ax":{i}.5,"label":"x","nested":{{"y":1}},"az":-9.81}}"#);
+                let h = MessageHeader {
+                    channel_id: c,
+                    sequence: i as u32,
+                    log_time: t,
+                    publish_time: t,
+                };
+                w.write_to_known_channel(&h, body.as_bytes()).unwrap();
+                let h2 = MessageHeader { channel_id: c2, ..h };
+                w.write_to_known_channel(&h2, &[1, 2, 3]).unwrap();
+            }
+            w.finish().unwrap();
+        }
+        buf.into_inner()
+    }
+
+    #[test]
+    fn foreign_json_topics_are_read_with_inferred_rate() {
+        // 100 Hz with +-2 ms jitter (within half a period of 5 ms).
+        let times: Vec<u64> = (0..20u64)
+            .map(|i| 5_000_000_000 + i * 10_000_000 + if i % 2 == 1 { 2_000_000 } else { 0 })
+            .collect();
+        let log = read_mcap_bytes(&foreign(&times)).unwrap();
+        let names: Vec<&str> = log.channels().iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["imu/ax", "imu/az"]); // serde_json map order: sorted keys
+        assert_eq!(log.sample_rate_hz(), 100.0);
+        assert_eq!(log.start_time_ns(), 5_000_000_000);
+        assert_eq!(log.samples("imu/ax").unwrap()[3], 3.5);
+        assert!(log.metadata.is_empty());
+    }
+
+    #[test]
+    fn foreign_times_off_the_grid_are_an_error() {
+        let mut times: Vec<u64> = (0..20u64).map(|i| i * 10_000_000).collect();
+        times[7] += 6_000_000;
+        let e = read_mcap_bytes(&foreign(&times)).unwrap_err();
+        assert!(e.to_string().contains("message 7"), "{e}");
+    }
+}
