@@ -24,7 +24,9 @@ where
         let mut w = BufWriter::new(file);
         fill(&mut w)?;
         w.flush().map_err(|e| Error::io(&tmp, e))?;
-        let file = w.into_inner().map_err(|e| Error::io(&tmp, e.into_error()))?;
+        let file = w
+            .into_inner()
+            .map_err(|e| Error::io(&tmp, e.into_error()))?;
         file.sync_all().map_err(|e| Error::io(&tmp, e))?;
         drop(file);
         fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
@@ -37,9 +39,9 @@ where
 }
 
 fn temp_path(path: &Path) -> Result<PathBuf> {
-    let name = path.file_name().ok_or_else(|| {
-        Error::InvalidConfig(format!("{} is not a file path", path.display()))
-    })?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::InvalidConfig(format!("{} is not a file path", path.display())))?;
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
@@ -62,7 +64,8 @@ mod tests {
         let p = scratch("a.txt");
         fs::write(&p, b"old").unwrap();
         write_atomic(&p, |w| {
-            w.write_all(b"new").map_err(|e| Error::io(Path::new("x"), e))
+            w.write_all(b"new")
+                .map_err(|e| Error::io(Path::new("x"), e))
         })
         .unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"new");

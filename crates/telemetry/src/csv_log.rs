@@ -26,7 +26,7 @@
 //!
 //! # Writing
 //!
-//! [`write_csv`] writes `time [s]` and then each channel as `name [unit]` (or `name` when
+//! [`write_csv`] writes `time \[s\]` and then each channel as `name [unit]` (or `name` when
 //! the unit is empty), with every number as the shortest decimal that reads back to the same
 //! `f64` (Rust's `{:?}` formatting). Reading that file with [`CsvConfig::default`] gives
 //! back the channels, units and samples bit for bit, and the sample rate exactly when it has
@@ -96,14 +96,14 @@ pub struct CsvConfig {
     /// Field delimiter, one ASCII character (default `,`).
     #[serde(default = "comma")]
     pub delimiter: char,
-    /// Time column (seconds times `time_scale`). Default: `time [s]` unless
+    /// Time column (seconds times `time_scale`). Default: `time \[s\]` unless
     /// `sample_rate_hz` is given; giving both is an error.
     #[serde(default)]
     pub time_column: Option<String>,
     /// Seconds per unit of the time column (default 1; 0.001 for milliseconds).
     #[serde(default = "one")]
     pub time_scale: f64,
-    /// Sample rate [Hz] of a file without a time column (default: none).
+    /// Sample rate \[Hz\] of a file without a time column (default: none).
     #[serde(default)]
     pub sample_rate_hz: Option<f64>,
     /// The channels to read (default: every column but the time column).
@@ -112,7 +112,7 @@ pub struct CsvConfig {
 }
 
 impl Default for CsvConfig {
-    /// The layout [`write_csv`] writes: `,`, a `time [s]` column, every other column a channel.
+    /// The layout [`write_csv`] writes: `,`, a `time \[s\]` column, every other column a channel.
     fn default() -> Self {
         Self {
             delimiter: ',',
@@ -213,9 +213,7 @@ fn table_err(line: u64, column: Option<&str>, offset: u64, reason: impl Into<Str
 }
 
 fn csv_err(e: csv::Error) -> Error {
-    let (line, offset) = e
-        .position()
-        .map_or((0, 0), |p| (p.line(), p.byte()));
+    let (line, offset) = e.position().map_or((0, 0), |p| (p.line(), p.byte()));
     match e.into_kind() {
         csv::ErrorKind::UnequalLengths {
             expected_len, len, ..
@@ -272,7 +270,12 @@ pub fn read_csv<R: Read>(reader: R, config: &CsvConfig) -> Result<Log> {
             }
         }
         if map.is_empty() {
-            return Err(table_err(1, None, 0, "no data column besides the time column"));
+            return Err(table_err(
+                1,
+                None,
+                0,
+                "no data column besides the time column",
+            ));
         }
     } else {
         for c in &config.channels {
@@ -296,7 +299,12 @@ pub fn read_csv<R: Read>(reader: R, config: &CsvConfig) -> Result<Log> {
             .parse()
             .map_err(|_| table_err(line, col, offset, format!("not a number: {s:?}")))?;
         if !v.is_finite() {
-            return Err(table_err(line, col, offset, format!("non-finite value {s:?}")));
+            return Err(table_err(
+                line,
+                col,
+                offset,
+                format!("non-finite value {s:?}"),
+            ));
         }
         Ok(v)
     };
@@ -333,7 +341,7 @@ pub fn read_csv<R: Read>(reader: R, config: &CsvConfig) -> Result<Log> {
     Log::new(rate, start_ns, channels)
 }
 
-/// Rate and start time [ns] from a time column [s]; see the module docs.
+/// Rate and start time \[ns\] from a time column \[s\]; see the module docs.
 fn time_grid(times: &[f64], pos: &[(u64, u64)], col: &str) -> Result<(f64, u64)> {
     let n = times.len();
     let at = |i: usize, reason: String| table_err(pos[i].0, Some(col), pos[i].1, reason);
@@ -350,7 +358,11 @@ fn time_grid(times: &[f64], pos: &[(u64, u64)], col: &str) -> Result<(f64, u64)>
         if times[i] <= times[i - 1] {
             return Err(at(
                 i,
-                format!("time {} s does not increase (previous {} s)", times[i], times[i - 1]),
+                format!(
+                    "time {} s does not increase (previous {} s)",
+                    times[i],
+                    times[i - 1]
+                ),
             ));
         }
     }
@@ -359,8 +371,12 @@ fn time_grid(times: &[f64], pos: &[(u64, u64)], col: &str) -> Result<(f64, u64)>
         return Err(at(0, format!("negative start time {t0} s")));
     }
     let rel: Vec<f64> = times.iter().map(|t| t - t0).collect();
-    let rate = nominal_rate(&rel)
-        .ok_or_else(|| at(n - 1, "cannot infer a sample rate from the time column".into()))?;
+    let rate = nominal_rate(&rel).ok_or_else(|| {
+        at(
+            n - 1,
+            "cannot infer a sample rate from the time column".into(),
+        )
+    })?;
     check_rate(rate)?;
     let half = 0.5 / rate;
     for (i, t) in times.iter().enumerate() {
@@ -408,7 +424,8 @@ pub fn write_csv<W: Write>(log: &Log, writer: W) -> Result<()> {
         if c.unit.is_empty() {
             w.write_field(&c.name).map_err(io)?;
         } else {
-            w.write_field(format!("{} [{}]", c.name, c.unit)).map_err(io)?;
+            w.write_field(format!("{} [{}]", c.name, c.unit))
+                .map_err(io)?;
         }
     }
     w.write_record(None::<&[u8]>).map_err(io)?;
@@ -463,8 +480,16 @@ mod tests {
             0,
             vec![
                 Channel::new("a", "m", (0..n).map(|i| (i as f64 * 0.1).sin()).collect()),
-                Channel::new("b, odd \"name\"", "", (0..n).map(|i| 1e-300 * i as f64).collect()),
-                Channel::new("c", "N", (0..n).map(|i| -1e300 / (i as f64 + 1.0)).collect()),
+                Channel::new(
+                    "b, odd \"name\"",
+                    "",
+                    (0..n).map(|i| 1e-300 * i as f64).collect(),
+                ),
+                Channel::new(
+                    "c",
+                    "N",
+                    (0..n).map(|i| -1e300 / (i as f64 + 1.0)).collect(),
+                ),
             ],
         )
         .unwrap();
@@ -517,7 +542,10 @@ mod tests {
             column = "Fork"
         "#);
         let e = read_csv_bytes(b"time [s],Shock\n0,1\n", &c).unwrap_err();
-        assert!(matches!(&e, Error::Table { line: 1, column: Some(c), .. } if c == "Fork"), "{e}");
+        assert!(
+            matches!(&e, Error::Table { line: 1, column: Some(c), .. } if c == "Fork"),
+            "{e}"
+        );
         assert!(e.to_string().contains("time [s], Shock"), "{e}");
         let e = read_csv_bytes(b"t,x\n0,1\n", &CsvConfig::default()).unwrap_err();
         assert!(e.to_string().contains("\"time [s]\""), "{e}");
@@ -527,7 +555,12 @@ mod tests {
     fn nan_non_number_and_empty_cells_name_row_and_column() {
         let cases: [(&[u8], u64, &str, &str); 5] = [
             (b"time [s],fork\n0,1\n0.001,NaN\n", 3, "fork", "non-finite"),
-            (b"time [s],fork\n0,1\n0.001,2\n0.002,abc\n", 4, "fork", "not a number: \"abc\""),
+            (
+                b"time [s],fork\n0,1\n0.001,2\n0.002,abc\n",
+                4,
+                "fork",
+                "not a number: \"abc\"",
+            ),
             (b"time [s],fork\n0,1\n0.001,inf\n", 3, "fork", "non-finite"),
             (b"time [s],fork\n0,1\n0.001,\n", 3, "fork", "empty cell"),
             (b"time [s],fork\n0,1\nx,2\n", 3, "time [s]", "not a number"),
@@ -557,8 +590,7 @@ mod tests {
 
     #[test]
     fn ragged_row_is_an_error_with_its_line() {
-        let e = read_csv_bytes(b"time [s],a,b\n0,1,2\n0.1,1\n", &CsvConfig::default())
-            .unwrap_err();
+        let e = read_csv_bytes(b"time [s],a,b\n0,1,2\n0.1,1\n", &CsvConfig::default()).unwrap_err();
         assert!(matches!(e, Error::Table { line: 3, .. }), "{e}");
     }
 
@@ -594,7 +626,11 @@ mod tests {
 
     #[test]
     fn config_checks() {
-        assert!(cfg("time_column = \"t\"\nsample_rate_hz = 10.0").check().is_err());
+        assert!(
+            cfg("time_column = \"t\"\nsample_rate_hz = 10.0")
+                .check()
+                .is_err()
+        );
         assert!(cfg("sample_rate_hz = 0.0").check().is_err());
         assert!(cfg("time_scale = -1.0").check().is_err());
         assert!(cfg("delimiter = \"é\"").check().is_err());
@@ -607,9 +643,18 @@ mod tests {
             column = "y"
         "#;
         assert!(cfg(dup).check().is_err());
-        assert!(cfg("[[channels]]\nname = \"a\"\ncolumn = \"x\"\nscale = 0.0").check().is_err());
+        assert!(
+            cfg("[[channels]]\nname = \"a\"\ncolumn = \"x\"\nscale = 0.0")
+                .check()
+                .is_err()
+        );
         assert!(toml::from_str::<CsvConfig>("bogus = 1").is_err());
-        assert!(toml::from_str::<CsvConfig>("[[channels]]\nname = \"a\"\ncolumn = \"x\"\nunits = \"m\"").is_err());
+        assert!(
+            toml::from_str::<CsvConfig>(
+                "[[channels]]\nname = \"a\"\ncolumn = \"x\"\nunits = \"m\""
+            )
+            .is_err()
+        );
     }
 
     proptest! {

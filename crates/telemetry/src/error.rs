@@ -32,7 +32,11 @@ pub enum Error {
         reason: String,
     },
     /// A text table (CSV log, leverage-ratio table) has a bad cell, row or header.
-    #[error("{}: {format} line {line}{} (byte {offset}): {reason}", FileName(file), ColumnName(column))]
+    #[error(
+        "{}: {format} line {line}{} (byte {offset}): {reason}",
+        FileName(file),
+        ColumnName(column)
+    )]
     Table {
         /// The file, when the text came from one.
         file: Option<PathBuf>,

@@ -2,7 +2,7 @@
 //!
 //! Domain crates compute on plain in-memory signals; reading and writing files belongs here
 //! (issue 3, `telemetry`). Every reader returns a [`Log`]: named channels with units, one
-//! sample rate $f_s$ [Hz] (sample $i$ at $t_0 + i/f_s$), a start time $t_0$ and key/value
+//! sample rate $f_s$ \[Hz\] (sample $i$ at $t_0 + i/f_s$), a start time $t_0$ and key/value
 //! metadata (such as [`CONFIG_KEY`], the experiment's TOML).
 //!
 //! | module | format | read | write |

@@ -5,7 +5,7 @@
 //!
 //! - at least one channel; names non-empty and unique;
 //! - every channel has the same number of samples $n$; sample $i$ is at time
-//!   $t_i = t_0 + i / f_s$ with the sample rate $f_s$ [Hz] finite and $> 0$;
+//!   $t_i = t_0 + i / f_s$ with the sample rate $f_s$ \[Hz\] finite and $> 0$;
 //! - every sample is finite (a gap or a NaN is the reader's error to report, naming the row,
 //!   or the caller's to repair before building the log).
 //!
@@ -66,7 +66,7 @@ impl Channel {
     }
 }
 
-/// A uniformly sampled log: channels, sample rate [Hz], start time and metadata.
+/// A uniformly sampled log: channels, sample rate \[Hz\], start time and metadata.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Log {
     channels: Vec<Channel>,
@@ -81,7 +81,7 @@ pub struct Log {
 pub const CONFIG_KEY: &str = "config.toml";
 
 impl Log {
-    /// A log from its sample rate [Hz], start time [ns since the Unix epoch; 0 for simulated
+    /// A log from its sample rate \[Hz\], start time [ns since the Unix epoch; 0 for simulated
     /// logs] and channels, with empty metadata. Checks the rules of the module docs.
     pub fn new(sample_rate_hz: f64, start_time_ns: u64, channels: Vec<Channel>) -> Result<Self> {
         check_rate(sample_rate_hz)?;
@@ -167,7 +167,7 @@ impl Log {
             })
     }
 
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub fn sample_rate_hz(&self) -> f64 {
         self.sample_rate_hz
     }
@@ -187,12 +187,12 @@ impl Log {
         self.len() == 0
     }
 
-    /// Time of sample `i` relative to the start, $i / f_s$ [s].
+    /// Time of sample `i` relative to the start, $i / f_s$ \[s\].
     pub fn time_s(&self, i: usize) -> f64 {
         i as f64 / self.sample_rate_hz
     }
 
-    /// Duration $n / f_s$ [s]: the number of sample periods the log covers.
+    /// Duration $n / f_s$ \[s\]: the number of sample periods the log covers.
     pub fn duration_s(&self) -> f64 {
         self.len() as f64 / self.sample_rate_hz
     }
@@ -221,7 +221,7 @@ impl Log {
     }
 }
 
-/// Sample rate [Hz] of a uniformly sampled time column, from times $t_i$ [s] relative to the
+/// Sample rate \[Hz\] of a uniformly sampled time column, from times $t_i$ \[s\] relative to the
 /// first sample (at least two, increasing).
 ///
 /// The least-squares slope $\hat T$ of $t_i$ against $i$ (with intercept) has standard error
@@ -252,11 +252,17 @@ pub(crate) fn nominal_rate(rel_times_s: &[f64]) -> Option<f64> {
         .enumerate()
         .map(|(i, t)| (t - tbar - period * (i as f64 - ibar)).powi(2))
         .sum();
-    let sigma = if n > 2 { (ss / (nf - 2.0)).sqrt() / sxx.sqrt() } else { 0.0 };
+    let sigma = if n > 2 {
+        (ss / (nf - 2.0)).sqrt() / sxx.sqrt()
+    } else {
+        0.0
+    };
     let tol = (2.0 * sigma / period).max(1e-12);
     let estimate = 1.0 / period;
     for digits in 1..=15usize {
-        let c: f64 = format!("{:.*e}", digits - 1, estimate).parse().unwrap_or(0.0);
+        let c: f64 = format!("{:.*e}", digits - 1, estimate)
+            .parse()
+            .unwrap_or(0.0);
         if c > 0.0 && ((c - estimate) / estimate).abs() <= tol {
             return Some(c);
         }
@@ -327,7 +333,10 @@ mod tests {
     fn missing_channel_lists_available() {
         let log = Log::new(100.0, 0, vec![ch("a", 1), ch("b", 1)]).unwrap();
         let e = log.samples("c").unwrap_err();
-        assert_eq!(e.to_string(), "no channel \"c\" in the log (channels: a, b)");
+        assert_eq!(
+            e.to_string(),
+            "no channel \"c\" in the log (channels: a, b)"
+        );
     }
 
     #[test]
@@ -336,13 +345,15 @@ mod tests {
         let t: Vec<f64> = (0..16000).map(|i| i as f64 / 1600.0).collect();
         assert_eq!(nominal_rate(&t), Some(1600.0));
         // A rate with many digits is kept to 1e-12 relative.
-        let r = 1234.567_890_123;
+        let r = 1_234.567_890_123;
         let t: Vec<f64> = (0..5000).map(|i| i as f64 / r).collect();
         let got = nominal_rate(&t).unwrap();
         assert!((got / r - 1.0).abs() < 1e-12, "{got}");
         // Alternating +-1 ms jitter on a 100 Hz grid: the estimate is off by 0.1 %, within
         // two standard errors, so 100 Hz.
-        let t: Vec<f64> = (0..20).map(|i| i as f64 * 0.01 + if i % 2 == 1 { 0.002 } else { 0.0 }).collect();
+        let t: Vec<f64> = (0..20)
+            .map(|i| i as f64 * 0.01 + if i % 2 == 1 { 0.002 } else { 0.0 })
+            .collect();
         assert_eq!(nominal_rate(&t), Some(100.0));
         assert_eq!(nominal_rate(&[0.0, 0.0]), None);
         assert_eq!(nominal_rate(&[0.0]), None);
@@ -353,7 +364,12 @@ mod tests {
         let log = Log::new(
             10.0,
             5,
-            vec![ch("x", 1), ch("truth/N_f", 1), ch("y", 1), ch("truth/N_r", 1)],
+            vec![
+                ch("x", 1),
+                ch("truth/N_f", 1),
+                ch("y", 1),
+                ch("truth/N_r", 1),
+            ],
         )
         .unwrap();
         assert_eq!(log.groups(), vec![None, Some("truth")]);

@@ -13,7 +13,7 @@
 //!   ...) on `/truth`, and Foxglove plots `/truth.N_f`.
 //! - **Messages.** Sample $i$ of a topic is one JSON object `{"field": value, ...}` (the
 //!   shortest decimal that reads back to the same `f64`), message encoding `json`, with
-//!   `log_time = publish_time = t_0 + round(i \cdot 10^9 / f_s)` [ns] and `sequence = i`.
+//!   `log_time = publish_time = t_0 + round(i \cdot 10^9 / f_s)` \[ns\] and `sequence = i`.
 //!   Topics are interleaved sample by sample, so chunks are in time order.
 //! - **Schemas.** One `jsonschema` schema per topic: an object whose properties are the
 //!   fields, type `number`, with the unit as description.
@@ -97,7 +97,7 @@ pub enum McapCompression {
 pub struct McapOptions {
     /// Chunk compression (default zstd).
     pub compression: McapCompression,
-    /// Target uncompressed chunk size [bytes] (default 1 MiB).
+    /// Target uncompressed chunk size \[bytes\] (default 1 MiB).
     pub chunk_size: u64,
     /// Topic of the ungrouped channels (default `/log`).
     pub topic: String,
@@ -138,8 +138,7 @@ fn plan(log: &Log, options: &McapOptions) -> Result<Vec<TopicPlan>> {
         let key = serde_json::to_vec(c.field()).map_err(json_err)?;
         match plans.iter_mut().find(|p| p.topic == topic) {
             Some(p) => {
-                if p
-                    .indices
+                if p.indices
                     .iter()
                     .any(|&j| log.channels()[j].field() == c.field())
                 {
@@ -210,19 +209,43 @@ pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) 
     for p in &plans {
         let schema = schema_json(log, p)?;
         let schema_id = w
-            .add_schema(&format!("telemetry{}", p.topic.replace('/', ".")), "jsonschema", &schema)
+            .add_schema(
+                &format!("telemetry{}", p.topic.replace('/', ".")),
+                "jsonschema",
+                &schema,
+            )
             .map_err(wrap)?;
-        let names: Vec<&str> = p.indices.iter().map(|&i| log.channels()[i].name.as_str()).collect();
-        let units: Vec<&str> = p.indices.iter().map(|&i| log.channels()[i].unit.as_str()).collect();
+        let names: Vec<&str> = p
+            .indices
+            .iter()
+            .map(|&i| log.channels()[i].name.as_str())
+            .collect();
+        let units: Vec<&str> = p
+            .indices
+            .iter()
+            .map(|&i| log.channels()[i].unit.as_str())
+            .collect();
         let meta = BTreeMap::from([
             (KEY_RATE.to_string(), format!("{:?}", log.sample_rate_hz())),
             (KEY_START.to_string(), log.start_time_ns().to_string()),
             (KEY_SAMPLES.to_string(), log.len().to_string()),
-            (KEY_NAMES.to_string(), serde_json::to_string(&names).map_err(json_err)?),
-            (KEY_UNITS.to_string(), serde_json::to_string(&units).map_err(json_err)?),
-            (KEY_INDICES.to_string(), serde_json::to_string(&p.indices).map_err(json_err)?),
+            (
+                KEY_NAMES.to_string(),
+                serde_json::to_string(&names).map_err(json_err)?,
+            ),
+            (
+                KEY_UNITS.to_string(),
+                serde_json::to_string(&units).map_err(json_err)?,
+            ),
+            (
+                KEY_INDICES.to_string(),
+                serde_json::to_string(&p.indices).map_err(json_err)?,
+            ),
         ]);
-        ids.push(w.add_channel(schema_id, &p.topic, "json", &meta).map_err(wrap)?);
+        ids.push(
+            w.add_channel(schema_id, &p.topic, "json", &meta)
+                .map_err(wrap)?,
+        );
     }
     w.write_metadata(&Metadata {
         name: METADATA_NAME.to_string(),
@@ -243,7 +266,8 @@ pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) 
                 }
                 buf.extend_from_slice(key);
                 buf.push(b':');
-                serde_json::to_writer(&mut buf, &log.channels()[ci].samples[i]).map_err(json_err)?;
+                serde_json::to_writer(&mut buf, &log.channels()[ci].samples[i])
+                    .map_err(json_err)?;
             }
             buf.push(b'}');
             w.write_to_known_channel(
@@ -352,23 +376,22 @@ impl TopicRead {
         let rate: Option<f64> = parse_meta(meta, KEY_RATE, offset, &topic)?;
         let start: Option<u64> = parse_meta(meta, KEY_START, offset, &topic)?;
         let samples: Option<usize> = parse_meta(meta, KEY_SAMPLES, offset, &topic)?;
-        let bad = |what: &str| {
-            Error::format(
-                FORMAT,
-                offset,
-                format!("channel {topic}: metadata {what}"),
-            )
-        };
+        let bad =
+            |what: &str| Error::format(FORMAT, offset, format!("channel {topic}: metadata {what}"));
         let (names, units, discover) = match names {
             Some(n) => {
                 let u = units.unwrap_or_else(|| vec![String::new(); n.len()]);
                 if u.len() != n.len() {
-                    return Err(bad("telemetry.units does not match telemetry.names in length"));
+                    return Err(bad(
+                        "telemetry.units does not match telemetry.names in length",
+                    ));
                 }
                 if let Some(ix) = &indices
                     && ix.len() != n.len()
                 {
-                    return Err(bad("telemetry.indices does not match telemetry.names in length"));
+                    return Err(bad(
+                        "telemetry.indices does not match telemetry.names in length",
+                    ));
                 }
                 (n, u, false)
             }
@@ -376,7 +399,11 @@ impl TopicRead {
         };
         let fields: Vec<String> = names
             .iter()
-            .map(|n| n.rsplit_once('/').map_or(n.as_str(), |(_, f)| f).to_string())
+            .map(|n| {
+                n.rsplit_once('/')
+                    .map_or(n.as_str(), |(_, f)| f)
+                    .to_string()
+            })
             .collect();
         let k = fields.len();
         Ok(Self {
@@ -530,7 +557,11 @@ impl State {
     /// `where_` says which for messages.
     fn record(&mut self, rec: Record<'_>, offset: u64, in_chunk: bool) -> Result<()> {
         let at = |reason: String| Error::format(FORMAT, offset, reason);
-        let ctx = if in_chunk { "in the chunk at this offset: " } else { "" };
+        let ctx = if in_chunk {
+            "in the chunk at this offset: "
+        } else {
+            ""
+        };
         match rec {
             Record::Header(_) => {
                 if self.seen_header || in_chunk {
@@ -568,14 +599,11 @@ impl State {
                     return Ok(());
                 }
                 let k = t.times.len();
-                t.push_message(header.log_time, &data).map_err(|e| {
-                    at(format!("{ctx}message {k} on topic {}: {e}", t.topic))
-                })?;
+                t.push_message(header.log_time, &data)
+                    .map_err(|e| at(format!("{ctx}message {k} on topic {}: {e}", t.topic)))?;
             }
-            Record::Metadata(m) => {
-                if m.name == METADATA_NAME {
-                    self.metadata = Some(m.metadata);
-                }
+            Record::Metadata(m) if m.name == METADATA_NAME => {
+                self.metadata = Some(m.metadata);
             }
             // Indexes, statistics, attachments, data end, unknown records: not needed for
             // the log (CRCs are checked by the record reader).
@@ -610,25 +638,34 @@ impl State {
                 return Err(Error::format(
                     FORMAT,
                     end,
-                    format!("topic {} declares {s} samples but holds {m} messages", t.topic),
+                    format!(
+                        "topic {} declares {s} samples but holds {m} messages",
+                        t.topic
+                    ),
                 ));
             }
             let r = match t.rate {
                 Some(r) => r,
-                None => infer_rate(&t.times).map_err(|e| {
-                    Error::format(FORMAT, end, format!("topic {}: {e}", t.topic))
-                })?,
+                None => infer_rate(&t.times)
+                    .map_err(|e| Error::format(FORMAT, end, format!("topic {}: {e}", t.topic)))?,
             };
             crate::log::check_rate(r)
                 .map_err(|e| Error::format(FORMAT, end, format!("topic {}: {e}", t.topic)))?;
             let t0 = t.start.or(t.times.first().copied()).unwrap_or(0);
-            check_grid(&t.times, t0, r).map_err(|e| {
-                Error::format(FORMAT, end, format!("topic {}: {e}", t.topic))
-            })?;
+            check_grid(&t.times, t0, r)
+                .map_err(|e| Error::format(FORMAT, end, format!("topic {}: {e}", t.topic)))?;
             for (what, prev, this) in [
-                ("sample rate", rate.as_ref().map(|(v, s)| (v.to_bits(), s)), r.to_bits()),
+                (
+                    "sample rate",
+                    rate.as_ref().map(|(v, s)| (v.to_bits(), s)),
+                    r.to_bits(),
+                ),
                 ("start time", start.as_ref().map(|(v, s)| (*v, s)), t0),
-                ("sample count", n.as_ref().map(|(v, s)| (*v as u64, s)), m as u64),
+                (
+                    "sample count",
+                    n.as_ref().map(|(v, s)| (*v as u64, s)),
+                    m as u64,
+                ),
             ] {
                 if let Some((p, other)) = prev
                     && p != this
@@ -656,7 +693,11 @@ impl State {
                 (base..base + k).collect()
             });
             next_free += k;
-            for ((name, unit), (col, i)) in names.into_iter().zip(units).zip(columns.into_iter().zip(idx)) {
+            for ((name, unit), (col, i)) in names
+                .into_iter()
+                .zip(units)
+                .zip(columns.into_iter().zip(idx))
+            {
                 placed.push((i, Channel::new(name, unit, col)));
             }
         }
@@ -669,18 +710,23 @@ impl State {
     }
 }
 
-/// Rate [Hz] from log times [ns]: the nominal rate of the least-squares fit (as for CSV).
+/// Rate \[Hz\] from log times \[ns\]: the nominal rate of the least-squares fit (as for CSV).
 fn infer_rate(times: &[u64]) -> std::result::Result<f64, String> {
     if times.len() < 2 {
         return Err("cannot infer a sample rate from fewer than two messages".into());
     }
     if let Some(i) = (1..times.len()).find(|&i| times[i] < times[i - 1]) {
-        return Err(format!("message {i} has a log time before the previous message's"));
+        return Err(format!(
+            "message {i} has a log time before the previous message's"
+        ));
     }
     if times[times.len() - 1] == times[0] {
         return Err("log times do not advance".into());
     }
-    let rel: Vec<f64> = times.iter().map(|&t| (t - times[0]) as f64 * 1e-9).collect();
+    let rel: Vec<f64> = times
+        .iter()
+        .map(|&t| (t - times[0]) as f64 * 1e-9)
+        .collect();
     crate::log::nominal_rate(&rel).ok_or_else(|| "cannot infer a sample rate".to_string())
 }
 
@@ -731,7 +777,7 @@ fn read_chunk(record: &[u8], limit: usize, here: u64, state: &mut State) -> Resu
     Ok(())
 }
 
-/// Largest uncompressed chunk accepted [bytes]. Writers target about 1 MiB.
+/// Largest uncompressed chunk accepted \[bytes\]. Writers target about 1 MiB.
 const MAX_CHUNK_BYTES: u64 = 256 << 20;
 
 /// Rejects a chunk header whose uncompressed size cannot be right, before the chunk reader
@@ -755,7 +801,11 @@ fn check_chunk_sizes(header: &mcap::records::ChunkHeader, offset: u64) -> Result
             offset,
             format!(
                 "chunk declares {u} uncompressed bytes for {c} {} bytes: corrupt chunk header",
-                if header.compression.is_empty() { "uncompressed" } else { &header.compression }
+                if header.compression.is_empty() {
+                    "uncompressed"
+                } else {
+                    &header.compression
+                }
             ),
         ))
     }
@@ -776,7 +826,11 @@ pub fn read_mcap_bytes(bytes: &[u8]) -> Result<Log> {
     // as opcode (1) + length (8) + body.
     let mut offset = mcap::MAGIC.len() as u64;
     if bytes.len() < mcap::MAGIC.len() || &bytes[..mcap::MAGIC.len()] != mcap::MAGIC {
-        return Err(Error::format(FORMAT, 0, "not an MCAP file: bad or missing magic"));
+        return Err(Error::format(
+            FORMAT,
+            0,
+            "not an MCAP file: bad or missing magic",
+        ));
     }
     while let Some(event) = reader.next_event() {
         match event {
@@ -837,10 +891,26 @@ mod tests {
             1600.0,
             1_700_000_000_000_000_000,
             vec![
-                Channel::new("a_x", "m/s^2", (0..n).map(|i| (i as f64 * 0.37).sin()).collect()),
-                Channel::new("truth/N_f", "N", (0..n).map(|i| 800.0 + i as f64 / 3.0).collect()),
-                Channel::new("fork \"q\"", "m", (0..n).map(|i| -(i as f64) * 1e-300).collect()),
-                Channel::new("truth/N_r", "N", (0..n).map(|i| 1e20 / (i as f64 + 1.0)).collect()),
+                Channel::new(
+                    "a_x",
+                    "m/s^2",
+                    (0..n).map(|i| (i as f64 * 0.37).sin()).collect(),
+                ),
+                Channel::new(
+                    "truth/N_f",
+                    "N",
+                    (0..n).map(|i| 800.0 + i as f64 / 3.0).collect(),
+                ),
+                Channel::new(
+                    "fork \"q\"",
+                    "m",
+                    (0..n).map(|i| -(i as f64) * 1e-300).collect(),
+                ),
+                Channel::new(
+                    "truth/N_r",
+                    "N",
+                    (0..n).map(|i| 1e20 / (i as f64 + 1.0)).collect(),
+                ),
             ],
         )
         .unwrap();
@@ -852,7 +922,11 @@ mod tests {
     #[test]
     fn round_trip_every_compression_is_bit_exact_and_keeps_order() {
         let log = demo();
-        for compression in [McapCompression::Zstd, McapCompression::Lz4, McapCompression::None] {
+        for compression in [
+            McapCompression::Zstd,
+            McapCompression::Lz4,
+            McapCompression::None,
+        ] {
             let opts = McapOptions {
                 compression,
                 ..McapOptions::default()
@@ -860,7 +934,12 @@ mod tests {
             let back = read_mcap_bytes(&to_mcap_bytes(&log, &opts).unwrap()).unwrap();
             assert_eq!(back, log, "{compression:?}");
             for (a, b) in back.channels().iter().zip(log.channels()) {
-                assert!(a.samples.iter().zip(&b.samples).all(|(x, y)| x.to_bits() == y.to_bits()));
+                assert!(
+                    a.samples
+                        .iter()
+                        .zip(&b.samples)
+                        .all(|(x, y)| x.to_bits() == y.to_bits())
+                );
             }
         }
     }
@@ -887,7 +966,10 @@ mod tests {
                 .entry(m.channel.topic.clone())
                 .or_insert_with(|| (m.log_time, String::from_utf8(m.data.to_vec()).unwrap()));
         }
-        assert_eq!(topics, BTreeMap::from([("/log".to_string(), 50), ("/truth".to_string(), 50)]));
+        assert_eq!(
+            topics,
+            BTreeMap::from([("/log".to_string(), 50), ("/truth".to_string(), 50)])
+        );
         let (t, msg) = &first["/truth"];
         assert_eq!(*t, 1_700_000_000_000_000_000);
         assert_eq!(msg, r#"{"N_f":800.0,"N_r":1e+20}"#);
@@ -904,7 +986,10 @@ mod tests {
     fn truncation_anywhere_is_an_error_with_an_offset_never_a_panic() {
         let bytes = to_mcap_bytes(&demo(), &McapOptions::default()).unwrap();
         let step = (bytes.len() / 300).max(1);
-        for cut in (0..bytes.len()).step_by(step).chain(bytes.len() - 8..bytes.len()) {
+        for cut in (0..bytes.len())
+            .step_by(step)
+            .chain(bytes.len() - 8..bytes.len())
+        {
             let e = read_mcap_bytes(&bytes[..cut]).unwrap_err();
             let off = e.offset().unwrap_or_else(|| panic!("{cut}: {e}"));
             assert!(off <= cut as u64, "cut {cut}: offset {off}: {e}");
@@ -924,7 +1009,10 @@ mod tests {
             total += 1;
             match read_mcap_bytes(&b) {
                 Err(e) => {
-                    assert!(e.offset().is_some() || matches!(e, Error::InvalidLog(_)), "{e}");
+                    assert!(
+                        e.offset().is_some() || matches!(e, Error::InvalidLog(_)),
+                        "{e}"
+                    );
                     detected += 1;
                 }
                 // A flip in a part the log does not use (an index, statistics) may go
@@ -937,7 +1025,10 @@ mod tests {
 
     #[test]
     fn not_mcap_and_bad_messages() {
-        assert_eq!(read_mcap_bytes(b"SST\x03abcd").unwrap_err().offset(), Some(0));
+        assert_eq!(
+            read_mcap_bytes(b"SST\x03abcd").unwrap_err().offset(),
+            Some(0)
+        );
         // A message whose field is not a number.
         let mut buf = Cursor::new(Vec::new());
         {
@@ -967,7 +1058,9 @@ mod tests {
             let mut w = mcap::Writer::new(&mut buf).unwrap();
             let s = w.add_schema("imu", "jsonschema", b"{}").unwrap();
             let c = w.add_channel(s, "/imu", "json", &BTreeMap::new()).unwrap();
-            let c2 = w.add_channel(0, "/camera", "cdr", &BTreeMap::new()).unwrap();
+            let c2 = w
+                .add_channel(0, "/camera", "cdr", &BTreeMap::new())
+                .unwrap();
             for (i, &t) in times.iter().enumerate() {
                 let body = format!(r#"{{"ax":{i}.5,"label":"x","nested":{{"y":1}},"az":-9.81}}"#);
                 let h = MessageHeader {
@@ -977,7 +1070,10 @@ mod tests {
                     publish_time: t,
                 };
                 w.write_to_known_channel(&h, body.as_bytes()).unwrap();
-                let h2 = MessageHeader { channel_id: c2, ..h };
+                let h2 = MessageHeader {
+                    channel_id: c2,
+                    ..h
+                };
                 w.write_to_known_channel(&h2, &[1, 2, 3]).unwrap();
             }
             w.finish().unwrap();

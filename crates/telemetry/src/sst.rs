@@ -7,7 +7,7 @@
 //! | --- | --- |
 //! | 0-2 | magic `SST` |
 //! | 3 | version, `u8` = 3 |
-//! | 4-5 | sample rate [Hz], `u16` (1000 in the firmware) |
+//! | 4-5 | sample rate \[Hz\], `u16` (1000 in the firmware) |
 //! | 6-7 | padding (alignment of the C struct; its content is undefined) |
 //! | 8-15 | start time [s since the Unix epoch], `i64` |
 //! | 16.. | records of (fork `u16`, shock `u16`), 4 bytes each, one per sample |
@@ -49,9 +49,9 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::log::{Channel, Log};
 
-/// Length of the SST v3 header [bytes].
+/// Length of the SST v3 header \[bytes\].
 pub const HEADER_LEN: usize = 16;
-/// Length of one record [bytes].
+/// Length of one record \[bytes\].
 pub const RECORD_LEN: usize = 4;
 /// The marker of an absent sensor in the first record.
 pub const ABSENT: u16 = 0xFFFF;
@@ -115,7 +115,9 @@ impl SstRecording {
             (None, Some(s)) => s.len(),
         };
         if len == 0 {
-            return Err(Error::InvalidConfig("an SST recording needs records".into()));
+            return Err(Error::InvalidConfig(
+                "an SST recording needs records".into(),
+            ));
         }
         for (name, counts) in [("fork", &fork), ("shock", &shock)] {
             if let Some(c) = counts
@@ -254,7 +256,9 @@ impl SstRecording {
                 .unwrap_or(0);
             let v = rec(i, k);
             let reason = if present {
-                format!("{name} count {v} (0x{v:04X}) at record {i} is not a 12-bit angle (0..=4095)")
+                format!(
+                    "{name} count {v} (0x{v:04X}) at record {i} is not a 12-bit angle (0..=4095)"
+                )
             } else {
                 format!(
                     "{name} is marked absent (0xFFFF) in the first record but record {i} holds count {v}"
@@ -308,7 +312,7 @@ impl SstRecording {
         out
     }
 
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     pub fn sample_rate_hz(&self) -> u16 {
         self.sample_rate_hz
     }
@@ -328,7 +332,7 @@ impl SstRecording {
         self.len == 0
     }
 
-    /// Duration: records / sample rate [s].
+    /// Duration: records / sample rate \[s\].
     pub fn duration_s(&self) -> f64 {
         self.len as f64 / f64::from(self.sample_rate_hz)
     }
@@ -349,7 +353,7 @@ impl SstRecording {
         (self.timestamp_s as u64).saturating_mul(1_000_000_000)
     }
 
-    /// A log of the raw counts: channels `fork_counts` and/or `shock_counts` [count], with
+    /// A log of the raw counts: channels `fork_counts` and/or `shock_counts` \[count\], with
     /// metadata `source = "sufni-sst"` and `sst.version = "3"`.
     pub fn counts_log(&self) -> Result<Log> {
         let mut channels = Vec::new();

@@ -61,13 +61,13 @@ use crate::error::{Error, Result};
 use crate::log::{Channel, Log};
 use crate::sst::{FORK_COUNTS, SHOCK_COUNTS, SstRecording};
 
-/// Log channel: fork travel along the steering axis [m].
+/// Log channel: fork travel along the steering axis \[m\].
 pub const FORK_TRAVEL: &str = "fork_travel";
-/// Log channel: front wheel travel, vertical [m].
+/// Log channel: front wheel travel, vertical \[m\].
 pub const FRONT_WHEEL_TRAVEL: &str = "front_wheel_travel";
-/// Log channel: shock (eye-to-eye) travel [m].
+/// Log channel: shock (eye-to-eye) travel \[m\].
 pub const SHOCK_TRAVEL: &str = "shock_travel";
-/// Log channel: rear wheel travel [m].
+/// Log channel: rear wheel travel \[m\].
 pub const REAR_WHEEL_TRAVEL: &str = "rear_wheel_travel";
 
 const TABLE_FORMAT: &str = "leverage-ratio table";
@@ -75,22 +75,22 @@ const TABLE_FORMAT: &str = "leverage-ratio table";
 /// How an AS5600 count maps to travel of the measured stroke.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SensorCalibration {
-    /// `as5600-isosceles-triangle`: two equal arms `arm_m` [m]; `max_m` [m] is the length of
+    /// `as5600-isosceles-triangle`: two equal arms `arm_m` \[m\]; `max_m` \[m\] is the length of
     /// the third side at full extension.
     IsoscelesTriangle {
-        /// Length of each of the two equal arms [m].
+        /// Length of each of the two equal arms \[m\].
         arm_m: f64,
-        /// Length of the measured side at full extension [m].
+        /// Length of the measured side at full extension \[m\].
         max_m: f64,
     },
-    /// `as5600-triangle`: the sensor between known sides `arm1_m` and `arm2_m` [m]; `max_m`
-    /// [m] is the length of the third side at full extension.
+    /// `as5600-triangle`: the sensor between known sides `arm1_m` and `arm2_m` \[m\]; `max_m`
+    /// \[m\] is the length of the third side at full extension.
     Triangle {
-        /// First known side [m].
+        /// First known side \[m\].
         arm1_m: f64,
-        /// Second known side [m].
+        /// Second known side \[m\].
         arm2_m: f64,
-        /// Length of the measured side at full extension [m].
+        /// Length of the measured side at full extension \[m\].
         max_m: f64,
     },
 }
@@ -142,7 +142,7 @@ impl SensorCalibration {
         Ok(())
     }
 
-    /// Travel of the measured side for a count [m], before clamping (see the module docs).
+    /// Travel of the measured side for a count \[m\], before clamping (see the module docs).
     pub fn travel_m(&self, count: u16) -> f64 {
         const TO_RAD: f64 = 2.0 * std::f64::consts::PI / 4096.0;
         match *self {
@@ -166,8 +166,8 @@ impl SensorCalibration {
     }
 }
 
-/// A leverage-ratio table: wheel travel $w_k$ [m] against ratio $R_k = \mathrm{d}w/\mathrm{d}x_s$,
-/// with the shock travel $x_k$ [m] of each row integrated by the trapezoid rule.
+/// A leverage-ratio table: wheel travel $w_k$ \[m\] against ratio $R_k = \mathrm{d}w/\mathrm{d}x_s$,
+/// with the shock travel $x_k$ \[m\] of each row integrated by the trapezoid rule.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeverageRatio {
     wheel_m: Vec<f64>,
@@ -176,7 +176,7 @@ pub struct LeverageRatio {
 }
 
 impl LeverageRatio {
-    /// A table from wheel travels [m] (>= 0, strictly increasing) and ratios (finite, > 0),
+    /// A table from wheel travels \[m\] (>= 0, strictly increasing) and ratios (finite, > 0),
     /// at least two rows. The shock travel at the first row is $w_0 / R_0$.
     pub fn new(wheel_m: Vec<f64>, ratio: Vec<f64>) -> Result<Self> {
         if wheel_m.len() != ratio.len() {
@@ -253,7 +253,7 @@ impl LeverageRatio {
                 .and_then(|(a, b)| a.ok().zip(b.ok()));
             match parsed {
                 Some((w, r)) => {
-                    if !(w.is_finite() && w >= 0.0) || !(r.is_finite() && r > 0.0) {
+                    if !(w.is_finite() && w >= 0.0 && r.is_finite() && r > 0.0) {
                         return Err(err(format!(
                             "row ({w}, {r}): wheel travel must be >= 0 and ratio > 0"
                         )));
@@ -300,7 +300,7 @@ impl LeverageRatio {
         Self::parse(&text).map_err(|e| e.in_file(path))
     }
 
-    /// Wheel travels of the rows [m].
+    /// Wheel travels of the rows \[m\].
     pub fn wheel_m(&self) -> &[f64] {
         &self.wheel_m
     }
@@ -310,12 +310,12 @@ impl LeverageRatio {
         &self.ratio
     }
 
-    /// Shock travels of the rows [m] (trapezoid integral of $1/R$).
+    /// Shock travels of the rows \[m\] (trapezoid integral of $1/R$).
     pub fn shock_m(&self) -> &[f64] {
         &self.shock_m
     }
 
-    /// Wheel travel for a shock travel [m]: piecewise linear through the rows, extended
+    /// Wheel travel for a shock travel \[m\]: piecewise linear through the rows, extended
     /// beyond them with the first and last ratio.
     pub fn wheel_travel_m(&self, shock_m: f64) -> f64 {
         let n = self.shock_m.len();
@@ -339,11 +339,11 @@ pub struct SufniSetup {
     pub front: Option<SensorCalibration>,
     /// Shock sensor calibration, `None` to keep only the shock counts.
     pub rear: Option<SensorCalibration>,
-    /// Head angle from the horizontal [rad] (63.5 deg is 1.108 rad).
+    /// Head angle from the horizontal \[rad\] (63.5 deg is 1.108 rad).
     pub head_angle_rad: f64,
-    /// Fork stroke along the steering axis [m].
+    /// Fork stroke along the steering axis \[m\].
     pub fork_stroke_m: f64,
-    /// Shock stroke [m].
+    /// Shock stroke \[m\].
     pub shock_stroke_m: f64,
     /// Leverage-ratio table; without it the log has shock travel but no rear wheel travel.
     pub linkage: Option<LeverageRatio>,
@@ -371,12 +371,12 @@ impl SufniSetup {
         Ok(())
     }
 
-    /// Maximum front wheel travel $s_f \sin\epsilon$ [m].
+    /// Maximum front wheel travel $s_f \sin\epsilon$ \[m\].
     pub fn max_front_wheel_travel_m(&self) -> f64 {
         self.fork_stroke_m * self.head_angle_rad.sin()
     }
 
-    /// Maximum rear wheel travel $w(s_s)$ [m], `None` without a linkage.
+    /// Maximum rear wheel travel $w(s_s)$ \[m\], `None` without a linkage.
     pub fn max_rear_wheel_travel_m(&self) -> Option<f64> {
         self.linkage
             .as_ref()
@@ -400,9 +400,9 @@ fn apply(counts: &[u16], table: &[f64]) -> Vec<f64> {
 }
 
 impl SstRecording {
-    /// A log of counts and travels: `fork_counts` [count], `fork_travel` [m],
-    /// `front_wheel_travel` [m], `shock_counts` [count], `shock_travel` [m],
-    /// `rear_wheel_travel` [m], each where the sensor, its calibration (and for the rear
+    /// A log of counts and travels: `fork_counts` \[count\], `fork_travel` \[m\],
+    /// `front_wheel_travel` \[m\], `shock_counts` \[count\], `shock_travel` \[m\],
+    /// `rear_wheel_travel` \[m\], each where the sensor, its calibration (and for the rear
     /// wheel the linkage) are present. Metadata: `source`, `sst.version`,
     /// `front_wheel_travel.max_m`, `rear_wheel_travel.max_m`.
     ///
@@ -415,11 +415,7 @@ impl SstRecording {
             let stroke = lut(cal, setup.fork_stroke_m, |x| x);
             let wheel: Vec<f64> = stroke.iter().map(|x| x * sin_head).collect();
             log.push_channel(Channel::new(FORK_TRAVEL, "m", apply(counts, &stroke)))?;
-            log.push_channel(Channel::new(
-                FRONT_WHEEL_TRAVEL,
-                "m",
-                apply(counts, &wheel),
-            ))?;
+            log.push_channel(Channel::new(FRONT_WHEEL_TRAVEL, "m", apply(counts, &wheel)))?;
             log.metadata.insert(
                 format!("{FRONT_WHEEL_TRAVEL}.max_m"),
                 format!("{:?}", setup.max_front_wheel_travel_m()),
@@ -428,8 +424,7 @@ impl SstRecording {
         if let (Some(counts), Some(cal)) = (self.shock(), &setup.rear) {
             let stroke = lut(cal, setup.shock_stroke_m, |x| x);
             log.push_channel(Channel::new(SHOCK_TRAVEL, "m", apply(counts, &stroke)))?;
-            if let (Some(linkage), Some(max)) = (&setup.linkage, setup.max_rear_wheel_travel_m())
-            {
+            if let (Some(linkage), Some(max)) = (&setup.linkage, setup.max_rear_wheel_travel_m()) {
                 let wheel: Vec<f64> = stroke
                     .iter()
                     .map(|&x| linkage.wheel_travel_m(x).clamp(0.0, max))
@@ -471,19 +466,19 @@ pub enum CalibrationConfig {
     /// See [`SensorCalibration::IsoscelesTriangle`].
     #[serde(rename = "as5600-isosceles-triangle")]
     IsoscelesTriangle {
-        /// Arm length [mm].
+        /// Arm length \[mm\].
         arm_mm: f64,
-        /// Measured side at full extension [mm].
+        /// Measured side at full extension \[mm\].
         max_mm: f64,
     },
     /// See [`SensorCalibration::Triangle`].
     #[serde(rename = "as5600-triangle")]
     Triangle {
-        /// First known side [mm].
+        /// First known side \[mm\].
         arm1_mm: f64,
-        /// Second known side [mm].
+        /// Second known side \[mm\].
         arm2_mm: f64,
-        /// Measured side at full extension [mm].
+        /// Measured side at full extension \[mm\].
         max_mm: f64,
     },
 }
@@ -533,11 +528,11 @@ pub struct SufniSetupConfig {
     /// Shock sensor calibration (default: none, counts only).
     #[serde(default)]
     pub rear: Option<CalibrationConfig>,
-    /// Head angle from the horizontal [deg].
+    /// Head angle from the horizontal \[deg\].
     pub head_angle_deg: f64,
-    /// Fork stroke [mm].
+    /// Fork stroke \[mm\].
     pub fork_stroke_mm: f64,
-    /// Shock stroke [mm].
+    /// Shock stroke \[mm\].
     pub shock_stroke_mm: f64,
     /// Leverage-ratio table file (see [`LeverageRatio::parse`]), relative paths from the
     /// config's directory (default: none, no rear wheel travel).
@@ -705,7 +700,10 @@ mod tests {
             let fp = |w: f64| 10.0 / (3.0 - 10.0 * w).powi(2);
             let lead = 1e-6 / 12.0 * (fp(w) - fp(0.0));
             let err = t.shock_m()[k] - exact;
-            assert!(err >= -1e-16 && err <= 1.05 * lead + 1e-16, "{k}: {err} vs {lead}");
+            assert!(
+                err >= -1e-16 && err <= 1.05 * lead + 1e-16,
+                "{k}: {err} vs {lead}"
+            );
         }
     }
 
@@ -750,7 +748,17 @@ mod tests {
     #[test]
     fn parse_errors_name_the_line() {
         let e = LeverageRatio::parse("0,3.1\n1,x\n").unwrap_err();
-        assert!(matches!(e, Error::Table { line: 2, offset: 6, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                Error::Table {
+                    line: 2,
+                    offset: 6,
+                    ..
+                }
+            ),
+            "{e}"
+        );
         let e = LeverageRatio::parse("0,3.1\n1,3.0\n1,2.9\n").unwrap_err();
         assert!(matches!(e, Error::Table { line: 3, .. }), "{e}");
         let e = LeverageRatio::parse("0,3.1\n1,-2\n").unwrap_err();

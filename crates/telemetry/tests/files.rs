@@ -1,0 +1,80 @@
+//! The path-based entry points: atomic writes, and errors that name the file.
+
+use std::path::PathBuf;
+
+use telemetry::csv_log::{self, CsvConfig};
+use telemetry::mcap_log::{self, McapOptions};
+use telemetry::{Channel, Error, Log};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("telemetry-files-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// 16,000 samples of 15 channels at 1600 Hz (10 s), the size the dependencies doc measured.
+fn lap() -> Log {
+    let n = 16_000;
+    let channels = (0..15)
+        .map(|k| {
+            let name = if k < 10 {
+                format!("s{k}")
+            } else {
+                format!("truth/f{k}")
+            };
+            let samples = (0..n)
+                .map(|i| (f64::from(i) * 0.01 * f64::from(k + 1)).sin() * 100.0)
+                .collect();
+            Channel::new(name, "m", samples)
+        })
+        .collect();
+    Log::new(1600.0, 0, channels).unwrap()
+}
+
+#[test]
+fn truncated_mcap_file_names_file_and_offset() {
+    let log = lap();
+    let path = scratch("lap.mcap");
+    mcap_log::write_mcap_file(&log, &path, &McapOptions::default()).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    // zstd: the dependencies doc measured about 1.9 MB for this shape of data; ours is
+    // smoother, so smaller. Plain JSON would be about 6 MB.
+    assert!(bytes.len() < 4_000_000, "{} bytes", bytes.len());
+    let cut = scratch("lap-cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let e = mcap_log::read_mcap_file(&cut).unwrap_err();
+    assert!(matches!(e, Error::Format { .. }), "{e}");
+    let s = e.to_string();
+    assert!(s.starts_with(&cut.display().to_string()), "{s}");
+    assert!(e.offset().unwrap() <= (bytes.len() / 2) as u64, "{s}");
+}
+
+#[test]
+fn mcap_file_round_trip_of_a_lap() {
+    let log = lap();
+    let path = scratch("lap2.mcap");
+    mcap_log::write_mcap_file(&log, &path, &McapOptions::default()).unwrap();
+    assert_eq!(mcap_log::read_mcap_file(&path).unwrap(), log);
+}
+
+#[test]
+fn csv_file_errors_name_the_file() {
+    let path = scratch("bad.csv");
+    std::fs::write(&path, "time [s],fork [m]\n0,0.01\n0.001,NaN\n").unwrap();
+    let e = csv_log::read_csv_file(&path, &CsvConfig::default()).unwrap_err();
+    let s = e.to_string();
+    assert!(s.starts_with(&path.display().to_string()), "{s}");
+    assert!(s.contains("line 3") && s.contains("\"fork [m]\""), "{s}");
+    let e = csv_log::read_csv_file(&scratch("absent.csv"), &CsvConfig::default()).unwrap_err();
+    assert!(matches!(e, Error::Io { .. }));
+}
+
+#[test]
+fn csv_file_round_trip_replaces_atomically() {
+    let path = scratch("lap.csv");
+    std::fs::write(&path, "old").unwrap();
+    let log = lap();
+    csv_log::write_csv_file(&log, &path).unwrap();
+    let back = csv_log::read_csv_file(&path, &CsvConfig::default()).unwrap();
+    assert_eq!(back, log);
+}
