@@ -91,6 +91,10 @@ fn bench_sst(c: &mut Criterion) {
     g.bench_function("decode_500k", |b| {
         b.iter(|| SstRecording::decode(black_box(&bytes)).unwrap())
     });
+    let rec = SstRecording::decode(&bytes).unwrap();
+    g.bench_function("travel_only_500k", |b| {
+        b.iter(|| black_box(&rec).to_log(&setup).unwrap())
+    });
     g.bench_function("decode_and_travel_500k", |b| {
         b.iter(|| {
             SstRecording::decode(black_box(&bytes))

@@ -730,12 +730,17 @@ fn infer_rate(times: &[u64]) -> std::result::Result<f64, String> {
     crate::log::nominal_rate(&rel).ok_or_else(|| "cannot infer a sample rate".to_string())
 }
 
-/// Every time within half a period of the uniform grid from `t0` at `rate`.
+/// Every time within half a period of the uniform grid from `t0` at `rate`, in integer
+/// nanoseconds (an `f64` of a Unix time in ns is only good to 512 ns).
 fn check_grid(times: &[u64], t0: u64, rate: f64) -> std::result::Result<(), String> {
     let half = 0.5e9 / rate;
     for (i, &t) in times.iter().enumerate() {
-        let expected = t0 as f64 + (i as f64 * 1e9 / rate).round();
-        if (t as f64 - expected).abs() > half {
+        let offset = (i as f64 * 1e9 / rate).round();
+        let expected = (offset < u64::MAX as f64)
+            .then(|| t0.checked_add(offset as u64))
+            .flatten()
+            .ok_or_else(|| format!("message {i}: the grid time overflows u64 ns"))?;
+        if t.abs_diff(expected) as f64 > half {
             return Err(format!(
                 "message {i} has log time {t} ns, more than half a period from the uniform \
                  grid ({expected} ns at {rate} Hz)"
@@ -942,6 +947,43 @@ mod tests {
                 );
             }
         }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn round_trip_any_finite_values_and_names(
+            values in proptest::collection::vec(
+                proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO,
+                0..40,
+            ),
+            name in "[a-zA-Z0-9_ \"\\\\é°]{1,12}",
+            group in proptest::option::of("[a-z]{1,6}"),
+            rate in 0.001f64..1e6,
+            start in 0u64..4_000_000_000_000_000_000,
+        ) {
+            let full = match &group { Some(g) => format!("{g}/{name}"), None => name.clone() };
+            let rev: Vec<f64> = values.iter().rev().copied().collect();
+            let log = Log::new(rate, start, vec![
+                Channel::new(full, "m", values),
+                Channel::new("other", "", rev),
+            ]).unwrap();
+            let back = read_mcap_bytes(&to_mcap_bytes(&log, &McapOptions::default()).unwrap()).unwrap();
+            proptest::prop_assert_eq!(back, log);
+        }
+    }
+
+    #[test]
+    fn grid_check_near_3e18_ns_at_1_mhz_is_exact() {
+        // Regression: the grid check ran in f64, whose spacing at 3.3e18 ns is 512 ns, more
+        // than half a period at 988.8 kHz (506 ns), and rejected a file it had written.
+        let log = Log::new(
+            988_813.777_990_113_5,
+            3_318_741_256_734_517_505, // the case proptest shrank to
+            vec![Channel::new("x", "", vec![0.0; 17])],
+        )
+        .unwrap();
+        let back = read_mcap_bytes(&to_mcap_bytes(&log, &McapOptions::default()).unwrap());
+        assert_eq!(back.unwrap(), log);
     }
 
     #[test]

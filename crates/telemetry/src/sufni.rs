@@ -53,6 +53,7 @@
 //! # Ok::<(), telemetry::Error>(())
 //! ```
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -409,45 +410,48 @@ impl SstRecording {
     /// Travel is computed once per possible count (4096 values) and looked up per sample.
     pub fn to_log(&self, setup: &SufniSetup) -> Result<Log> {
         setup.check()?;
-        let mut log = self.counts_log()?;
-        let sin_head = setup.head_angle_rad.sin();
-        if let (Some(counts), Some(cal)) = (self.fork(), &setup.front) {
-            let stroke = lut(cal, setup.fork_stroke_m, |x| x);
-            let wheel: Vec<f64> = stroke.iter().map(|x| x * sin_head).collect();
-            log.push_channel(Channel::new(FORK_TRAVEL, "m", apply(counts, &stroke)))?;
-            log.push_channel(Channel::new(FRONT_WHEEL_TRAVEL, "m", apply(counts, &wheel)))?;
-            log.metadata.insert(
-                format!("{FRONT_WHEEL_TRAVEL}.max_m"),
-                format!("{:?}", setup.max_front_wheel_travel_m()),
-            );
-        }
-        if let (Some(counts), Some(cal)) = (self.shock(), &setup.rear) {
-            let stroke = lut(cal, setup.shock_stroke_m, |x| x);
-            log.push_channel(Channel::new(SHOCK_TRAVEL, "m", apply(counts, &stroke)))?;
-            if let (Some(linkage), Some(max)) = (&setup.linkage, setup.max_rear_wheel_travel_m()) {
-                let wheel: Vec<f64> = stroke
-                    .iter()
-                    .map(|&x| linkage.wheel_travel_m(x).clamp(0.0, max))
-                    .collect();
-                log.push_channel(Channel::new(REAR_WHEEL_TRAVEL, "m", apply(counts, &wheel)))?;
-                log.metadata
-                    .insert(format!("{REAR_WHEEL_TRAVEL}.max_m"), format!("{max:?}"));
+        let mut channels = Vec::with_capacity(6);
+        let mut metadata = BTreeMap::from([
+            ("source".to_string(), "sufni-sst".to_string()),
+            ("sst.version".to_string(), "3".to_string()),
+        ]);
+        let as_f64 = |c: &[u16]| c.iter().map(|&v| f64::from(v)).collect::<Vec<f64>>();
+        if let Some(counts) = self.fork() {
+            channels.push(Channel::new(FORK_COUNTS, "count", as_f64(counts)));
+            if let Some(cal) = &setup.front {
+                let sin_head = setup.head_angle_rad.sin();
+                let stroke = lut(cal, setup.fork_stroke_m, |x| x);
+                let wheel: Vec<f64> = stroke.iter().map(|x| x * sin_head).collect();
+                channels.push(Channel::new(FORK_TRAVEL, "m", apply(counts, &stroke)));
+                channels.push(Channel::new(FRONT_WHEEL_TRAVEL, "m", apply(counts, &wheel)));
+                metadata.insert(
+                    format!("{FRONT_WHEEL_TRAVEL}.max_m"),
+                    format!("{:?}", setup.max_front_wheel_travel_m()),
+                );
             }
         }
-        // Keep the documented channel order: front channels, then rear.
-        let order = [
-            FORK_COUNTS,
-            FORK_TRAVEL,
-            FRONT_WHEEL_TRAVEL,
-            SHOCK_COUNTS,
-            SHOCK_TRAVEL,
-            REAR_WHEEL_TRAVEL,
-        ];
-        let metadata = std::mem::take(&mut log.metadata);
-        let (rate, start) = (log.sample_rate_hz(), log.start_time_ns());
-        let mut channels = log.into_channels();
-        channels.sort_by_key(|c| order.iter().position(|&n| n == c.name));
-        let mut log = Log::new(rate, start, channels)?;
+        if let Some(counts) = self.shock() {
+            channels.push(Channel::new(SHOCK_COUNTS, "count", as_f64(counts)));
+            if let Some(cal) = &setup.rear {
+                let stroke = lut(cal, setup.shock_stroke_m, |x| x);
+                channels.push(Channel::new(SHOCK_TRAVEL, "m", apply(counts, &stroke)));
+                if let (Some(linkage), Some(max)) =
+                    (&setup.linkage, setup.max_rear_wheel_travel_m())
+                {
+                    let wheel: Vec<f64> = stroke
+                        .iter()
+                        .map(|&x| linkage.wheel_travel_m(x).clamp(0.0, max))
+                        .collect();
+                    channels.push(Channel::new(REAR_WHEEL_TRAVEL, "m", apply(counts, &wheel)));
+                    metadata.insert(format!("{REAR_WHEEL_TRAVEL}.max_m"), format!("{max:?}"));
+                }
+            }
+        }
+        let mut log = Log::new(
+            f64::from(self.sample_rate_hz()),
+            self.start_time_ns(),
+            channels,
+        )?;
         log.metadata = metadata;
         Ok(log)
     }
