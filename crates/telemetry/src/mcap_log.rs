@@ -5,7 +5,8 @@
 //!
 //! One message per sample would cost an MCAP record per value; one message per topic per
 //! sample holding every channel of the topic costs one record per sample, and compresses well
-//! (16,000 samples of 15 channels: about 6.4 MB of JSON, 1.9 MB after zstd).
+//! (16,000 samples of 15 channels: 6.4 MB of JSON and 1.9 MB after zstd for the signals of
+//! the dependencies notes; 8.7 MB and 3.6 MB for full-precision noise, `benches/telemetry.rs`).
 //!
 //! - **Topics.** Ungrouped channels go on the log topic ([`McapOptions::topic`], `/log` by
 //!   default); a channel named `group/field` goes on topic `/group` as field `field`. A
