@@ -50,7 +50,7 @@ fn spectrum(c: &mut Criterion) {
     let spec = SynthesisSpec::new(class_d(), 2000.0, 0.05).unwrap();
     let road = synthesize_fft(&spec, 7, 0).unwrap();
     let mut g = c.benchmark_group("welch");
-    for seg in [1024usize, 8192] {
+    for seg in [4096usize, 8192] {
         g.bench_function(format!("welch_40001_samples_seg{seg}"), |b| {
             b.iter(|| welch(black_box(road.z()), 0.05, &WelchOptions::new(seg)).unwrap())
         });

@@ -228,6 +228,14 @@ impl Psd {
         Psd::power_law(gd_n0, waviness)
     }
 
+    /// The class' geometric mean with ISO's default waviness 2 (what the thesis uses).
+    pub fn iso_class(class: IsoClass) -> Psd {
+        Psd::Iso {
+            gd_n0: class.geometric_mean(),
+            waviness: DEFAULT_WAVINESS,
+        }
+    }
+
     /// ISO 8608 power law with explicit $G_d(n_0)$ \[m³\] (> 0) and waviness $w$ (> 0).
     pub fn power_law(gd_n0: f64, waviness: f64) -> Result<Psd> {
         positive("gd_n0", gd_n0)?;
@@ -417,6 +425,10 @@ mod tests {
         assert!(name(Psd::first_order(1e-3, -5.0)).contains("n_corner"));
         assert!(name(Psd::first_order_tau(1e-3, 0.0)).contains("tau"));
         assert!(Psd::iso(IsoClass::A, ClassBound::Lower, 2.0).is_err());
+        assert_eq!(
+            Psd::iso_class(IsoClass::D),
+            Psd::iso(IsoClass::D, ClassBound::GeometricMean, 2.0).unwrap()
+        );
         assert!(Psd::iso(IsoClass::H, ClassBound::Upper, 2.0).is_err());
         let psd = Psd::power_law(1e-3, 2.0).unwrap();
         assert!(

@@ -46,6 +46,7 @@
 pub mod csv_profile;
 pub mod error;
 pub mod features;
+mod fft;
 pub mod iso8608;
 pub mod opencrg;
 pub mod profile;

@@ -750,7 +750,7 @@ fn read_binary(
     let round80 = |n: usize| n.div_ceil(80) * 80;
     let rows = match expected_rows {
         Some(rows) => {
-            let need = rows * rec;
+            let need = rows.saturating_mul(rec);
             if data.len() < need {
                 let row = data.len() / rec;
                 return perr(

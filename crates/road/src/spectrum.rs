@@ -44,7 +44,6 @@ use crate::error::{Result, invalid, positive};
 use crate::iso8608::{ISO_BAND_MAX, ISO_BAND_MIN, IsoClass, N0};
 use crate::profile::Profile;
 use core_math::error::check_finite;
-use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -140,7 +139,7 @@ pub fn welch(z: &[f64], spacing: f64, options: &WelchOptions) -> Result<Spectrum
         .map(|j| 0.5 - 0.5 * (TAU * j as f64 / n as f64).cos())
         .collect();
     let s2: f64 = window.iter().map(|w| w * w).sum();
-    let plan = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+    let plan = crate::fft::forward(n);
     let mut buf = plan.make_input_vec();
     let mut spec = plan.make_output_vec();
     let mut scratch = plan.make_scratch_vec();

@@ -28,9 +28,13 @@
 //! $$ X_i = \tfrac{A_i}{2}(\sin\varphi_i - \mathrm{j}\cos\varphi_i) \ (0 < i < M/2), \qquad
 //!    X_{M/2} = A_{M/2}\sin\varphi_{M/2}, $$
 //!
-//! computed by `realfft` in $O(M \log M)$. It is the same profile as the sum of sinusoids to
-//! rounding (tested), and $z$ is periodic with period $1/\Delta n$: a profile longer than one
-//! period repeats it. The default step $\Delta n = 1/L$ makes the period the profile length.
+//! computed by `realfft` in $O(M \log M)$ (plans cached per thread and length). The
+//! $(\sin\varphi_i, \cos\varphi_i)$ come from a 1024-entry table rotated by a short Taylor
+//! polynomial (within 4 ulps of `sin_cos`, several times faster). It is the same profile as
+//! the sum of sinusoids to rounding (tested), and $z$ is periodic with period $1/\Delta n$: a
+//! profile longer than one period repeats it. The default step $\Delta n = 1/L$ makes the
+//! period the profile length. With $\Delta n = 1/L$ and ISO's $w = 2$ the amplitudes are
+//! $A_i = \sqrt{2 G_d(n_0)\Delta n}\, n_0 / n_i$ (no power function per harmonic).
 //!
 //! **Direct sum.** [`SineSeries`] evaluates the sum at any $x$ ([`SineSeries::z`], one `sin`
 //! per harmonic) and samples it on a grid ([`SineSeries::sample`]) by rotating each
@@ -54,10 +58,10 @@ use crate::iso8608::{ISO_BAND_MAX, ISO_BAND_MIN, Psd};
 use crate::profile::Profile;
 use core_math::error::{check_finite, check_len};
 use core_math::rng::{RandomStream, StreamState};
+use realfft::ComplexToReal;
 use realfft::num_complex::Complex;
-use realfft::{ComplexToReal, RealFftPlanner};
 use std::f64::consts::TAU;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// What to synthesise: PSD, grid, band and frequency step. Built by [`SynthesisSpec::new`]
 /// and refined by [`SynthesisSpec::with_band`] and [`SynthesisSpec::with_step`]; every
@@ -82,7 +86,15 @@ impl SynthesisSpec {
     pub fn new(psd: Psd, length: f64, spacing: f64) -> Result<SynthesisSpec> {
         positive("length", length)?;
         positive("spacing", spacing)?;
-        let samples = (length / spacing + 1e-9).floor() as usize + 1;
+        let ratio = length / spacing;
+        if ratio > f64::from(1u32 << 31) {
+            return Err(invalid(
+                "length",
+                length,
+                "more than 2^31 samples at this spacing",
+            ));
+        }
+        let samples = (ratio + 1e-9).floor() as usize + 1;
         if samples < 2 {
             return Err(invalid(
                 "length",
@@ -201,6 +213,13 @@ impl SynthesisSpec {
 
     /// The amplitudes $A_i = \sqrt{2 G_d(n_i)\Delta n}$ \[m\] (eq. A.2.4).
     pub fn amplitudes(&self) -> Vec<f64> {
+        if let Psd::Iso { gd_n0, waviness } = self.psd
+            && waviness == 2.0
+        {
+            // ISO's default w = 2: A_i = sqrt(2 G0 dn) n0 / n_i, without a power per harmonic.
+            let c = (2.0 * gd_n0 * self.dn).sqrt() * crate::iso8608::N0 / self.dn;
+            return (self.i_min..=self.i_max).map(|i| c / i as f64).collect();
+        }
         (self.i_min..=self.i_max)
             .map(|i| (2.0 * self.psd.eval(i as f64 * self.dn) * self.dn).sqrt())
             .collect()
@@ -415,7 +434,7 @@ impl FftSynthesizer {
     /// is not an integer).
     pub fn new(spec: &SynthesisSpec) -> Result<FftSynthesizer> {
         let m = spec.fft_len()?;
-        let plan = RealFftPlanner::<f64>::new().plan_fft_inverse(m);
+        let plan = crate::fft::inverse(m);
         let spectrum = plan.make_input_vec();
         let scratch = plan.make_scratch_vec();
         // A period buffer is needed only when the output is shorter than a period.
@@ -449,7 +468,7 @@ impl FftSynthesizer {
     pub fn generate(&mut self, seed: u64, stream: u64, out: &mut [f64]) -> Result<()> {
         check_len("synthesis output", self.spec.samples, out.len())?;
         let mut rng = phase_stream(seed, stream, self.spec.i_min);
-        self.fill_spectrum(|_| TAU * rng.uniform());
+        self.fill_spectrum(|_| unit_phasor(rng.uniform()));
         self.inverse(out)
     }
 
@@ -458,7 +477,7 @@ impl FftSynthesizer {
         check_len("synthesis output", self.spec.samples, out.len())?;
         check_len("phases", self.spec.harmonic_count(), phases.len())?;
         check_finite("phases", phases)?;
-        self.fill_spectrum(|k| phases[k]);
+        self.fill_spectrum(|k| phases[k].sin_cos());
         self.inverse(out)
     }
 
@@ -469,7 +488,8 @@ impl FftSynthesizer {
         Profile::uniform(0.0, self.spec.spacing, z)
     }
 
-    fn fill_spectrum(&mut self, mut phase: impl FnMut(usize) -> f64) {
+    /// Fills the spectrum from the harmonics' $(\sin\varphi_i, \cos\varphi_i)$.
+    fn fill_spectrum(&mut self, mut phasor: impl FnMut(usize) -> (f64, f64)) {
         self.spectrum.fill(Complex::new(0.0, 0.0));
         let nyquist = if self.m.is_multiple_of(2) {
             self.m / 2
@@ -480,7 +500,7 @@ impl FftSynthesizer {
             .zip(&self.amplitudes)
             .enumerate()
         {
-            let (s, c) = phase(k).sin_cos();
+            let (s, c) = phasor(k);
             self.spectrum[i] = if i == nyquist {
                 Complex::new(a * s, 0.0)
             } else {
@@ -509,6 +529,32 @@ impl FftSynthesizer {
         }
         Ok(())
     }
+}
+
+/// Table of $e^{\mathrm{j} 2\pi k / 1024}$ as $(\sin, \cos)$, $k = 0 \ldots 1023$.
+fn phasor_table() -> &'static [(f64, f64)] {
+    static TABLE: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..1024)
+            .map(|k| (TAU * k as f64 / 1024.0).sin_cos())
+            .collect()
+    })
+}
+
+/// $(\sin 2\pi u, \cos 2\pi u)$ for $u \in [0, 1)$, to a few ulps: the table value at
+/// $k = \lfloor 1024 u \rfloor$ rotated by $\delta = 2\pi(u - k/1024) < 6.2 \cdot 10^{-3}$, whose
+/// sine and cosine are Taylor polynomials (first omitted terms $\delta^9/9!$ and
+/// $\delta^{10}/10!$, below $10^{-25}$). About 4x faster than `sin_cos`.
+#[inline]
+fn unit_phasor(u: f64) -> (f64, f64) {
+    let t = u * 1024.0; // exact: power of two
+    let k = (t as usize).min(1023);
+    let d = TAU / 1024.0 * (t - k as f64);
+    let d2 = d * d;
+    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    let (sk, ck) = phasor_table()[k];
+    (sk * cd + ck * sd, ck * cd - sk * sd)
 }
 
 /// One-shot FFT synthesis of `spec` with the phases of `(seed, stream)`.
@@ -544,6 +590,7 @@ mod tests {
         assert!(msg(SynthesisSpec::new(class_d(), 100.0, -0.05)).contains("spacing"));
         assert!(msg(SynthesisSpec::new(class_d(), f64::NAN, 0.05)).contains("length"));
         assert!(msg(SynthesisSpec::new(class_d(), 0.01, 0.05)).contains("length"));
+        assert!(msg(SynthesisSpec::new(class_d(), 1e12, 0.05)).contains("2^31"));
         let s = SynthesisSpec::new(class_d(), 100.0, 0.05).unwrap();
         assert!(msg(s.clone().with_band(0.5, 0.5)).contains("n_max"));
         assert!(msg(s.clone().with_band(0.5, 0.1)).contains("n_max"));
@@ -656,7 +703,7 @@ mod tests {
         let m = syn.fft_len();
         let mut z = vec![0.0; spec.samples()];
         syn.generate(3, 9, &mut z).unwrap();
-        let fwd = RealFftPlanner::<f64>::new().plan_fft_forward(m);
+        let fwd = crate::fft::forward(m);
         let mut input = z[..m].to_vec();
         let mut out = fwd.make_output_vec();
         fwd.process(&mut input, &mut out).unwrap();
@@ -727,12 +774,16 @@ mod tests {
                 .contains("phases")
         );
         assert!(syn.generate_with_phases(&phases[1..], &mut out).is_err());
-        // the same phases give the same profile as the stream
+        // the stream's phases as angles give the stream's profile, to rounding (the stream
+        // path takes sin and cos from the table phasor, within 4 ulps of sin_cos)
         let phases = spec.phases(1, 1);
         let mut a = vec![0.0; spec.samples()];
         syn.generate_with_phases(&phases, &mut a).unwrap();
         syn.generate(1, 1, &mut out).unwrap();
-        assert_eq!(a, out);
+        let scale: f64 = spec.amplitudes().iter().sum();
+        for (x, y) in a.iter().zip(&out) {
+            assert!((x - y).abs() <= 1e-14 * scale);
+        }
         // and a reused synthesiser gives the same profile again (buffers fully reset)
         let mut again = vec![0.0; spec.samples()];
         syn.generate(1, 1, &mut again).unwrap();
@@ -741,6 +792,27 @@ mod tests {
         assert!(e.to_string().contains("amplitudes"));
         let e = SineSeries::new(vec![-1.0], vec![1.0], vec![0.0]).unwrap_err();
         assert!(e.to_string().contains("frequencies"));
+    }
+
+    /// The table phasor equals sin_cos(2 pi u) to 4 ulps of 1.
+    #[test]
+    fn unit_phasor_accuracy() {
+        let mut rng = RandomStream::new(1, 2);
+        let check = |u: f64| {
+            let (s, c) = unit_phasor(u);
+            let (se, ce) = (TAU * u).sin_cos();
+            assert!((s - se).abs() <= 4.0 * f64::EPSILON, "sin at u = {u}");
+            assert!((c - ce).abs() <= 4.0 * f64::EPSILON, "cos at u = {u}");
+        };
+        for _ in 0..200_000 {
+            check(rng.uniform());
+        }
+        for k in 0..1024 {
+            let u = k as f64 / 1024.0;
+            check(u);
+            check(u + 0.999_999 / 1024.0);
+        }
+        check(1.0 - f64::EPSILON / 2.0);
     }
 
     proptest! {
