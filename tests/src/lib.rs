@@ -64,7 +64,10 @@ mod architecture {
             "telemetry",
             "suspension-cli",
         ] {
-            assert!(names.contains(required), "{required} missing from docs/architecture.md");
+            assert!(
+                names.contains(required),
+                "{required} missing from docs/architecture.md"
+            );
         }
     }
 

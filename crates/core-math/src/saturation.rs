@@ -69,7 +69,10 @@ mod tests {
         ];
         for (k, expected, tol) in cases {
             let s = saturation(k * y0, y0);
-            assert!((s - expected).abs() <= tol, "s({k} y0) = {s}, thesis {expected}");
+            assert!(
+                (s - expected).abs() <= tol,
+                "s({k} y0) = {s}, thesis {expected}"
+            );
         }
     }
 
@@ -80,7 +83,12 @@ mod tests {
         for i in -200..=200 {
             let y = i as f64 * 0.01;
             let trig = (1.0 + (y / y0).atan().sin()) / 2.0;
-            assert_relative_eq!(saturation(y, y0), trig, max_relative = 1e-14, epsilon = 1e-16);
+            assert_relative_eq!(
+                saturation(y, y0),
+                trig,
+                max_relative = 1e-14,
+                epsilon = 1e-16
+            );
         }
     }
 

@@ -1,0 +1,476 @@
+//! The single-wheel station (quarter car) of thesis 5.1.2 and its H2-optimal suspension
+//! (Limebeer & Massaro, *Dynamics and Optimal Control of Road Vehicles*, OUP 2018, ch. 6).
+//!
+//! Chassis $m_c$ on a suspension $k_s, c_s$ over a wheel $m_w$ on a tyre $k_t$ (tyre damping
+//! dropped, as the thesis does for eq. 5.1.10-5.1.11), driven by the road *velocity*
+//! $w = \dot z_g$ as unit-intensity white noise. With the state
+//! $x = [z_c - z_w,\ z_w - z_g,\ \dot z_c,\ \dot z_w]$:
+//!
+//! $$ \dot x = \begin{bmatrix} 0&0&1&-1\\ 0&0&0&1\\ -k_s/m_c&0&-c_s/m_c&c_s/m_c\\
+//!    k_s/m_w&-k_t/m_w&c_s/m_w&-c_s/m_w \end{bmatrix} x + \begin{bmatrix}0\\-1\\0\\0\end{bmatrix} w $$
+//!
+//! and outputs $\ddot z_c = [-k_s/m_c, 0, -c_s/m_c, c_s/m_c]\,x$ (eq. 5.1.3), the suspension
+//! deflection $x_1$ (5.1.4) and the tyre deflection $x_2$ (5.1.5). Their H2 norms come from
+//! the Lyapunov equation (eq. 5.1.8, [`core_math::linalg::h2_norm`]) and
+//! $J = \|H_A\|_2^2 + q_1 \|H_{SD}\|_2^2 + q_2 \|H_{TD}\|_2^2$ (5.1.9) is minimised in closed
+//! form by eq. 5.1.10-5.1.11, with the special cases 5.1.12-5.1.19. [`minimise_j`] finds
+//! the same optimum numerically (Nelder-Mead on $\log k_s, \log c_s$), which is the
+//! cross-check the tests run.
+//!
+//! Known answers (eq. 5.1.20-5.1.22, $m_w = 12$, $m_c = 81$ kg, $k_t = 150$ kN/m,
+//! $k_s = 15961$ N/m): $c^{opt,com,2}_s = 397$ Ns/m, $k^{opt,rh}_s = 16857$ N/m,
+//! $c^{opt,rh}_s = 1091$ Ns/m.
+
+use core_math::linalg::h2_norm;
+use nalgebra::DMatrix;
+
+use crate::Error;
+
+/// The single-wheel-station parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuarterCar {
+    /// Sprung (chassis) mass m_c [kg].
+    pub m_c: f64,
+    /// Unsprung (wheel) mass m_w [kg].
+    pub m_w: f64,
+    /// Tyre stiffness k_t [N/m].
+    pub k_t: f64,
+    /// Suspension stiffness k_s [N/m].
+    pub k_s: f64,
+    /// Suspension damping c_s [Ns/m].
+    pub c_s: f64,
+}
+
+/// The three H2 norms for unit-intensity white road velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct H2Norms {
+    /// ||H_A||_2, chassis acceleration [m/s^2 per (m/s)/sqrt(Hz)].
+    pub acceleration: f64,
+    /// ||H_SD||_2, suspension deflection [m per (m/s)/sqrt(Hz)].
+    pub suspension_deflection: f64,
+    /// ||H_TD||_2, tyre deflection [m per (m/s)/sqrt(Hz)].
+    pub tyre_deflection: f64,
+}
+
+impl QuarterCar {
+    /// Validates: masses and stiffnesses finite and > 0, damping finite and > 0 (an
+    /// undamped station has infinite H2 norms).
+    pub fn check(&self) -> Result<(), Error> {
+        for (name, v) in [
+            ("m_c", self.m_c),
+            ("m_w", self.m_w),
+            ("k_t", self.k_t),
+            ("k_s", self.k_s),
+            ("c_s", self.c_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::Parameter {
+                    name,
+                    value: v,
+                    reason: "must be finite and > 0",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (mc, mw, kt, ks, cs) = (self.m_c, self.m_w, self.k_t, self.k_s, self.c_s);
+        #[rustfmt::skip]
+        let a = DMatrix::from_row_slice(4, 4, &[
+            0.0, 0.0, 1.0, -1.0,
+            0.0, 0.0, 0.0, 1.0,
+            -ks / mc, 0.0, -cs / mc, cs / mc,
+            ks / mw, -kt / mw, cs / mw, -cs / mw,
+        ]);
+        let b = DMatrix::from_row_slice(4, 1, &[0.0, -1.0, 0.0, 0.0]);
+        (a, b)
+    }
+
+    /// The H2 norms of the acceleration, suspension- and tyre-deflection transfer functions
+    /// (eq. 5.1.3-5.1.5, 5.1.8).
+    pub fn h2_norms(&self) -> Result<H2Norms, Error> {
+        self.check()?;
+        let (a, b) = self.matrices();
+        let c_a = DMatrix::from_row_slice(
+            1,
+            4,
+            &[
+                -self.k_s / self.m_c,
+                0.0,
+                -self.c_s / self.m_c,
+                self.c_s / self.m_c,
+            ],
+        );
+        let c_sd = DMatrix::from_row_slice(1, 4, &[1.0, 0.0, 0.0, 0.0]);
+        let c_td = DMatrix::from_row_slice(1, 4, &[0.0, 1.0, 0.0, 0.0]);
+        Ok(H2Norms {
+            acceleration: h2_norm(&a, &b, &c_a)?,
+            suspension_deflection: h2_norm(&a, &b, &c_sd)?,
+            tyre_deflection: h2_norm(&a, &b, &c_td)?,
+        })
+    }
+
+    /// The objective J of eq. 5.1.9.
+    pub fn objective(&self, q1: f64, q2: f64) -> Result<f64, Error> {
+        let h = self.h2_norms()?;
+        Ok(h.acceleration.powi(2)
+            + q1 * h.suspension_deflection.powi(2)
+            + q2 * h.tyre_deflection.powi(2))
+    }
+}
+
+/// Optimal stiffness of eq. 5.1.10 [N/m] for weights q1, q2.
+pub fn k_opt(m_c: f64, m_w: f64, k_t: f64, q2: f64) -> f64 {
+    let m = m_c + m_w;
+    q2 * k_t * m_c * m_w / (k_t * k_t + q2 * m * m)
+}
+
+/// Optimal damping of eq. 5.1.11 [Ns/m] for weights q1, q2 at stiffness k_s.
+pub fn c_opt(m_c: f64, m_w: f64, k_t: f64, k_s: f64, q1: f64, q2: f64) -> f64 {
+    let m = m_c + m_w;
+    let num = k_t * k_t * m * (k_s * k_s + q1 * m_c * m_c)
+        + q2 * k_s * k_s * m.powi(3)
+        + q2 * k_t * m_w * m_c * (k_t * m_c - 2.0 * k_s * m);
+    let den = k_t * (k_t * k_t + q2 * m * m);
+    (num / den).sqrt()
+}
+
+/// Optimal comfort damping for a given (non-optimal) stiffness, eq. 5.1.14 [Ns/m].
+pub fn c_opt_comfort(m_c: f64, m_w: f64, k_t: f64, k_s: f64) -> f64 {
+    ((m_w + m_c) / k_t).sqrt() * k_s
+}
+
+/// Optimal road-holding stiffness, eq. 5.1.15 [N/m] (q1 = 0, q2 -> infinity).
+pub fn k_opt_road_holding(m_c: f64, m_w: f64, k_t: f64) -> f64 {
+    k_t * m_c * m_w / (m_c + m_w).powi(2)
+}
+
+/// Optimal road-holding damping at stiffness k_s, eq. 5.1.16 [Ns/m].
+pub fn c_opt_road_holding(m_c: f64, m_w: f64, k_t: f64, k_s: f64) -> f64 {
+    let m = m_c + m_w;
+    ((k_s * k_s * m.powi(3) + k_t * m_w * m_c * (k_t * m_c - 2.0 * k_s * m)) / (k_t * m * m)).sqrt()
+}
+
+/// Result of a numerical minimisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Minimum {
+    /// Stiffness at the minimum [N/m].
+    pub k_s: f64,
+    /// Damping at the minimum [Ns/m].
+    pub c_s: f64,
+    /// Objective value there.
+    pub objective: f64,
+    /// Nelder-Mead iterations used.
+    pub iterations: usize,
+}
+
+/// Minimises `objective(k_s, c_s)` from `start`, over `c_s` only when `fix_k` is set, by
+/// Nelder-Mead on the logarithms (Lagarias et al., SIAM J. Optim. 9(1), 1998: reflection 1,
+/// expansion 2, contraction 1/2, shrink 1/2), stopping when the simplex spans less than
+/// `1e-10` in log space or after 2000 iterations.
+// The vertices are fixed-size `[f64; 2]` of which the first `dim` (1 or 2) are used:
+// index loops over `0..dim` are the clear form here.
+#[allow(clippy::needless_range_loop)]
+pub fn minimise<F>(objective: F, start: (f64, f64), fix_k: bool) -> Result<Minimum, Error>
+where
+    F: Fn(f64, f64) -> Result<f64, Error>,
+{
+    let dim = if fix_k { 1 } else { 2 };
+    let to_kc = |p: &[f64; 2]| -> (f64, f64) {
+        if fix_k {
+            (start.0, p[0].exp())
+        } else {
+            (p[0].exp(), p[1].exp())
+        }
+    };
+    let f = |p: &[f64; 2]| -> Result<f64, Error> {
+        let (k, c) = to_kc(p);
+        objective(k, c)
+    };
+    let x0 = if fix_k {
+        [start.1.ln(), 0.0]
+    } else {
+        [start.0.ln(), start.1.ln()]
+    };
+    let mut simplex: Vec<([f64; 2], f64)> = Vec::with_capacity(dim + 1);
+    simplex.push((x0, f(&x0)?));
+    for i in 0..dim {
+        let mut p = x0;
+        p[i] += 0.3;
+        simplex.push((p, f(&p)?));
+    }
+    let mut iterations = 0;
+    while iterations < 2000 {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let spread = simplex[1..]
+            .iter()
+            .map(|(p, _)| {
+                (0..dim)
+                    .map(|i| (p[i] - simplex[0].0[i]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        if spread < 1e-10 {
+            break;
+        }
+        iterations += 1;
+        let mut centroid = [0.0; 2];
+        for (p, _) in &simplex[..dim] {
+            for i in 0..dim {
+                centroid[i] += p[i] / dim as f64;
+            }
+        }
+        let worst = simplex[dim];
+        let along = |t: f64| {
+            let mut p = [0.0; 2];
+            for i in 0..dim {
+                p[i] = centroid[i] + t * (worst.0[i] - centroid[i]);
+            }
+            p
+        };
+        let r = along(-1.0);
+        let fr = f(&r)?;
+        if fr < simplex[0].1 {
+            let e = along(-2.0);
+            let fe = f(&e)?;
+            simplex[dim] = if fe < fr { (e, fe) } else { (r, fr) };
+        } else if fr < simplex[dim - 1].1 {
+            simplex[dim] = (r, fr);
+        } else {
+            let (c, fc) = if fr < worst.1 {
+                let c = along(-0.5);
+                (c, f(&c)?)
+            } else {
+                let c = along(0.5);
+                (c, f(&c)?)
+            };
+            if fc < worst.1.min(fr) {
+                simplex[dim] = (c, fc);
+            } else {
+                let best = simplex[0].0;
+                for v in simplex.iter_mut().skip(1) {
+                    for i in 0..dim {
+                        v.0[i] = best[i] + 0.5 * (v.0[i] - best[i]);
+                    }
+                    v.1 = f(&v.0)?;
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let (k_s, c_s) = to_kc(&simplex[0].0);
+    Ok(Minimum {
+        k_s,
+        c_s,
+        objective: simplex[0].1,
+        iterations,
+    })
+}
+
+/// Numerical minimum of J (eq. 5.1.9) for the station `qc` (its k_s, c_s are the start).
+pub fn minimise_j(qc: &QuarterCar, q1: f64, q2: f64, fix_k: bool) -> Result<Minimum, Error> {
+    minimise(
+        |k, c| {
+            QuarterCar {
+                k_s: k,
+                c_s: c,
+                ..*qc
+            }
+            .objective(q1, q2)
+        },
+        (qc.k_s, qc.c_s),
+        fix_k,
+    )
+}
+
+/// The in-plane coupling indices of thesis 5.1.3.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CouplingIndices {
+    /// Dynamic index rho = I / (a b m) (eq. 5.1.25) [-].
+    pub dynamic_index: f64,
+    /// Coupling mass m_cp = m (1 - rho) [kg].
+    pub coupling_mass: f64,
+    /// Stiffness ratio eta = k_sf a / (k_sr b) (eq. 5.1.27) [-].
+    pub stiffness_ratio: f64,
+    /// Proportional-damping betas c_sf/k_sf and c_sr/k_sr (eq. 5.1.26) [s]; equal when the
+    /// damping is proportional.
+    pub beta_front: f64,
+    /// Rear beta [s].
+    pub beta_rear: f64,
+}
+
+/// Coupling indices for chassis mass `m` [kg], pitch inertia `i` [kg m^2], distances `a`, `b`
+/// [m] of the centre of mass from the front and rear ends, and the suspension rates.
+pub fn coupling_indices(
+    m: f64,
+    i: f64,
+    a: f64,
+    b: f64,
+    (k_sf, c_sf): (f64, f64),
+    (k_sr, c_sr): (f64, f64),
+) -> CouplingIndices {
+    let rho = i / (a * b * m);
+    CouplingIndices {
+        dynamic_index: rho,
+        coupling_mass: m * (1.0 - rho),
+        stiffness_ratio: k_sf * a / (k_sr * b),
+        beta_front: c_sf / k_sf,
+        beta_rear: c_sr / k_sr,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const M_C: f64 = 81.0;
+    const M_W: f64 = 12.0;
+    const K_T: f64 = 150_000.0;
+    const K_S: f64 = 15_961.0;
+
+    fn station(k_s: f64, c_s: f64) -> QuarterCar {
+        QuarterCar {
+            m_c: M_C,
+            m_w: M_W,
+            k_t: K_T,
+            k_s,
+            c_s,
+        }
+    }
+
+    /// Thesis eq. 5.1.20-5.1.22 (printed to the unit: tolerance 0.5).
+    #[test]
+    fn thesis_numerical_example() {
+        assert!((c_opt_comfort(M_C, M_W, K_T, K_S) - 397.0).abs() < 0.5);
+        let k_rh = k_opt_road_holding(M_C, M_W, K_T);
+        assert!((k_rh - 16857.0).abs() < 0.5, "{k_rh}");
+        // "the last holds with k_s = 15961 or with k_s = k_opt,rh" (thesis-notes)
+        assert!((c_opt_road_holding(M_C, M_W, K_T, K_S) - 1091.0).abs() < 0.5);
+        assert!((c_opt_road_holding(M_C, M_W, K_T, k_rh) - 1091.0).abs() < 0.5);
+    }
+
+    /// The special cases are limits of the general formulas 5.1.10-5.1.11.
+    #[test]
+    fn special_cases_are_limits_of_general_optimum() {
+        // comfort: q1 = q2 = 0 -> k = 0; c at given k is eq. 5.1.14.
+        assert_eq!(k_opt(M_C, M_W, K_T, 0.0), 0.0);
+        let c = c_opt(M_C, M_W, K_T, K_S, 0.0, 0.0);
+        assert!((c / c_opt_comfort(M_C, M_W, K_T, K_S) - 1.0).abs() < 1e-12);
+        // road holding: q2 -> infinity; k_opt deviates by k_t^2 / (q2 (m_c + m_w)^2) = 2.6e-10.
+        let q2 = 1e16;
+        assert!((k_opt(M_C, M_W, K_T, q2) / k_opt_road_holding(M_C, M_W, K_T) - 1.0).abs() < 1e-6);
+        let c = c_opt(M_C, M_W, K_T, K_S, 0.0, q2);
+        assert!((c / c_opt_road_holding(M_C, M_W, K_T, K_S) - 1.0).abs() < 1e-6);
+    }
+
+    /// Numerical minimisation of the Lyapunov-based J lands on the closed forms: to 1e-4
+    /// relative (the simplex stops at 1e-10 in log space; J is smooth, so the argmin error
+    /// is set by the flatness of J, measured here at well under 1e-4).
+    #[test]
+    fn numerical_minimum_matches_closed_form() {
+        // comfort with fixed stiffness: minimise ||H_A||^2 over c.
+        let m = minimise_j(&station(K_S, 800.0), 0.0, 0.0, true).unwrap();
+        let c_closed = c_opt_comfort(M_C, M_W, K_T, K_S);
+        assert!(
+            (m.c_s / c_closed - 1.0).abs() < 1e-4,
+            "{} vs {c_closed}",
+            m.c_s
+        );
+        // road holding: minimise ||H_TD||^2 over (k, c) (J/q2 as q2 -> infinity).
+        let m = minimise(
+            |k, c| Ok(station(k, c).h2_norms()?.tyre_deflection.powi(2)),
+            (10_000.0, 600.0),
+            false,
+        )
+        .unwrap();
+        let k_closed = k_opt_road_holding(M_C, M_W, K_T);
+        let c_closed = c_opt_road_holding(M_C, M_W, K_T, k_closed);
+        assert!(
+            (m.k_s / k_closed - 1.0).abs() < 1e-4,
+            "{} vs {k_closed}",
+            m.k_s
+        );
+        assert!(
+            (m.c_s / c_closed - 1.0).abs() < 1e-4,
+            "{} vs {c_closed}",
+            m.c_s
+        );
+        // general weights.
+        let (q1, q2) = (1e4, 1e7);
+        let m = minimise_j(&station(12_000.0, 700.0), q1, q2, false).unwrap();
+        let k_closed = k_opt(M_C, M_W, K_T, q2);
+        let c_closed = c_opt(M_C, M_W, K_T, k_closed, q1, q2);
+        assert!(
+            (m.k_s / k_closed - 1.0).abs() < 1e-4,
+            "{} vs {k_closed}",
+            m.k_s
+        );
+        assert!(
+            (m.c_s / c_closed - 1.0).abs() < 1e-4,
+            "{} vs {c_closed}",
+            m.c_s
+        );
+    }
+
+    /// Independent check of the Lyapunov norms in the frequency domain (Parseval):
+    /// ||H||_2^2 = (1/pi) int_0^inf |H(j w)|^2 dw with H(j w) = C (j w I - A)^-1 B, integrated
+    /// by the midpoint rule after w = tan(theta) (40,000 points; the integrands are smooth
+    /// and decay as 1/w^2, so the quadrature error is far below the 1e-5 allowed).
+    #[test]
+    fn lyapunov_norms_match_frequency_domain_integral() {
+        use nalgebra::Complex;
+        let q = station(K_S, 900.0);
+        let h = q.h2_norms().unwrap();
+        let (a, b) = q.matrices();
+        let rows: [[f64; 4]; 3] = [
+            [-q.k_s / q.m_c, 0.0, -q.c_s / q.m_c, q.c_s / q.m_c],
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+        ];
+        let n = 40_000;
+        let mut sums = [0.0; 3];
+        for i in 0..n {
+            let theta = (i as f64 + 0.5) / n as f64 * std::f64::consts::FRAC_PI_2;
+            let w = theta.tan();
+            let dw = (1.0 + w * w) * std::f64::consts::FRAC_PI_2 / n as f64;
+            let m = DMatrix::from_fn(4, 4, |r, c| {
+                let d = if r == c {
+                    Complex::new(0.0, w)
+                } else {
+                    Complex::new(0.0, 0.0)
+                };
+                d - Complex::new(a[(r, c)], 0.0)
+            });
+            let rhs = DMatrix::from_fn(4, 1, |r, _| Complex::new(b[(r, 0)], 0.0));
+            let x = m.lu().solve(&rhs).unwrap();
+            for (k, row) in rows.iter().enumerate() {
+                let y: Complex<f64> = (0..4).map(|j| x[j] * row[j]).sum();
+                sums[k] += y.norm_sqr() * dw;
+            }
+        }
+        let freq = sums.map(|s| (s / std::f64::consts::PI).sqrt());
+        let lyap = [h.acceleration, h.suspension_deflection, h.tyre_deflection];
+        for k in 0..3 {
+            assert!(
+                (freq[k] / lyap[k] - 1.0).abs() < 1e-5,
+                "{k}: {} vs {}",
+                freq[k],
+                lyap[k]
+            );
+        }
+    }
+
+    /// Erratum 11: eq. 5.1.25 gives 0.289 for the thesis' example, not the printed 0.37.
+    #[test]
+    fn dynamic_index_of_thesis_example() {
+        let c = coupling_indices(240.0, 50.0, 0.8, 0.9, (1.0, 1.0), (1.0, 1.0));
+        assert!((c.dynamic_index - 0.2894).abs() < 1e-4);
+        assert!((c.coupling_mass - 240.0 * (1.0 - 50.0 / 172.8)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn undamped_station_is_rejected() {
+        assert!(station(K_S, 0.0).h2_norms().is_err());
+    }
+}

@@ -1,0 +1,133 @@
+//! The experiment kinds: each has a settings section `[experiment.<kind>]` (all keys
+//! optional, documented defaults) and a runner that writes its outputs and returns the
+//! headline numbers for `summary.json`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::RunContext;
+use crate::config::Loaded;
+use crate::error::CliError;
+
+pub mod quarter_car;
+pub mod road;
+
+/// The kind of an experiment (`kind = "..."` in the config).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// Single-wheel-station H2 optimum (thesis 5.1.2) and in-plane coupling indices (5.1.3).
+    QuarterCar,
+    /// Generate or load a road profile; PSD, ISO class and waviness (2.2.2, A.2).
+    Road,
+}
+
+impl Kind {
+    /// The name used in configs.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Kind::QuarterCar => "quarter-car",
+            Kind::Road => "road",
+        }
+    }
+}
+
+/// One `[[experiment]]` table. The kind's settings live in the sub-table named after the
+/// kind; a missing sub-table means all defaults.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Unique name; the output folder.
+    pub name: String,
+    /// What to run.
+    pub kind: Kind,
+    /// Settings of `kind = "quarter-car"`.
+    #[serde(
+        default,
+        rename = "quarter-car",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub quarter_car: Option<quarter_car::Settings>,
+    /// Settings of `kind = "road"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub road: Option<road::Settings>,
+}
+
+impl ExperimentConfig {
+    /// The settings sections given, as (config key, kind) pairs.
+    fn sections(&self) -> Vec<(&'static str, Kind)> {
+        let mut s = Vec::new();
+        if self.quarter_car.is_some() {
+            s.push(("quarter-car", Kind::QuarterCar));
+        }
+        if self.road.is_some() {
+            s.push(("road", Kind::Road));
+        }
+        s
+    }
+
+    /// Every problem with this experiment's settings (empty when it can run).
+    pub fn validate(&self, l: &Loaded) -> Vec<CliError> {
+        let mut errors = Vec::new();
+        for (key, kind) in self.sections() {
+            if kind != self.kind {
+                errors.push(l.invalid(
+                    key,
+                    format!(
+                        "settings section [experiment.{key}] given, but kind = \"{}\"",
+                        self.kind.as_str()
+                    ),
+                ));
+            }
+        }
+        let found = match self.kind {
+            Kind::QuarterCar => self.quarter_car.clone().unwrap_or_default().check(),
+            Kind::Road => self.road.clone().unwrap_or_default().check(),
+        };
+        if let Err((key, message)) = found {
+            errors.push(l.invalid(&format!("{}.{key}", self.kind.as_str()), message));
+        }
+        errors
+    }
+
+    /// The config with the kind's section filled with its defaults (for
+    /// `config.resolved.toml`).
+    pub fn resolved(&self) -> Self {
+        let mut r = self.clone();
+        match self.kind {
+            Kind::QuarterCar => {
+                r.quarter_car.get_or_insert_with(Default::default);
+            }
+            Kind::Road => {
+                r.road.get_or_insert_with(Default::default);
+            }
+        }
+        r
+    }
+}
+
+/// Runs one experiment: the kind's runner, then `summary.json` and `config.resolved.toml`.
+pub fn run_experiment(l: &Loaded, ctx: &RunContext<'_>) -> Result<(), CliError> {
+    let cfg = l.config.resolved();
+    let name = &cfg.name;
+    let mut summary = match cfg.kind {
+        Kind::QuarterCar => quarter_car::run(cfg.quarter_car.as_ref().expect("resolved"), ctx),
+        Kind::Road => road::run(cfg.road.as_ref().expect("resolved"), ctx),
+    }
+    .map_err(|m| CliError::run(name, m))?;
+    if let serde_json::Value::Object(map) = &mut summary {
+        map.insert("name".into(), serde_json::Value::String(name.clone()));
+        map.insert(
+            "kind".into(),
+            serde_json::Value::String(cfg.kind.as_str().into()),
+        );
+    }
+    #[derive(Serialize)]
+    struct One<'a> {
+        experiment: [&'a ExperimentConfig; 1],
+    }
+    let resolved = toml::to_string(&One { experiment: [&cfg] })
+        .map_err(|e| CliError::run(name, format!("cannot serialise the resolved config: {e}")))?;
+    ctx.dir.write_text("config.resolved.toml", &resolved)?;
+    ctx.dir.write_json("summary.json", &summary)?;
+    Ok(())
+}
