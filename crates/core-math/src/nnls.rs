@@ -1,1 +1,962 @@
-//! Module `nnls`: being written.
+//! Non-negative least squares by the Lawson-Hanson active-set method (MATLAB `lsqnonneg`,
+//! `scipy.optimize.nnls`).
+//!
+//! # Problem
+//!
+//! For $A \in \mathbb{R}^{m \times n}$ and $b \in \mathbb{R}^m$,
+//!
+//! $$ \min_{x} \; \lVert A x - b \rVert_2 \quad \text{subject to} \quad x \ge 0 . $$
+//!
+//! The contact-force estimator solves one such problem per sample (thesis eq. 3.1.10, with
+//! the weighted constraint rows of eq. 3.1.9 appended: $10 \times 5$ for
+//! $f_t = [N_f, N_r, B_f, B_r, D_r]^T$), hence the fixed-size, allocation-free, warm-startable
+//! [`nnls_fixed`] / [`nnls_fixed_warm`]; [`nnls`] / [`nnls_warm`] take any size, including
+//! wide ($m < n$) and rank-deficient matrices.
+//!
+//! # Method
+//!
+//! Algorithm NNLS of C. L. Lawson & R. J. Hanson, *Solving Least Squares Problems*
+//! (Prentice-Hall 1974, SIAM 1995), ch. 23, with the numerical safeguards of their Fortran
+//! subroutine `NNLS` (the code behind `scipy.optimize.nnls`). The variables are split into a
+//! passive set $P$ (free, $x_P > 0$) and an active set $Z$ ($x_Z = 0$). With the dual vector
+//! (negative gradient of $\tfrac12\lVert Ax-b\rVert^2$)
+//!
+//! $$ w = A^T (b - A x), $$
+//!
+//! the main loop moves the index $j \in Z$ of largest $w_j > \text{tol}\,\lVert a_j\rVert_2$
+//! into $P$ and solves
+//! the unconstrained least-squares problem on the passive columns, $z_P = \arg\min
+//! \lVert A_P z - b\rVert$. If some $z_i \le 0$, the inner loop steps from the current
+//! feasible $x$ towards $z$ by the largest feasible fraction
+//!
+//! $$ \alpha = \min_{i \in P,\, z_i \le 0} \frac{x_i}{x_i - z_i}, \qquad x \leftarrow x + \alpha (z - x), $$
+//!
+//! moves the indices that reached zero back to $Z$ and solves again. It stops when
+//! $w_j \le \text{tol}\,\lVert a_j\rVert_2$ for all $j \in Z$: these are the Karush-Kuhn-Tucker conditions
+//! $x \ge 0$, $w_Z \le 0$, $w_P = 0$, $x^T w = 0$, which are necessary and sufficient because
+//! the problem is convex.
+//!
+//! The passive-set least-squares problem is never formed afresh: $Q^T$ of a QR factorisation
+//! of $A_P$ is kept applied to $A$ and $b$ in place. A column entering $P$ is annihilated
+//! below the diagonal by one Householder reflection (also applied to $b$ and to the columns
+//! of $Z$); a column leaving $P$ is deleted and the triangle restored by Givens rotations.
+//! Each $z_P$ is then one triangular back-substitution. A candidate column is rejected
+//! (its $w_j$ set to zero, the next one tried) when its new diagonal element is negligible
+//! against the part of the column in the span of $A_P$ (numerical linear dependence, the
+//! Fortran test $\lVert u\rVert + 0.01\,|r_{jj}| \ne \lVert u\rVert$) or when the value it
+//! would take is not positive; this keeps rank-deficient and wide problems from cycling.
+//!
+//! **Tolerance.** The dual is compared column by column, $w_j \le \text{tol}\,\lVert a_j
+//! \rVert_2$, with by default
+//!
+//! $$ \text{tol} = 10\,\varepsilon\,\max(m,n)\,\lVert b\rVert_2 \quad \text{(units of } b\text{)}. $$
+//!
+//! The rounding error of the computed $w_j = (Q^T a_j)^T (Q^T b)$ is of order
+//! $\varepsilon\lVert a_j\rVert\lVert b\rVert$ (Householder transformations are backward
+//! stable column by column), so this is the analogue of MATLAB's
+//! `tol = 10*eps*norm(A,1)*max(m,n)` made invariant to the scaling of each column and carrying
+//! the units of $w$. MATLAB's global $\lVert A\rVert_1$ fails when the column norms differ by
+//! orders of magnitude: on SciPy's gh-20302 problem (column norms 0.4 to $2\cdot 10^{13}$)
+//! it exceeds the duals of the two small columns that the solution needs, and the solve stops
+//! early at a residual of 8.5 instead of 1.056. The tolerance used is reported in
+//! [`NnlsSolution::tol`].
+//!
+//! **Iterations** count the passive-set solves (back-substitutions), as the Fortran code
+//! counts them; the default cap is $3n$ (MATLAB, SciPy). Reaching it is not an error: the
+//! solution then has status [`NnlsStatus::IterationCap`] and holds the current feasible
+//! iterate, whose objective is no worse than that of any earlier iterate.
+//!
+//! **Warm start.** [`nnls_fixed_warm`] / [`nnls_warm`] take a previous solution $x_0$. The
+//! indices with $x_{0,i} > 0$ are triangularised into $P$ first (dependent columns are
+//! dropped as above), $x_0$ restricted to them is the feasible starting point, and the
+//! algorithm enters the inner loop: if $z_P$ has non-positive entries, feasibility is
+//! restored by the interpolation above before the main loop resumes. The answer is the
+//! same as from a cold start; when the passive set is unchanged from the previous sample
+//! it costs one back-substitution and one dual evaluation.
+//!
+//! **Output.** The returned residual norm and dual vector are recomputed from the caller's
+//! $A$ and $b$ (not from the transformed ones): `rnorm` $= \lVert b - A x\rVert_2$,
+//! `dual` $= A^T(b - A x)$. For $n = 0$, $x = []$ and `rnorm` $= \lVert b\rVert$; for $m = 0$,
+//! $x = 0$ and `rnorm` $= 0$.
+//!
+//! ```
+//! use core_math::nnls::{nnls_fixed, NnlsOptions, NnlsStatus};
+//! // min |A x - b| over x >= 0: the unconstrained optimum is (2, -1); the constrained one
+//! // is x = (1.5, 0) with residual (0.5, -1, -0.5).
+//! let a = [[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+//! let b = [2.0, -1.0, 1.0];
+//! let sol = nnls_fixed(&a, &b, &NnlsOptions::default())?;
+//! assert_eq!(sol.status, NnlsStatus::Converged);
+//! assert!((sol.x[0] - 1.5).abs() < 1e-14 && sol.x[1] == 0.0);
+//! assert!((sol.rnorm - 1.5f64.sqrt()).abs() < 1e-14);
+//! assert!(sol.dual[0].abs() < 1e-14 && (sol.dual[1] + 1.5).abs() < 1e-14); // w_Z < 0
+//! # Ok::<(), core_math::Error>(())
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, check_finite, check_len};
+
+/// Relative size below which a new diagonal element counts as numerically zero
+/// (Lawson & Hanson's `FACTOR = 0.01`: the candidate is accepted when
+/// $\lVert u\rVert + 0.01\,|r_{jj}|$ differs from $\lVert u\rVert$ in floating point).
+const DEPENDENCE_FACTOR: f64 = 0.01;
+
+/// Settings of a solve. `Default` gives MATLAB's / SciPy's choices.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NnlsOptions {
+    /// Cap on the number of passive-set least-squares solves; `None` means $3n$.
+    pub max_iter: Option<usize>,
+    /// Dual tolerance: the solve stops when $w_j \le$ `tol` $\cdot\lVert a_j\rVert_2$ for every
+    /// active $j$ (units of $b$). `None` means $10\,\varepsilon\max(m,n)\lVert b\rVert_2$;
+    /// `Some(0.0)` is the Fortran code's test $w_j > 0$. Must be finite and $\ge 0$.
+    pub tol: Option<f64>,
+}
+
+impl NnlsOptions {
+    /// The iteration cap and tolerance for an `m x n` problem with $\lVert b\rVert_2$ = `norm_b`.
+    fn resolve(&self, m: usize, n: usize, norm_b: f64) -> Result<(usize, f64)> {
+        let max_iter = self.max_iter.unwrap_or(3 * n);
+        let tol = match self.tol {
+            Some(t) if t.is_finite() && t >= 0.0 => t,
+            Some(t) => {
+                return Err(Error::InvalidParameter {
+                    name: "nnls tol",
+                    value: t,
+                    reason: "must be finite and >= 0",
+                });
+            }
+            None => {
+                let t = 10.0 * f64::EPSILON * (m.max(n) as f64) * norm_b;
+                if !t.is_finite() {
+                    return Err(Error::InvalidInput(format!(
+                        "nnls: |b|_2 = {norm_b:e} overflows; rescale the problem"
+                    )));
+                }
+                t
+            }
+        };
+        Ok((max_iter, tol))
+    }
+}
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum NnlsStatus {
+    /// The KKT conditions hold to the tolerance: $w_j \le$ tol $\cdot\lVert a_j\rVert_2$ on
+    /// the active set.
+    Converged,
+    /// The iteration cap was reached; `x` is the current feasible iterate.
+    IterationCap,
+}
+
+/// The result of a solve: `V` is `[f64; N]` for the fixed-size solver, `Vec<f64>` otherwise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NnlsSolution<V = Vec<f64>> {
+    /// The solution, $x \ge 0$ (length $n$). Active entries are exactly zero.
+    pub x: V,
+    /// Residual norm $\lVert b - A x\rVert_2$ (units of $b$).
+    pub rnorm: f64,
+    /// Dual vector $w = A^T (b - A x)$ (length $n$): about zero where $x_j > 0$, at most
+    /// `tol` $\cdot\lVert a_j\rVert_2$ (up to rounding) where $x_j = 0$ when converged.
+    pub dual: V,
+    /// Number of passive-set least-squares solves performed.
+    pub iterations: usize,
+    /// Converged, or stopped at the iteration cap.
+    pub status: NnlsStatus,
+    /// The dual tolerance that was used, relative to the column norms (see
+    /// [`NnlsOptions::tol`]) [units of b].
+    pub tol: f64,
+}
+
+/// Solves $\min \lVert A x - b\rVert_2$, $x \ge 0$ for a fixed-size row-major $A$
+/// (`M` rows, `N` columns), without heap allocation, from $x = 0$.
+///
+/// Errors: a non-finite entry of `a` or `b` ([`Error::NonFinite`], index row-major), an
+/// invalid [`NnlsOptions::tol`].
+pub fn nnls_fixed<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    b: &[f64; M],
+    opts: &NnlsOptions,
+) -> Result<NnlsSolution<[f64; N]>> {
+    solve_fixed(a, b, None, opts)
+}
+
+/// As [`nnls_fixed`], warm-started from a previous solution `x0` (typically the previous
+/// sample's): the indices with `x0[i] > 0` form the initial passive set and `x0` restricted
+/// to them the initial feasible point. Entries `<= 0` of `x0` are treated as zero. The answer
+/// does not depend on `x0` (up to rounding, and up to the choice among optimal points when
+/// the optimum is not unique); only the work does.
+///
+/// Errors: as [`nnls_fixed`], and a non-finite entry of `x0`.
+pub fn nnls_fixed_warm<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    b: &[f64; M],
+    x0: &[f64; N],
+    opts: &NnlsOptions,
+) -> Result<NnlsSolution<[f64; N]>> {
+    solve_fixed(a, b, Some(x0), opts)
+}
+
+/// Solves $\min \lVert A x - b\rVert_2$, $x \ge 0$ for a general `m x n` matrix given
+/// row-major in `a` (length `m * n`), from $x = 0$. Any shape is accepted, including
+/// $m < n$, rank-deficient $A$, $m = 0$ and $n = 0$. Allocates its work space once per call.
+///
+/// Errors: `a.len() != m * n` or `b.len() != m` ([`Error::DimensionMismatch`]), a
+/// non-finite entry ([`Error::NonFinite`]), an invalid [`NnlsOptions::tol`].
+pub fn nnls(a: &[f64], m: usize, n: usize, b: &[f64], opts: &NnlsOptions) -> Result<NnlsSolution> {
+    solve_general(a, m, n, b, None, opts)
+}
+
+/// As [`nnls`], warm-started from a previous solution `x0` (length `n`); see
+/// [`nnls_fixed_warm`].
+///
+/// Errors: as [`nnls`], and `x0.len() != n` or a non-finite entry of `x0`.
+pub fn nnls_warm(
+    a: &[f64],
+    m: usize,
+    n: usize,
+    b: &[f64],
+    x0: &[f64],
+    opts: &NnlsOptions,
+) -> Result<NnlsSolution> {
+    solve_general(a, m, n, b, Some(x0), opts)
+}
+
+fn solve_fixed<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    b: &[f64; M],
+    x0: Option<&[f64; N]>,
+    opts: &NnlsOptions,
+) -> Result<NnlsSolution<[f64; N]>> {
+    check_finite("nnls: matrix A", a.as_flattened())?;
+    check_finite("nnls: vector b", b)?;
+    if let Some(x0) = x0 {
+        check_finite("nnls: warm start x0", x0)?;
+    }
+    let (max_iter, tol) = opts.resolve(M, N, norm2(b))?;
+    // Column-major copy (the algorithm works on columns) and the column norms.
+    let mut at = [[0.0; M]; N];
+    let mut wtol = [0.0; N];
+    for (j, col) in at.iter_mut().enumerate() {
+        for (i, c) in col.iter_mut().enumerate() {
+            *c = a[i][j];
+        }
+        wtol[j] = tol * norm2(col);
+    }
+
+    let mut qtb = *b;
+    let mut zz = [0.0; M];
+    let mut x = [0.0; N];
+    let mut w = [0.0; N];
+    let mut index = [0usize; N];
+    let (iterations, status) = lawson_hanson(
+        Work {
+            m: M,
+            n: N,
+            a: at.as_flattened_mut(),
+            wtol: &wtol,
+            b: &mut qtb,
+            zz: &mut zz,
+            x: &mut x,
+            w: &mut w,
+            index: &mut index,
+        },
+        x0.map(|v| &v[..]),
+        max_iter,
+    );
+
+    let mut r = *b;
+    for (ri, row) in r.iter_mut().zip(a) {
+        for (aij, xj) in row.iter().zip(&x) {
+            *ri -= aij * xj;
+        }
+    }
+    let mut dual = [0.0; N];
+    for (ri, row) in r.iter().zip(a) {
+        for (dj, aij) in dual.iter_mut().zip(row) {
+            *dj += aij * ri;
+        }
+    }
+    Ok(NnlsSolution {
+        x,
+        rnorm: norm2(&r),
+        dual,
+        iterations,
+        status,
+        tol,
+    })
+}
+
+fn solve_general(
+    a: &[f64],
+    m: usize,
+    n: usize,
+    b: &[f64],
+    x0: Option<&[f64]>,
+    opts: &NnlsOptions,
+) -> Result<NnlsSolution> {
+    let mn = m.checked_mul(n).ok_or_else(|| {
+        Error::InvalidInput(format!("nnls: matrix size {m} x {n} overflows usize"))
+    })?;
+    check_len("nnls: matrix A (m * n entries, row-major)", mn, a.len())?;
+    check_len("nnls: vector b (m entries)", m, b.len())?;
+    if let Some(x0) = x0 {
+        check_len("nnls: warm start x0 (n entries)", n, x0.len())?;
+    }
+    check_finite("nnls: matrix A", a)?;
+    check_finite("nnls: vector b", b)?;
+    if let Some(x0) = x0 {
+        check_finite("nnls: warm start x0", x0)?;
+    }
+
+    let (max_iter, tol) = opts.resolve(m, n, norm2(b))?;
+    let mut at = vec![0.0; mn];
+    let mut wtol = vec![0.0; n];
+    for j in 0..n {
+        let col = &mut at[j * m..(j + 1) * m];
+        for (i, c) in col.iter_mut().enumerate() {
+            *c = a[i * n + j];
+        }
+        wtol[j] = tol * norm2(col);
+    }
+
+    let mut qtb = b.to_vec();
+    let mut zz = vec![0.0; m];
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    let mut index = vec![0usize; n];
+    let (iterations, status) = lawson_hanson(
+        Work {
+            m,
+            n,
+            a: &mut at,
+            wtol: &wtol,
+            b: &mut qtb,
+            zz: &mut zz,
+            x: &mut x,
+            w: &mut w,
+            index: &mut index,
+        },
+        x0,
+        max_iter,
+    );
+
+    // r = b - A x and w = A^T r, from the caller's data.
+    let mut r = b.to_vec();
+    for (ri, row) in r.iter_mut().zip(a.chunks_exact(n.max(1))) {
+        for (aij, xj) in row.iter().zip(&x) {
+            *ri -= aij * xj;
+        }
+    }
+    let mut dual = vec![0.0; n];
+    for (ri, row) in r.iter().zip(a.chunks_exact(n.max(1))) {
+        for (dj, aij) in dual.iter_mut().zip(row) {
+            *dj += aij * ri;
+        }
+    }
+    Ok(NnlsSolution {
+        x,
+        rnorm: norm2(&r),
+        dual,
+        iterations,
+        status,
+        tol,
+    })
+}
+
+/// Work space of one solve, borrowed from the caller: stack arrays for the fixed-size
+/// solver, vectors for the general one.
+struct Work<'a> {
+    m: usize,
+    n: usize,
+    /// Column-major `m x n`, overwritten by $Q^T A$: the passive columns (in the order of
+    /// `index[..nsetp]`) form an upper triangle in rows `..nsetp`.
+    a: &'a mut [f64],
+    /// Per-column dual threshold tol $\cdot\lVert a_j\rVert_2$ (length `n`).
+    wtol: &'a [f64],
+    /// $Q^T b$ (length `m`).
+    b: &'a mut [f64],
+    /// Scratch of length `m`: transformed right-hand side, then $z_P$ in its first `nsetp`.
+    zz: &'a mut [f64],
+    /// Current iterate (length `n`).
+    x: &'a mut [f64],
+    /// Dual on the active set, as used for the choice of the entering index (length `n`).
+    w: &'a mut [f64],
+    /// Permutation: `index[..nsetp]` is $P$ in triangle order, the rest is $Z$.
+    index: &'a mut [usize],
+}
+
+/// The Lawson-Hanson iteration; returns (iterations, status). Inlined so that the
+/// fixed-size caller gets loops of constant length.
+#[inline(always)]
+fn lawson_hanson(wk: Work<'_>, x0: Option<&[f64]>, max_iter: usize) -> (usize, NnlsStatus) {
+    let Work {
+        m,
+        n,
+        a,
+        wtol,
+        b,
+        zz,
+        x,
+        w,
+        index,
+    } = wk;
+    for (k, v) in index.iter_mut().enumerate() {
+        *v = k;
+    }
+    x.fill(0.0);
+    w.fill(0.0);
+    let mut nsetp = 0usize;
+    let mut iter = 0usize;
+
+    // Warm start: triangularise the previous passive set; its values are the feasible start.
+    if let Some(x0) = x0 {
+        for (j, &x0j) in x0.iter().enumerate() {
+            if nsetp >= m {
+                break;
+            }
+            if x0j > 0.0
+                && let Some(iz) = (nsetp..n).find(|&k| index[k] == j)
+                && add_column(m, n, a, b, zz, index, nsetp, iz, false)
+            {
+                x[j] = x0j;
+                w[j] = 0.0;
+                nsetp += 1;
+            }
+        }
+    }
+    let mut solve_first = nsetp > 0;
+    if solve_first {
+        zz.copy_from_slice(b);
+    }
+
+    'main: loop {
+        if !solve_first {
+            if nsetp >= n || nsetp >= m {
+                break 'main;
+            }
+            // Dual on Z: rows `nsetp..` of Q^T A and Q^T b (the rows above are zero in the
+            // residual of the passive-set least-squares solution).
+            for &j in &index[nsetp..n] {
+                let col = &a[j * m..(j + 1) * m];
+                let mut s = 0.0;
+                for l in nsetp..m {
+                    s += col[l] * b[l];
+                }
+                w[j] = s;
+            }
+            // Choose the entering index; reject dependent or non-improving candidates.
+            loop {
+                let mut wmax = 0.0;
+                let mut izmax = None;
+                for (k, &j) in index.iter().enumerate().take(n).skip(nsetp) {
+                    if w[j] > wtol[j] && w[j] > wmax {
+                        wmax = w[j];
+                        izmax = Some(k);
+                    }
+                }
+                let Some(iz) = izmax else {
+                    break 'main;
+                };
+                if iter >= max_iter {
+                    return (iter, NnlsStatus::IterationCap);
+                }
+                let j = index[iz];
+                if add_column(m, n, a, b, zz, index, nsetp, iz, true) {
+                    w[j] = 0.0;
+                    nsetp += 1;
+                    break;
+                }
+                w[j] = 0.0;
+            }
+            // `zz` now holds Q^T b for the new passive set.
+        } else if iter >= max_iter {
+            return (iter, NnlsStatus::IterationCap);
+        }
+        solve_first = false;
+        iter += 1;
+        back_substitute(m, a, zz, index, nsetp);
+
+        // Inner loop: restore feasibility while some z_i <= 0.
+        loop {
+            let mut alpha = 2.0;
+            let mut jj = 0;
+            for ip in 0..nsetp {
+                let l = index[ip];
+                if zz[ip] <= 0.0 {
+                    let t = -x[l] / (zz[ip] - x[l]);
+                    if alpha > t {
+                        alpha = t;
+                        jj = ip;
+                    }
+                }
+            }
+            if alpha == 2.0 {
+                break;
+            }
+            for ip in 0..nsetp {
+                let l = index[ip];
+                x[l] += alpha * (zz[ip] - x[l]);
+            }
+            // Move the blocking index, and any other that rounding left <= 0, to Z.
+            let mut remove = Some(jj);
+            while let Some(pos) = remove {
+                remove_column(m, n, a, b, x, index, nsetp, pos);
+                nsetp -= 1;
+                remove = (0..nsetp).find(|&ip| x[index[ip]] <= 0.0);
+            }
+            if iter >= max_iter {
+                return (iter, NnlsStatus::IterationCap);
+            }
+            iter += 1;
+            zz.copy_from_slice(b);
+            back_substitute(m, a, zz, index, nsetp);
+        }
+        for ip in 0..nsetp {
+            x[index[ip]] = zz[ip];
+        }
+    }
+    (iter, NnlsStatus::Converged)
+}
+
+/// Tries to move the column at position `iz` of `index` (in Z) into P at position `nsetp`:
+/// builds the Householder reflection that annihilates it below row `nsetp`, checks linear
+/// independence (and, if `require_positive`, that its least-squares value is positive),
+/// and on success applies the reflection to `b` and the remaining active columns. On
+/// failure the column is restored and `false` returned.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn add_column(
+    m: usize,
+    n: usize,
+    a: &mut [f64],
+    b: &mut [f64],
+    zz: &mut [f64],
+    index: &mut [usize],
+    nsetp: usize,
+    iz: usize,
+    require_positive: bool,
+) -> bool {
+    let p = nsetp;
+    let j = index[iz];
+    let col = &mut a[j * m..(j + 1) * m];
+    let saved = col[p];
+    let up = house_construct(col, p);
+    let mut unorm2 = 0.0;
+    for &v in &col[..p] {
+        unorm2 += v * v;
+    }
+    let unorm = unorm2.sqrt();
+    let independent = (unorm + col[p].abs() * DEPENDENCE_FACTOR) - unorm > 0.0;
+    let accepted = independent
+        && if require_positive {
+            zz.copy_from_slice(b);
+            house_apply(col, up, p, zz);
+            if zz[p] / col[p] > 0.0 {
+                b.copy_from_slice(zz);
+                true
+            } else {
+                false
+            }
+        } else {
+            house_apply(col, up, p, b);
+            true
+        };
+    if !accepted {
+        col[p] = saved;
+        return false;
+    }
+    index.swap(iz, nsetp);
+    for k in nsetp + 1..n {
+        let (u, c) = column_pair(a, m, j, index[k]);
+        house_apply(u, up, p, c);
+    }
+    for v in &mut a[j * m + p + 1..(j + 1) * m] {
+        *v = 0.0;
+    }
+    true
+}
+
+/// Deletes the passive column at triangle position `pos` (its variable set to zero and
+/// moved to the front of Z) and restores the upper triangle with Givens rotations applied
+/// to all columns and to `b`. The caller decrements `nsetp`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn remove_column(
+    m: usize,
+    n: usize,
+    a: &mut [f64],
+    b: &mut [f64],
+    x: &mut [f64],
+    index: &mut [usize],
+    nsetp: usize,
+    pos: usize,
+) {
+    let i = index[pos];
+    x[i] = 0.0;
+    for jr in pos + 1..nsetp {
+        let ii = index[jr];
+        index[jr - 1] = ii;
+        let (c, s, sig) = givens(a[ii * m + jr - 1], a[ii * m + jr]);
+        a[ii * m + jr - 1] = sig;
+        a[ii * m + jr] = 0.0;
+        for l in (0..n).filter(|&l| l != ii) {
+            let t = a[l * m + jr - 1];
+            let u = a[l * m + jr];
+            a[l * m + jr - 1] = c * t + s * u;
+            a[l * m + jr] = c * u - s * t;
+        }
+        let t = b[jr - 1];
+        let u = b[jr];
+        b[jr - 1] = c * t + s * u;
+        b[jr] = c * u - s * t;
+    }
+    index[nsetp - 1] = i;
+}
+
+/// Solves the passive triangle for $z_P$ in place: on entry `zz` holds $Q^T b$, on exit
+/// `zz[..nsetp]` holds $z_P$ in triangle order.
+#[inline(always)]
+fn back_substitute(m: usize, a: &[f64], zz: &mut [f64], index: &[usize], nsetp: usize) {
+    for ip in (0..nsetp).rev() {
+        let col = &a[index[ip] * m..(index[ip] + 1) * m];
+        let z = zz[ip] / col[ip];
+        zz[ip] = z;
+        for (zi, ci) in zz[..ip].iter_mut().zip(&col[..ip]) {
+            *zi -= ci * z;
+        }
+    }
+}
+
+/// Builds the Householder reflection $H = I + u u^T / (u_p\, s)$ that maps rows `p..` of
+/// `col` onto row `p` (Lawson & Hanson's H12, mode 1). Returns the pivot component of $u$
+/// (`up`), stores $s = -\mathrm{sign}(c_p)\lVert c_{p..}\rVert$ in `col[p]`; the rest of
+/// $u$ is `col[p+1..]` unchanged. Returns 0 (identity) when `p` is the last row or the
+/// sub-column is zero.
+#[inline(always)]
+fn house_construct(col: &mut [f64], p: usize) -> f64 {
+    if p + 1 >= col.len() {
+        return 0.0;
+    }
+    let norm = norm2(&col[p..]);
+    if norm == 0.0 {
+        return 0.0;
+    }
+    let piv = col[p];
+    let s = if piv > 0.0 { -norm } else { norm };
+    col[p] = s;
+    piv - s
+}
+
+/// Applies the reflection built by [`house_construct`] (vector `u` = (`up`, `u[p+1..]`),
+/// with $s$ in `u[p]`) to rows `p..` of `c` (H12, mode 2).
+#[inline(always)]
+fn house_apply(u: &[f64], up: f64, p: usize, c: &mut [f64]) {
+    let beta = up * u[p];
+    // beta < 0 for a genuine reflection; up = 0 marks the identity.
+    if beta >= 0.0 {
+        return;
+    }
+    let mut sm = c[p] * up;
+    for (ci, ui) in c[p + 1..].iter().zip(&u[p + 1..]) {
+        sm += ci * ui;
+    }
+    if sm == 0.0 {
+        return;
+    }
+    let sm = sm / beta;
+    c[p] += sm * up;
+    for (ci, ui) in c[p + 1..].iter_mut().zip(&u[p + 1..]) {
+        *ci += sm * ui;
+    }
+}
+
+/// Column `j` (read) and column `k` (written) of a column-major matrix, `j != k`.
+#[inline(always)]
+fn column_pair(a: &mut [f64], m: usize, j: usize, k: usize) -> (&[f64], &mut [f64]) {
+    if j < k {
+        let (lo, hi) = a.split_at_mut(k * m);
+        (&lo[j * m..(j + 1) * m], &mut hi[..m])
+    } else {
+        let (lo, hi) = a.split_at_mut(j * m);
+        (&hi[..m], &mut lo[k * m..(k + 1) * m])
+    }
+}
+
+/// Givens rotation $(c, s, \sigma)$ with $c\,a + s\,b = \sigma$, $-s\,a + c\,b = 0$,
+/// computed without overflow (Lawson & Hanson's G1).
+#[inline(always)]
+fn givens(a: f64, b: f64) -> (f64, f64, f64) {
+    if a.abs() > b.abs() {
+        let xr = b / a;
+        let yr = (1.0 + xr * xr).sqrt();
+        let c = (1.0 / yr).copysign(a);
+        (c, c * xr, a.abs() * yr)
+    } else if b != 0.0 {
+        let xr = a / b;
+        let yr = (1.0 + xr * xr).sqrt();
+        let s = (1.0 / yr).copysign(b);
+        (s * xr, s, b.abs() * yr)
+    } else {
+        (0.0, 1.0, 0.0)
+    }
+}
+
+/// Euclidean norm: plain sum of squares when it neither overflows nor underflows, a
+/// rescaled sum otherwise.
+#[inline(always)]
+fn norm2(v: &[f64]) -> f64 {
+    let mut sq = 0.0;
+    for &x in v {
+        sq += x * x;
+    }
+    if sq > 1e-280 && sq < 1e280 {
+        return sq.sqrt();
+    }
+    let scale = v.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    if scale == 0.0 {
+        return 0.0;
+    }
+    let mut s = 0.0;
+    for &x in v {
+        let y = x / scale;
+        s += y * y;
+    }
+    scale * s.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    const OPTS: NnlsOptions = NnlsOptions {
+        max_iter: None,
+        tol: None,
+    };
+
+    fn row_major<const M: usize, const N: usize>(a: &[[f64; N]; M]) -> Vec<f64> {
+        a.as_flattened().to_vec()
+    }
+
+    /// Closed form (see the module example): x = (1.5, 0), residual (0.5, -1, -0.5),
+    /// w = (0, -1.5). Both solvers, cold and warm from every sign pattern.
+    #[test]
+    fn three_by_two_closed_form() {
+        let a = [[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+        let b = [2.0, -1.0, 1.0];
+        let starts = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [3.0, 2.0], [-1.0, 5.0]];
+        let mut sols = vec![nnls_fixed(&a, &b, &OPTS).unwrap()];
+        let gen_sol = nnls(&row_major(&a), 3, 2, &b, &OPTS).unwrap();
+        for x0 in &starts {
+            sols.push(nnls_fixed_warm(&a, &b, x0, &OPTS).unwrap());
+        }
+        for s in &sols {
+            assert_eq!(s.status, NnlsStatus::Converged);
+            // Rounding only: every quantity is O(1) and a handful of flops deep.
+            assert_relative_eq!(s.x[0], 1.5, epsilon = 1e-14);
+            assert_eq!(s.x[1], 0.0);
+            assert_relative_eq!(s.rnorm, 1.5f64.sqrt(), epsilon = 1e-14);
+            assert_relative_eq!(s.dual[0], 0.0, epsilon = 1e-14);
+            assert_relative_eq!(s.dual[1], -1.5, epsilon = 1e-14);
+        }
+        assert_eq!(gen_sol.x, sols[0].x.to_vec());
+        assert_eq!(gen_sol.rnorm, sols[0].rnorm);
+    }
+
+    /// An unconstrained optimum that is already positive is found in n solves from cold
+    /// and in one from a warm start on the right passive set.
+    #[test]
+    fn positive_unconstrained_optimum_counts() {
+        // A x = b exactly for x = (1, 2, 3).
+        let a = [
+            [2.0, 0.0, 1.0],
+            [1.0, 3.0, 0.0],
+            [0.0, 1.0, 4.0],
+            [1.0, 1.0, 1.0],
+        ];
+        let b = [5.0, 7.0, 14.0, 6.0];
+        let cold = nnls_fixed(&a, &b, &OPTS).unwrap();
+        assert_eq!(cold.iterations, 3);
+        let warm = nnls_fixed_warm(&a, &b, &[0.5, 0.5, 0.5], &OPTS).unwrap();
+        assert_eq!(warm.iterations, 1);
+        for s in [&cold, &warm] {
+            assert_eq!(s.status, NnlsStatus::Converged);
+            for (xi, ei) in s.x.iter().zip([1.0, 2.0, 3.0]) {
+                assert_relative_eq!(*xi, ei, epsilon = 1e-13);
+            }
+            assert!(s.rnorm < 1e-13);
+        }
+    }
+
+    /// Empty problems (README of the SciPy data: expected x = [], rnorm = |b| for n = 0).
+    #[test]
+    fn empty_dimensions() {
+        let b = [3.0, 4.0];
+        let s = nnls_fixed::<2, 0>(&[[], []], &b, &OPTS).unwrap();
+        assert_eq!(s.x, [0.0f64; 0]);
+        assert_eq!(s.rnorm, 5.0);
+        assert_eq!(s.status, NnlsStatus::Converged);
+        assert_eq!(s.iterations, 0);
+        let s = nnls(&[], 2, 0, &b, &OPTS).unwrap();
+        assert!(s.x.is_empty() && s.dual.is_empty());
+        assert_eq!(s.rnorm, 5.0);
+        let s = nnls_warm(&[], 2, 0, &b, &[], &OPTS).unwrap();
+        assert_eq!(s.rnorm, 5.0);
+
+        // m = 0: every x is optimal; the solver returns x = 0 with rnorm = |b| = 0.
+        let s = nnls_fixed::<0, 3>(&[], &[], &OPTS).unwrap();
+        assert_eq!((s.x, s.rnorm, s.dual), ([0.0; 3], 0.0, [0.0; 3]));
+        let s = nnls(&[], 0, 3, &[], &OPTS).unwrap();
+        assert_eq!((s.x, s.rnorm), (vec![0.0; 3], 0.0));
+        let s = nnls_warm(&[], 0, 3, &[], &[1.0, 2.0, 3.0], &OPTS).unwrap();
+        assert_eq!(s.x, vec![0.0; 3]);
+        let s = nnls(&[], 0, 0, &[], &OPTS).unwrap();
+        assert!(s.x.is_empty() && s.rnorm == 0.0);
+    }
+
+    #[test]
+    fn zero_matrix_and_zero_rhs() {
+        let s = nnls_fixed(&[[0.0; 2]; 3], &[1.0, -2.0, 2.0], &OPTS).unwrap();
+        assert_eq!((s.x, s.rnorm, s.iterations), ([0.0; 2], 3.0, 0));
+        let s = nnls_fixed(&[[1.0, 2.0], [3.0, 4.0]], &[0.0; 2], &OPTS).unwrap();
+        assert_eq!((s.x, s.rnorm, s.tol), ([0.0; 2], 0.0, 0.0));
+        assert_eq!(s.status, NnlsStatus::Converged);
+    }
+
+    /// Duplicate columns: the optimum is not unique in x, but the dependence test keeps one
+    /// copy and the fit is exact. b = 3 * column, so x_1 + x_2 = 3.
+    #[test]
+    fn duplicate_columns_rank_deficient() {
+        let a = [[1.0, 1.0], [2.0, 2.0], [-1.0, -1.0]];
+        let b = [3.0, 6.0, -3.0];
+        for s in [
+            nnls_fixed(&a, &b, &OPTS).unwrap(),
+            nnls_fixed_warm(&a, &b, &[1.0, 1.0], &OPTS).unwrap(),
+        ] {
+            assert_eq!(s.status, NnlsStatus::Converged);
+            assert!(s.x.iter().all(|&v| v >= 0.0));
+            assert_relative_eq!(s.x[0] + s.x[1], 3.0, epsilon = 1e-14);
+            assert!(s.rnorm < 1e-14, "{}", s.rnorm);
+        }
+    }
+
+    /// Reaching the cap is a status, and x is feasible and no worse than x = 0.
+    #[test]
+    fn iteration_cap_is_a_status() {
+        let a = [
+            [2.0, 0.0, 1.0],
+            [1.0, 3.0, 0.0],
+            [0.0, 1.0, 4.0],
+            [1.0, 1.0, 1.0],
+        ];
+        let b = [5.0, 7.0, 14.0, 6.0];
+        let opts = NnlsOptions {
+            max_iter: Some(1),
+            tol: None,
+        };
+        let s = nnls_fixed(&a, &b, &opts).unwrap();
+        assert_eq!(s.status, NnlsStatus::IterationCap);
+        assert_eq!(s.iterations, 1);
+        assert!(s.x.iter().all(|&v| v >= 0.0));
+        assert!(s.x.iter().filter(|&&v| v > 0.0).count() == 1);
+        assert!(s.rnorm < norm2(&b));
+        let zero = NnlsOptions {
+            max_iter: Some(0),
+            tol: None,
+        };
+        let s = nnls_fixed(&a, &b, &zero).unwrap();
+        assert_eq!((s.status, s.x), (NnlsStatus::IterationCap, [0.0; 3]));
+        // Warm start at the cap returns the (feasible) starting point itself.
+        let s = nnls_fixed_warm(&a, &b, &[1.0, -1.0, 2.0], &zero).unwrap();
+        assert_eq!((s.status, s.x), (NnlsStatus::IterationCap, [1.0, 0.0, 2.0]));
+        // A problem already optimal at x = 0 converges even with a zero cap.
+        let s = nnls_fixed(&a, &[-1.0; 4], &zero).unwrap();
+        assert_eq!(s.status, NnlsStatus::Converged);
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let a = [[1.0, 0.0], [0.0, 1.0]];
+        let mut bad = a;
+        bad[1][0] = f64::NAN;
+        let e = nnls_fixed(&bad, &[1.0, 1.0], &OPTS).unwrap_err();
+        assert!(matches!(e, Error::NonFinite { index: 2, .. }), "{e}");
+        assert!(e.to_string().contains("matrix A"));
+        let e = nnls_fixed(&a, &[1.0, f64::INFINITY], &OPTS).unwrap_err();
+        assert!(e.to_string().contains("vector b"), "{e}");
+        let e = nnls_fixed_warm(&a, &[1.0, 1.0], &[f64::NAN, 0.0], &OPTS).unwrap_err();
+        assert!(e.to_string().contains("x0"), "{e}");
+        for tol in [-1.0, f64::NAN, f64::INFINITY] {
+            let opts = NnlsOptions {
+                max_iter: None,
+                tol: Some(tol),
+            };
+            let e = nnls_fixed(&a, &[1.0, 1.0], &opts).unwrap_err();
+            assert!(matches!(
+                e,
+                Error::InvalidParameter {
+                    name: "nnls tol",
+                    ..
+                }
+            ));
+        }
+
+        let flat = row_major(&a);
+        let e = nnls(&flat, 2, 3, &[1.0, 1.0], &OPTS).unwrap_err();
+        assert_eq!(
+            e,
+            Error::DimensionMismatch {
+                what: "nnls: matrix A (m * n entries, row-major)",
+                expected: 6,
+                got: 4
+            }
+        );
+        let e = nnls(&flat, 2, 2, &[1.0], &OPTS).unwrap_err();
+        assert!(e.to_string().contains("vector b"), "{e}");
+        let e = nnls_warm(&flat, 2, 2, &[1.0, 1.0], &[1.0], &OPTS).unwrap_err();
+        assert!(e.to_string().contains("x0"), "{e}");
+        let e = nnls(
+            &[f64::NEG_INFINITY, 0.0, 0.0, 1.0],
+            2,
+            2,
+            &[1.0, 1.0],
+            &OPTS,
+        )
+        .unwrap_err();
+        assert!(matches!(e, Error::NonFinite { index: 0, .. }));
+        let e = nnls(&[], usize::MAX, 2, &[], &OPTS).unwrap_err();
+        assert!(matches!(e, Error::InvalidInput(_)));
+    }
+
+    #[test]
+    fn options_from_toml_like_json_and_defaults() {
+        let o: NnlsOptions = serde_json::from_str(r#"{"max_iter": 7}"#).unwrap();
+        assert_eq!(o.max_iter, Some(7));
+        assert_eq!(o.tol, None);
+        assert!(serde_json::from_str::<NnlsOptions>(r#"{"maxiter": 7}"#).is_err());
+        let (it, tol) = NnlsOptions::default().resolve(10, 5, 3.0).unwrap();
+        assert_eq!(it, 15);
+        assert_relative_eq!(tol, 10.0 * f64::EPSILON * 10.0 * 3.0);
+    }
+
+    #[test]
+    fn norm2_survives_extreme_scales() {
+        assert_relative_eq!(norm2(&[3e200, 4e200]), 5e200, max_relative = 1e-15);
+        assert_relative_eq!(norm2(&[3e-200, 4e-200]), 5e-200, max_relative = 1e-15);
+        assert_eq!(norm2(&[0.0, 0.0]), 0.0);
+        assert_eq!(norm2(&[]), 0.0);
+    }
+
+    /// Badly scaled columns (1e150 and 1e-150): the Householder norms do not overflow.
+    #[test]
+    fn extreme_column_scales() {
+        let a = [[1e150, 1e-150], [0.0, 2e-150], [1e150, 0.0]];
+        let b = [2e150, 0.0, 2e150];
+        let s = nnls_fixed(&a, &b, &OPTS).unwrap();
+        assert_relative_eq!(s.x[0], 2.0, max_relative = 1e-14);
+        assert!(s.x[1] >= 0.0 && s.rnorm.is_finite());
+    }
+}
