@@ -1,2 +1,118 @@
-//! Criterion benchmarks of `core_math::nnls` (being written).
-fn main() {}
+//! Criterion benchmarks of `core_math::nnls`.
+//!
+//! - `nnls_estimator_10x5`: the estimator's problem (thesis eq. 3.1.10; 5 dynamic rows
+//!   scaled 1..1e3, 5 constraint rows weighted 100, 5 contact forces), 256 seeded problems
+//!   solved in turn: `fixed_cold`, `fixed_warm` (each problem warm-started from the solution
+//!   of the previous sample, i.e. the same problem before a 1e-3 relative perturbation), and
+//!   `general_cold` (the Vec-based solver on the same problems, for comparison).
+//! - `nnls_general`: SciPy-like random problems with a planted non-negative solution
+//!   (half zeros, as `test_nnls_tall` / `test_nnls_wide`): 50 x 10 and 100 x 120.
+//!
+//! Run: `cargo bench -p core-math --bench nnls`.
+
+#[path = "../tests/nnls_support/mod.rs"]
+mod nnls_support;
+
+use std::hint::black_box;
+
+use core_math::nnls::{NnlsOptions, nnls, nnls_fixed, nnls_fixed_warm};
+use core_math::rng::{RandomStream, stream_id};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nnls_support::{M, N, estimator_problem, perturb};
+
+const PROBLEMS: usize = 256;
+
+struct Sample {
+    a: [[f64; N]; M],
+    b: [f64; M],
+    /// Solution of the previous sample's problem (the warm start).
+    x_prev: [f64; N],
+}
+
+fn estimator_samples() -> Vec<Sample> {
+    let opts = NnlsOptions::default();
+    let mut rng = RandomStream::new(3110, stream_id(&[0]));
+    (0..PROBLEMS)
+        .map(|_| {
+            let (a0, b0) = estimator_problem(&mut rng);
+            let x_prev = nnls_fixed(&a0, &b0, &opts).expect("finite problem").x;
+            let (a, b) = perturb(&mut rng, &a0, &b0, 1e-3);
+            Sample { a, b, x_prev }
+        })
+        .collect()
+}
+
+fn bench_estimator(c: &mut Criterion) {
+    let samples = estimator_samples();
+    let flat: Vec<Vec<f64>> = samples
+        .iter()
+        .map(|s| s.a.as_flattened().to_vec())
+        .collect();
+    let opts = NnlsOptions::default();
+    let mut g = c.benchmark_group("nnls_estimator_10x5");
+    g.bench_function("fixed_cold", |bch| {
+        let mut k = 0;
+        bch.iter(|| {
+            let s = &samples[k % PROBLEMS];
+            k += 1;
+            nnls_fixed(black_box(&s.a), black_box(&s.b), &opts)
+        })
+    });
+    g.bench_function("fixed_warm", |bch| {
+        let mut k = 0;
+        bch.iter(|| {
+            let s = &samples[k % PROBLEMS];
+            k += 1;
+            nnls_fixed_warm(
+                black_box(&s.a),
+                black_box(&s.b),
+                black_box(&s.x_prev),
+                &opts,
+            )
+        })
+    });
+    g.bench_function("general_cold", |bch| {
+        let mut k = 0;
+        bch.iter(|| {
+            let i = k % PROBLEMS;
+            k += 1;
+            nnls(black_box(&flat[i]), M, N, black_box(&samples[i].b), &opts)
+        })
+    });
+    g.finish();
+}
+
+/// A row-major m x n normal matrix and b = A x_true with x_true uniform in [0, 2) on every
+/// other index and zero elsewhere.
+fn planted(m: usize, n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut rng = RandomStream::new(seed, stream_id(&[m as u64, n as u64]));
+    let a: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
+    let x: Vec<f64> = (0..n)
+        .map(|j| {
+            if j % 2 == 1 {
+                rng.uniform_range(0.0, 2.0)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let b = (0..m)
+        .map(|i| (0..n).map(|j| a[i * n + j] * x[j]).sum())
+        .collect();
+    (a, b)
+}
+
+fn bench_general(c: &mut Criterion) {
+    let opts = NnlsOptions::default();
+    let mut g = c.benchmark_group("nnls_general");
+    for (m, n) in [(50, 10), (100, 120)] {
+        let (a, b) = planted(m, n, 3110);
+        g.bench_function(format!("planted_{m}x{n}"), |bch| {
+            bch.iter(|| nnls(black_box(&a), m, n, black_box(&b), &opts))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_estimator, bench_general);
+criterion_main!(benches);

@@ -569,8 +569,8 @@ fn add_column(
         return false;
     }
     index.swap(iz, nsetp);
-    for k in nsetp + 1..n {
-        let (u, c) = column_pair(a, m, j, index[k]);
+    for &jj in &index[nsetp + 1..n] {
+        let (u, c) = column_pair(a, m, j, jj);
         house_apply(u, up, p, c);
     }
     for v in &mut a[j * m + p + 1..(j + 1) * m] {

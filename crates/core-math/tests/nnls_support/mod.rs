@@ -50,14 +50,14 @@ pub fn estimator_problem(rng: &mut RandomStream) -> ([[f64; N]; M], [f64; M]) {
     }
     let mut a = [[0.0; N]; M];
     let mut b = [0.0; M];
-    for i in 0..5 {
+    for (i, (row, bi)) in a.iter_mut().zip(b.iter_mut()).take(5).enumerate() {
         let scale = 10f64.powf(0.75 * i as f64);
-        for j in 0..4 {
-            a[i][j] = scale * rng.uniform_range(-1.0, 1.0);
+        for v in &mut row[..4] {
+            *v = scale * rng.uniform_range(-1.0, 1.0);
         }
-        a[i][4] = -a[i][3];
-        let exact: f64 = (0..N).map(|j| a[i][j] * f[j]).sum();
-        b[i] = exact + 0.02 * scale * 3000.0 * rng.normal();
+        row[4] = -row[3];
+        let exact: f64 = row.iter().zip(&f).map(|(aij, fj)| aij * fj).sum();
+        *bi = exact + 0.02 * scale * 3000.0 * rng.normal();
     }
     let or = |p: bool, q: bool| f64::from(u8::from(p || q));
     let w = [
@@ -83,12 +83,12 @@ pub fn perturb(
 ) -> ([[f64; N]; M], [f64; M]) {
     let mut a2 = *a;
     let mut b2 = *b;
-    for i in 0..5 {
-        for j in 0..4 {
-            a2[i][j] *= 1.0 + rel * rng.normal();
+    for (row, bi) in a2.iter_mut().zip(b2.iter_mut()).take(5) {
+        for v in &mut row[..4] {
+            *v *= 1.0 + rel * rng.normal();
         }
-        a2[i][4] = -a2[i][3];
-        b2[i] *= 1.0 + rel * rng.normal();
+        row[4] = -row[3];
+        *bi *= 1.0 + rel * rng.normal();
     }
     (a2, b2)
 }
@@ -160,7 +160,7 @@ pub fn check_kkt<V: AsRef<[f64]>>(
     let mut xw = 0.0;
     let mut xw_allow = 0.0;
     for j in 0..n {
-        if !(x[j] >= 0.0) {
+        if x[j].is_nan() || x[j] < 0.0 {
             return Err(format!("x[{j}] = {} < 0", x[j]));
         }
         if (w[j] - dual[j]).abs() > allowance[j] {
