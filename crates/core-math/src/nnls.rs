@@ -230,20 +230,26 @@ fn solve_fixed<const M: usize, const N: usize>(
     x0: Option<&[f64; N]>,
     opts: &NnlsOptions,
 ) -> Result<NnlsSolution<[f64; N]>> {
-    check_finite("nnls: matrix A", a.as_flattened())?;
-    check_finite("nnls: vector b", b)?;
+    // One branch-free pass first (the common case), the precise report only on failure.
+    if any_non_finite(a.as_flattened()) || any_non_finite(b) {
+        check_finite("nnls: matrix A", a.as_flattened())?;
+        check_finite("nnls: vector b", b)?;
+    }
     if let Some(x0) = x0 {
         check_finite("nnls: warm start x0", x0)?;
     }
     let (max_iter, tol) = opts.resolve(M, N, norm2(b))?;
     // Column-major copy (the algorithm works on columns) and the column norms.
-    let mut at = [[0.0; M]; N];
-    let mut wtol = [0.0; N];
-    for (j, col) in at.iter_mut().enumerate() {
-        for (i, c) in col.iter_mut().enumerate() {
-            *c = a[i][j];
+    let mut at: [[f64; M]; N] = std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]));
+    let mut sq = [0.0; N];
+    for row in a {
+        for j in 0..N {
+            sq[j] += row[j] * row[j];
         }
-        wtol[j] = tol * norm2(col);
+    }
+    let mut wtol = [0.0; N];
+    for j in 0..N {
+        wtol[j] = tol * column_norm(&at[j], sq[j]);
     }
 
     let mut qtb = *b;
@@ -268,15 +274,13 @@ fn solve_fixed<const M: usize, const N: usize>(
     );
 
     let mut r = *b;
-    for (ri, row) in r.iter_mut().zip(a) {
-        for (aij, xj) in row.iter().zip(&x) {
-            *ri -= aij * xj;
-        }
-    }
     let mut dual = [0.0; N];
-    for (ri, row) in r.iter().zip(a) {
-        for (dj, aij) in dual.iter_mut().zip(row) {
-            *dj += aij * ri;
+    for i in 0..M {
+        for j in 0..N {
+            r[i] -= a[i][j] * x[j];
+        }
+        for j in 0..N {
+            dual[j] += a[i][j] * r[i];
         }
     }
     Ok(NnlsSolution {
@@ -419,7 +423,7 @@ fn lawson_hanson(wk: Work<'_>, x0: Option<&[f64]>, max_iter: usize) -> (usize, N
             }
             if x0j > 0.0
                 && let Some(iz) = (nsetp..n).find(|&k| index[k] == j)
-                && add_column(m, n, a, b, zz, index, nsetp, iz, false)
+                && add_column(m, n, a, b, index, nsetp, iz, false)
             {
                 x[j] = x0j;
                 w[j] = 0.0;
@@ -428,9 +432,6 @@ fn lawson_hanson(wk: Work<'_>, x0: Option<&[f64]>, max_iter: usize) -> (usize, N
         }
     }
     let mut solve_first = nsetp > 0;
-    if solve_first {
-        zz.copy_from_slice(b);
-    }
 
     'main: loop {
         if !solve_first {
@@ -450,33 +451,35 @@ fn lawson_hanson(wk: Work<'_>, x0: Option<&[f64]>, max_iter: usize) -> (usize, N
             // Choose the entering index; reject dependent or non-improving candidates.
             loop {
                 let mut wmax = 0.0;
-                let mut izmax = None;
-                for (k, &j) in index.iter().enumerate().take(n).skip(nsetp) {
-                    if w[j] > wtol[j] && w[j] > wmax {
-                        wmax = w[j];
-                        izmax = Some(k);
+                let mut iz = n;
+                for k in nsetp..n {
+                    let j = index[k];
+                    let wj = w[j];
+                    if wj > wtol[j] && wj > wmax {
+                        wmax = wj;
+                        iz = k;
                     }
                 }
-                let Some(iz) = izmax else {
+                if iz == n {
                     break 'main;
-                };
+                }
                 if iter >= max_iter {
                     return (iter, NnlsStatus::IterationCap);
                 }
                 let j = index[iz];
-                if add_column(m, n, a, b, zz, index, nsetp, iz, true) {
+                if add_column(m, n, a, b, index, nsetp, iz, true) {
                     w[j] = 0.0;
                     nsetp += 1;
                     break;
                 }
                 w[j] = 0.0;
             }
-            // `zz` now holds Q^T b for the new passive set.
         } else if iter >= max_iter {
             return (iter, NnlsStatus::IterationCap);
         }
         solve_first = false;
         iter += 1;
+        zz.copy_from_slice(b);
         back_substitute(m, a, zz, index, nsetp);
 
         // Inner loop: restore feasibility while some z_i <= 0.
@@ -533,7 +536,6 @@ fn add_column(
     n: usize,
     a: &mut [f64],
     b: &mut [f64],
-    zz: &mut [f64],
     index: &mut [usize],
     nsetp: usize,
     iz: usize,
@@ -550,24 +552,17 @@ fn add_column(
     }
     let unorm = unorm2.sqrt();
     let independent = (unorm + col[p].abs() * DEPENDENCE_FACTOR) - unorm > 0.0;
-    let accepted = independent
-        && if require_positive {
-            zz.copy_from_slice(b);
-            house_apply(col, up, p, zz);
-            if zz[p] / col[p] > 0.0 {
-                b.copy_from_slice(zz);
-                true
-            } else {
-                false
-            }
-        } else {
-            house_apply(col, up, p, b);
-            true
-        };
-    if !accepted {
+    if !independent {
         col[p] = saved;
         return false;
     }
+    // The value column j would take alone: (H b)_p / r_pp, which must be positive.
+    let t = house_coefficient(col, up, p, b);
+    if require_positive && !((b[p] + t * up) / col[p] > 0.0) {
+        col[p] = saved;
+        return false;
+    }
+    house_update(col, up, p, t, b);
     index.swap(iz, nsetp);
     for &jj in &index[nsetp + 1..n] {
         let (u, c) = column_pair(a, m, j, jj);
@@ -654,22 +649,35 @@ fn house_construct(col: &mut [f64], p: usize) -> f64 {
 /// with $s$ in `u[p]`) to rows `p..` of `c` (H12, mode 2).
 #[inline(always)]
 fn house_apply(u: &[f64], up: f64, p: usize, c: &mut [f64]) {
+    let t = house_coefficient(u, up, p, c);
+    house_update(u, up, p, t, c);
+}
+
+/// The multiple $t = u^T c / (u_p s)$ of $u$ that the reflection adds to `c`; 0 for the
+/// identity (`up = 0`, or $u_p s \ge 0$).
+#[inline(always)]
+fn house_coefficient(u: &[f64], up: f64, p: usize, c: &[f64]) -> f64 {
     let beta = up * u[p];
     // beta < 0 for a genuine reflection; up = 0 marks the identity.
     if beta >= 0.0 {
-        return;
+        return 0.0;
     }
     let mut sm = c[p] * up;
     for (ci, ui) in c[p + 1..].iter().zip(&u[p + 1..]) {
         sm += ci * ui;
     }
-    if sm == 0.0 {
+    sm / beta
+}
+
+/// `c += t u` on rows `p..` (the second half of H12, mode 2).
+#[inline(always)]
+fn house_update(u: &[f64], up: f64, p: usize, t: f64, c: &mut [f64]) {
+    if t == 0.0 {
         return;
     }
-    let sm = sm / beta;
-    c[p] += sm * up;
+    c[p] += t * up;
     for (ci, ui) in c[p + 1..].iter_mut().zip(&u[p + 1..]) {
-        *ci += sm * ui;
+        *ci += t * ui;
     }
 }
 
@@ -701,6 +709,22 @@ fn givens(a: f64, b: f64) -> (f64, f64, f64) {
         (s * xr, s, b.abs() * yr)
     } else {
         (0.0, 1.0, 0.0)
+    }
+}
+
+/// `true` if some entry is NaN or infinite; no early exit, so that the loop vectorises.
+#[inline(always)]
+fn any_non_finite(v: &[f64]) -> bool {
+    v.iter().fold(false, |acc, x| acc | !x.is_finite())
+}
+
+/// Norm of `col` given its sum of squares `sq`, rescaled when `sq` over- or underflowed.
+#[inline(always)]
+fn column_norm(col: &[f64], sq: f64) -> f64 {
+    if sq > 1e-280 && sq < 1e280 {
+        sq.sqrt()
+    } else {
+        norm2(col)
     }
 }
 
