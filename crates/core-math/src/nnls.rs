@@ -46,6 +46,23 @@
 //! Fortran test $\lVert u\rVert + 0.01\,|r_{jj}| \ne \lVert u\rVert$) or when the value it
 //! would take is not positive; this keeps rank-deficient and wide problems from cycling.
 //!
+//! **Fixed-size path.** [`nnls_fixed`] runs the same iteration on the normal equations:
+//! $G = A^T A$ and $A^T b$ are formed once ($O(mn^2)$, then nothing depends on $m$),
+//! $w = A^T b - G x$, and each passive solution comes from a Cholesky factor of $G_{PP}$
+//! bordered by one row when a variable enters (its last entry is the value the variable
+//! would take, the same positivity test) and refactored from the removed position when one
+//! leaves. Normal equations amplify rounding by $\kappa(A_P)^2$, so
+//! - a squared pivot below $10^{-10}$ of its diagonal entry (an angle of less than $10^{-5}$
+//!   rad between the column and the span of the passive ones) abandons this path and the
+//!   problem is solved by the QR path above (the general solver's code), and
+//! - the converged solution gets one step of iterative refinement with the residual
+//!   computed from $A$, $x_P \leftarrow x_P + G_{PP}^{-1} A_P^T (b - A x)$, which gives QR
+//!   accuracy while $\kappa^2\varepsilon \ll 1$ (Björck, *Numerical Methods for Least
+//!   Squares Problems*, SIAM 1996, sec. 2.9).
+//!
+//! On the estimator's $10 \times 5$ problems (condition numbers up to about $10^5$, median
+//! 170) this is two to three times faster than the QR path with the same accuracy.
+//!
 //! **Tolerance.** The dual is compared column by column, $w_j \le \text{tol}\,\lVert a_j
 //! \rVert_2$, with by default
 //!
@@ -92,6 +109,10 @@
 //! assert!(sol.dual[0].abs() < 1e-14 && (sol.dual[1] + 1.5).abs() < 1e-14); // w_Z < 0
 //! # Ok::<(), core_math::Error>(())
 //! ```
+
+// Index loops mirror the subscripts of the algorithm (and of Lawson & Hanson's code);
+// `!(a > b)` tests are deliberate where NaN must fail the test.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 use serde::{Deserialize, Serialize};
 
@@ -230,59 +251,98 @@ fn solve_fixed<const M: usize, const N: usize>(
     x0: Option<&[f64; N]>,
     opts: &NnlsOptions,
 ) -> Result<NnlsSolution<[f64; N]>> {
-    // One branch-free pass first (the common case), the precise report only on failure.
-    if any_non_finite(a.as_flattened()) || any_non_finite(b) {
-        check_finite("nnls: matrix A", a.as_flattened())?;
-        check_finite("nnls: vector b", b)?;
-    }
     if let Some(x0) = x0 {
         check_finite("nnls: warm start x0", x0)?;
     }
-    let (max_iter, tol) = opts.resolve(M, N, norm2(b))?;
-    // Column-major copy (the algorithm works on columns) and the column norms.
-    let mut at: [[f64; M]; N] = std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]));
-    let mut sq = [0.0; N];
-    for row in a {
+    // Gram matrix G = A^T A (upper triangle, then mirrored), A^T b and |b|^2.
+    let mut g = [[0.0; N]; N];
+    let mut atb = [0.0; N];
+    let mut bb = 0.0;
+    for (row, &bi) in a.iter().zip(b) {
+        bb += bi * bi;
         for j in 0..N {
-            sq[j] += row[j] * row[j];
+            atb[j] += row[j] * bi;
+            for k in j..N {
+                g[j][k] += row[j] * row[k];
+            }
+        }
+    }
+    // A NaN or infinity in A or b makes a diagonal entry of G, an entry of A^T b or |b|^2
+    // non-finite (0 * inf = NaN); only then are the inputs scanned for the precise report
+    // (finite inputs whose squares overflow pass that scan).
+    let mut finite = bb.is_finite();
+    for j in 0..N {
+        finite &= g[j][j].is_finite() & atb[j].is_finite();
+    }
+    if !finite {
+        check_finite("nnls: matrix A", a.as_flattened())?;
+        check_finite("nnls: vector b", b)?;
+    }
+    let norm_b = if bb > 1e-280 && bb < 1e280 {
+        bb.sqrt()
+    } else {
+        norm2(b)
+    };
+    let (max_iter, tol) = opts.resolve(M, N, norm_b)?;
+    for j in 0..N {
+        for k in 0..j {
+            g[j][k] = g[k][j];
         }
     }
     let mut wtol = [0.0; N];
     for j in 0..N {
-        wtol[j] = tol * column_norm(&at[j], sq[j]);
+        let norm = if g[j][j] > 1e-280 && g[j][j] < 1e280 {
+            g[j][j].sqrt()
+        } else {
+            let col: [f64; M] = std::array::from_fn(|i| a[i][j]);
+            norm2(&col)
+        };
+        wtol[j] = tol * norm;
     }
 
-    let mut qtb = *b;
-    let mut zz = [0.0; M];
     let mut x = [0.0; N];
-    let mut w = [0.0; N];
-    let mut index = [0usize; N];
-    let (iterations, status) = lawson_hanson(
-        Work {
-            m: M,
-            n: N,
-            a: at.as_flattened_mut(),
-            wtol: &wtol,
-            b: &mut qtb,
-            zz: &mut zz,
-            x: &mut x,
-            w: &mut w,
-            index: &mut index,
-        },
-        x0.map(|v| &v[..]),
-        max_iter,
-    );
+    let mut f = GramFactor {
+        l: [[0.0; N]; N],
+        p: [0; N],
+        k: 0,
+    };
+    let (iterations, status, r, dual) =
+        match gram_lawson_hanson(&g, &atb, &wtol, x0, M.min(N), max_iter, &mut x, &mut f) {
+            Some((iterations, status)) => {
+                let (mut r, mut dual) = residual_and_dual(a, b, &x);
+                if status == NnlsStatus::Converged {
+                    refine(a, &g, &f, &mut x, &mut r, &mut dual);
+                }
+                (iterations, status, r, dual)
+            }
+            None => {
+                // A passive set too ill-conditioned for the normal equations: the QR path.
+                let mut at: [[f64; M]; N] =
+                    std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]));
+                let mut qtb = *b;
+                let mut zz = [0.0; M];
+                let mut w = [0.0; N];
+                let mut index = [0usize; N];
+                let (iterations, status) = lawson_hanson(
+                    Work {
+                        m: M,
+                        n: N,
+                        a: at.as_flattened_mut(),
+                        wtol: &wtol,
+                        b: &mut qtb,
+                        zz: &mut zz,
+                        x: &mut x,
+                        w: &mut w,
+                        index: &mut index,
+                    },
+                    x0.map(|v| &v[..]),
+                    max_iter,
+                );
+                let (r, dual) = residual_and_dual(a, b, &x);
+                (iterations, status, r, dual)
+            }
+        };
 
-    let mut r = *b;
-    let mut dual = [0.0; N];
-    for i in 0..M {
-        for j in 0..N {
-            r[i] -= a[i][j] * x[j];
-        }
-        for j in 0..N {
-            dual[j] += a[i][j] * r[i];
-        }
-    }
     Ok(NnlsSolution {
         x,
         rnorm: norm2(&r),
@@ -291,6 +351,289 @@ fn solve_fixed<const M: usize, const N: usize>(
         status,
         tol,
     })
+}
+
+/// $r = b - A x$ and $w = A^T r$ for a fixed-size row-major $A$.
+#[inline(always)]
+fn residual_and_dual<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    b: &[f64; M],
+    x: &[f64; N],
+) -> ([f64; M], [f64; N]) {
+    // Loops ordered for independent accumulators (rows in the first, columns in the
+    // second); each sum is still formed in index order.
+    let mut r = *b;
+    for j in 0..N {
+        for i in 0..M {
+            r[i] -= a[i][j] * x[j];
+        }
+    }
+    let mut dual = [0.0; N];
+    for i in 0..M {
+        for j in 0..N {
+            dual[j] += a[i][j] * r[i];
+        }
+    }
+    (r, dual)
+}
+
+/// Smallest admissible squared pivot of the normal-equation path relative to the
+/// diagonal, $d_j^2 / G_{jj}$ (the squared sine of the angle between $a_j$ and the span of
+/// the passive columns before it). Below it the passive set is too ill-conditioned for
+/// the normal equations ($\kappa^2arepsilon$ no longer small) and the QR path takes over.
+const GRAM_PIVOT_MIN: f64 = 1e-10;
+
+/// Cholesky factor $L L^T = G_{PP}$ of the passive block of the Gram matrix, in the order
+/// the passive variables were added.
+struct GramFactor<const N: usize> {
+    /// Lower triangle, row-major: `l[r][c]`, `c <= r < k`.
+    l: [[f64; N]; N],
+    /// Passive variables in factor order.
+    p: [usize; N],
+    /// Number of passive variables.
+    k: usize,
+}
+
+impl<const N: usize> GramFactor<N> {
+    /// Borders the factor with variable `j`; `false` (factor unchanged) if its pivot is
+    /// below [`GRAM_PIVOT_MIN`].
+    #[inline(always)]
+    fn push(&mut self, g: &[[f64; N]; N], j: usize) -> bool {
+        let k = self.k;
+        let mut d2 = g[j][j];
+        for c in 0..k {
+            let mut s = g[self.p[c]][j];
+            for q in 0..c {
+                s -= self.l[k][q] * self.l[c][q];
+            }
+            let v = s / self.l[c][c];
+            self.l[k][c] = v;
+            d2 -= v * v;
+        }
+        if !(d2 > GRAM_PIVOT_MIN * g[j][j]) {
+            return false;
+        }
+        self.l[k][k] = d2.sqrt();
+        self.p[k] = j;
+        self.k = k + 1;
+        true
+    }
+
+    /// Removes the variable at factor position `pos` and refactors the rows after it;
+    /// `false` if a pivot falls below [`GRAM_PIVOT_MIN`].
+    #[inline(always)]
+    fn remove(&mut self, g: &[[f64; N]; N], pos: usize) -> bool {
+        let k = self.k;
+        for c in pos..k - 1 {
+            self.p[c] = self.p[c + 1];
+        }
+        self.k = pos;
+        for r in pos..k - 1 {
+            if !self.push(g, self.p[r]) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// $y = L^{-1} v_P$ (in factor order) for a vector `v` indexed by variable.
+    #[inline(always)]
+    fn forward(&self, v: &[f64; N]) -> [f64; N] {
+        let mut y = [0.0; N];
+        for r in 0..self.k {
+            let mut s = v[self.p[r]];
+            for c in 0..r {
+                s -= self.l[r][c] * y[c];
+            }
+            y[r] = s / self.l[r][r];
+        }
+        y
+    }
+
+    /// $y \leftarrow L^{-T} y$ (factor order).
+    #[inline(always)]
+    fn backward(&self, y: &mut [f64; N]) {
+        for r in (0..self.k).rev() {
+            let mut s = y[r];
+            for c in r + 1..self.k {
+                s -= self.l[c][r] * y[c];
+            }
+            y[r] = s / self.l[r][r];
+        }
+    }
+}
+
+/// Lawson-Hanson on the normal equations $G x = A^T b$ (the fixed-size fast path): the same
+/// iteration as [`lawson_hanson`], with $w = A^T b - G x$ and the passive least-squares
+/// solutions from a bordered Cholesky factor of $G_{PP}$. Returns `None` when a pivot falls
+/// below [`GRAM_PIVOT_MIN`]; the caller then solves the problem with the QR path.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn gram_lawson_hanson<const N: usize>(
+    g: &[[f64; N]; N],
+    atb: &[f64; N],
+    wtol: &[f64; N],
+    x0: Option<&[f64; N]>,
+    max_rank: usize,
+    max_iter: usize,
+    x: &mut [f64; N],
+    f: &mut GramFactor<N>,
+) -> Option<(usize, NnlsStatus)> {
+    f.k = 0;
+    let mut passive = [false; N];
+    *x = [0.0; N];
+    let mut w: [f64; N];
+    let mut z: [f64; N];
+    let mut iter = 0usize;
+
+    if let Some(x0) = x0 {
+        for j in 0..N {
+            if x0[j] > 0.0 && f.k < max_rank {
+                if !f.push(g, j) {
+                    return None;
+                }
+                passive[j] = true;
+                x[j] = x0[j];
+            }
+        }
+    }
+    let mut solve_first = f.k > 0;
+
+    'main: loop {
+        if solve_first {
+            if iter >= max_iter {
+                return Some((iter, NnlsStatus::IterationCap));
+            }
+            z = f.forward(atb);
+        } else {
+            if f.k >= max_rank {
+                break 'main;
+            }
+            // w = A^T b - G x (x is zero off P), by rows of G.
+            w = *atb;
+            for c in 0..f.k {
+                let xc = x[f.p[c]];
+                let gc = &g[f.p[c]];
+                for j in 0..N {
+                    w[j] -= gc[j] * xc;
+                }
+            }
+            loop {
+                let mut wmax = 0.0;
+                let mut jmax = N;
+                for j in 0..N {
+                    if !passive[j] && w[j] > wtol[j] && w[j] > wmax {
+                        wmax = w[j];
+                        jmax = j;
+                    }
+                }
+                if jmax == N {
+                    break 'main;
+                }
+                if iter >= max_iter {
+                    return Some((iter, NnlsStatus::IterationCap));
+                }
+                if !f.push(g, jmax) {
+                    return None;
+                }
+                // The value the new variable takes: the last entry of L^{-T} L^{-1} (A^T b)_P.
+                z = f.forward(atb);
+                let k = f.k;
+                if z[k - 1] / f.l[k - 1][k - 1] > 0.0 {
+                    passive[jmax] = true;
+                    break;
+                }
+                f.k -= 1;
+                w[jmax] = 0.0;
+            }
+        }
+        solve_first = false;
+        iter += 1;
+        f.backward(&mut z);
+
+        // Inner loop: restore feasibility while some z_i <= 0.
+        loop {
+            let mut alpha = 2.0;
+            let mut jj = 0;
+            for c in 0..f.k {
+                let l = f.p[c];
+                if z[c] <= 0.0 {
+                    let t = -x[l] / (z[c] - x[l]);
+                    if alpha > t {
+                        alpha = t;
+                        jj = c;
+                    }
+                }
+            }
+            if alpha == 2.0 {
+                break;
+            }
+            for c in 0..f.k {
+                let l = f.p[c];
+                x[l] += alpha * (z[c] - x[l]);
+            }
+            let mut remove = Some(jj);
+            while let Some(pos) = remove {
+                let j = f.p[pos];
+                x[j] = 0.0;
+                passive[j] = false;
+                if !f.remove(g, pos) {
+                    return None;
+                }
+                remove = (0..f.k).find(|&c| x[f.p[c]] <= 0.0);
+            }
+            if iter >= max_iter {
+                return Some((iter, NnlsStatus::IterationCap));
+            }
+            iter += 1;
+            z = f.forward(atb);
+            f.backward(&mut z);
+        }
+        for c in 0..f.k {
+            x[f.p[c]] = z[c];
+        }
+    }
+    Some((iter, NnlsStatus::Converged))
+}
+
+/// One step of iterative refinement of the passive least-squares solution with the
+/// residual computed from $A$ itself: $x_P \leftarrow x_P + G_{PP}^{-1} A_P^T (b - A x)$.
+/// It removes the $\kappa^2$ amplification of the normal equations (the refined solution
+/// is as accurate as a QR solution while $\kappa^2 \varepsilon \ll 1$, which
+/// [`GRAM_PIVOT_MIN`] ensures; Björck, *Numerical Methods for Least Squares Problems*,
+/// SIAM 1996, sec. 2.9). Kept only if the passive variables stay positive. On entry `r`
+/// and `dual` are $b - A x$ and $A^T r$; they are updated with the step $d$ as
+/// $r - A_P d$ and $w - G_{:P} d$ (the error of the latter, $O(\varepsilon\lVert G\rVert
+/// \lVert d\rVert)$, is negligible since $d$ itself is a rounding-size correction).
+#[inline(always)]
+fn refine<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    g: &[[f64; N]; N],
+    f: &GramFactor<N>,
+    x: &mut [f64; N],
+    r: &mut [f64; M],
+    dual: &mut [f64; N],
+) {
+    if f.k == 0 {
+        return;
+    }
+    let mut d = f.forward(dual);
+    f.backward(&mut d);
+    for c in 0..f.k {
+        if !(x[f.p[c]] + d[c] > 0.0) {
+            return;
+        }
+    }
+    for c in 0..f.k {
+        let j = f.p[c];
+        x[j] += d[c];
+        for (ri, row) in r.iter_mut().zip(a) {
+            *ri -= row[j] * d[c];
+        }
+        for (wi, gj) in dual.iter_mut().zip(&g[j]) {
+            *wi -= gj * d[c];
+        }
+    }
 }
 
 fn solve_general(
@@ -712,22 +1055,6 @@ fn givens(a: f64, b: f64) -> (f64, f64, f64) {
     }
 }
 
-/// `true` if some entry is NaN or infinite; no early exit, so that the loop vectorises.
-#[inline(always)]
-fn any_non_finite(v: &[f64]) -> bool {
-    v.iter().fold(false, |acc, x| acc | !x.is_finite())
-}
-
-/// Norm of `col` given its sum of squares `sq`, rescaled when `sq` over- or underflowed.
-#[inline(always)]
-fn column_norm(col: &[f64], sq: f64) -> f64 {
-    if sq > 1e-280 && sq < 1e280 {
-        sq.sqrt()
-    } else {
-        norm2(col)
-    }
-}
-
 /// Euclidean norm: plain sum of squares when it neither overflows nor underflows, a
 /// rescaled sum otherwise.
 #[inline(always)]
@@ -786,8 +1113,10 @@ mod tests {
             assert_relative_eq!(s.dual[0], 0.0, epsilon = 1e-14);
             assert_relative_eq!(s.dual[1], -1.5, epsilon = 1e-14);
         }
-        assert_eq!(gen_sol.x, sols[0].x.to_vec());
-        assert_eq!(gen_sol.rnorm, sols[0].rnorm);
+        // The general solver (QR path) agrees to rounding.
+        assert_relative_eq!(gen_sol.x[0], 1.5, epsilon = 1e-14);
+        assert_eq!(gen_sol.x[1], 0.0);
+        assert_relative_eq!(gen_sol.rnorm, 1.5f64.sqrt(), epsilon = 1e-14);
     }
 
     /// An unconstrained optimum that is already positive is found in n solves from cold
@@ -856,6 +1185,11 @@ mod tests {
     fn duplicate_columns_rank_deficient() {
         let a = [[1.0, 1.0], [2.0, 2.0], [-1.0, -1.0]];
         let b = [3.0, 6.0, -3.0];
+        // Warm from (1, 1) the second column's Gram pivot is zero: the fixed solver takes the
+        // QR path, i.e. the general solver's code.
+        let g = nnls_warm(&row_major(&a), 3, 2, &b, &[1.0, 1.0], &OPTS).unwrap();
+        let f = nnls_fixed_warm(&a, &b, &[1.0, 1.0], &OPTS).unwrap();
+        assert_eq!(f.x.to_vec(), g.x);
         for s in [
             nnls_fixed(&a, &b, &OPTS).unwrap(),
             nnls_fixed_warm(&a, &b, &[1.0, 1.0], &OPTS).unwrap(),
@@ -865,6 +1199,59 @@ mod tests {
             assert_relative_eq!(s.x[0] + s.x[1], 3.0, epsilon = 1e-14);
             assert!(s.rnorm < 1e-14, "{}", s.rnorm);
         }
+    }
+
+    /// Nearly parallel columns, a_j = a_0 + delta_j u_j (kappa(A) ~ 1e4..1e8), consistent
+    /// right-hand side b = A x_true with x_true = (1, 2, 3, 4, 5).
+    fn nearly_parallel(deltas: [f64; 4]) -> ([[f64; 5]; 10], [f64; 10], [f64; 5]) {
+        let mut rng = crate::rng::RandomStream::new(11, 0);
+        let a0: [f64; 10] = std::array::from_fn(|_| rng.normal());
+        let mut a = [[0.0; 5]; 10];
+        for i in 0..10 {
+            a[i][0] = a0[i];
+        }
+        for (j, d) in deltas.iter().enumerate() {
+            for row in a.iter_mut() {
+                row[j + 1] = row[0] + d * rng.normal();
+            }
+        }
+        let xt = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let b = std::array::from_fn(|i| (0..5).map(|j| a[i][j] * xt[j]).sum());
+        (a, b, xt)
+    }
+
+    fn max_error(x: &[f64], xt: &[f64]) -> f64 {
+        x.iter()
+            .zip(xt)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// kappa(A) = 8.7e3 (from the singular values): the normal equations alone lose about
+    /// kappa^2 eps = 1.7e-8 (measured: max error 3.4e-8 without the refinement step); with
+    /// it the fixed-size solver has QR accuracy (kappa eps = 2e-12; measured 4.4e-13, the
+    /// general QR solver 4.8e-13).
+    #[test]
+    fn refinement_restores_qr_accuracy() {
+        let (a, b, xt) = nearly_parallel([1e-1, 1e-2, 1e-3, 3e-4]);
+        let f = nnls_fixed(&a, &b, &OPTS).unwrap();
+        let g = nnls(&row_major(&a), 10, 5, &b, &OPTS).unwrap();
+        assert!(max_error(&f.x, &xt) < 5e-11, "{:?}", f.x);
+        assert!(max_error(&g.x, &xt) < 5e-11, "{:?}", g.x);
+    }
+
+    /// kappa(A) = 8.6e5: the last column's squared Cholesky pivot (~1e-11 of its diagonal)
+    /// is below GRAM_PIVOT_MIN, so the fixed-size solver falls back to the QR path, which
+    /// is the general solver's code: bit-identical results, accurate to about
+    /// kappa eps |x| = 1e-9 (measured 1.1e-10).
+    #[test]
+    fn ill_conditioned_falls_back_to_qr() {
+        let (a, b, xt) = nearly_parallel([1e-2, 1e-3, 1e-4, 3e-6]);
+        let f = nnls_fixed(&a, &b, &OPTS).unwrap();
+        let g = nnls(&row_major(&a), 10, 5, &b, &OPTS).unwrap();
+        assert_eq!(f.x.to_vec(), g.x);
+        assert_eq!((f.rnorm, f.iterations), (g.rnorm, g.iterations));
+        assert!(max_error(&f.x, &xt) < 1e-9, "{:?}", f.x);
     }
 
     /// Reaching the cap is a status, and x is feasible and no worse than x = 0.

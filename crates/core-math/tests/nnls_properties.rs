@@ -294,27 +294,48 @@ fn x_tolerance(a: &[[f64; N]; M], x: &[f64; N], rnorm: f64) -> f64 {
     20.0 * (M + N) as f64 * f64::EPSILON * k * (2.0 + (k + 1.0) * rnorm / (a2 * xn)) * xn
 }
 
-/// The fixed-size solver and the general one run the same code on the estimator's shape:
-/// bit-identical results, cold and warm.
+/// The fixed-size solver (normal equations with one refinement step, see the module docs)
+/// and the general one (Householder QR) agree on the estimator's shape: x within the
+/// least-squares perturbation bound of [`x_tolerance`] (the estimator's A has full column
+/// rank, so the minimiser is unique), rnorm within 10x the residual rounding scale, the
+/// same status, and KKT for both. Cold and warm.
 #[test]
-fn fixed_equals_general_on_estimator_shape() {
+fn fixed_agrees_with_general_on_estimator_shape() {
     let mut rng = RandomStream::new(2020, stream_id(&[1]));
-    for _ in 0..1000 {
+    let mut worst = 0.0f64;
+    for k in 0..2000 {
         let (a, b) = estimator_problem(&mut rng);
-        let f = nnls_fixed(&a, &b, &OPTS).unwrap();
-        let g = nnls(&flat(&a), M, N, &b, &OPTS).unwrap();
-        assert_eq!(f.x.to_vec(), g.x);
-        assert_eq!(f.dual.to_vec(), g.dual);
-        assert_eq!(
-            (f.rnorm, f.iterations, f.status),
-            (g.rnorm, g.iterations, g.status)
-        );
         let x0 = [1.0, 0.0, 5.0, -1.0, 2.0];
-        let f = nnls_fixed_warm(&a, &b, &x0, &OPTS).unwrap();
-        let g = nnls_warm(&flat(&a), M, N, &b, &x0, &OPTS).unwrap();
-        assert_eq!(f.x.to_vec(), g.x);
-        assert_eq!((f.rnorm, f.iterations), (g.rnorm, g.iterations));
+        let pairs = [
+            (
+                nnls_fixed(&a, &b, &OPTS).unwrap(),
+                nnls(&flat(&a), M, N, &b, &OPTS).unwrap(),
+            ),
+            (
+                nnls_fixed_warm(&a, &b, &x0, &OPTS).unwrap(),
+                nnls_warm(&flat(&a), M, N, &b, &x0, &OPTS).unwrap(),
+            ),
+        ];
+        for (f, g) in &pairs {
+            assert_eq!(f.status, g.status, "problem {k}");
+            let tol = x_tolerance(&a, &g.x.as_slice().try_into().unwrap(), g.rnorm);
+            for (xf, xg) in f.x.iter().zip(&g.x) {
+                assert!(
+                    (xf - xg).abs() <= tol,
+                    "problem {k}: {:?} vs {:?}",
+                    f.x,
+                    g.x
+                );
+                if tol > 0.0 {
+                    worst = worst.max((xf - xg).abs() / tol);
+                }
+            }
+            let scale = residual_scale(&flat(&a), M, N, &b, &g.x);
+            assert!((f.rnorm - g.rnorm).abs() <= 10.0 * scale, "problem {k}");
+            check_kkt(&flat(&a), M, N, &b, f, KKT_C).unwrap();
+        }
     }
+    println!("worst |x_fixed - x_general| / tolerance: {worst:.2e}");
 }
 
 /// A sequence of estimator samples (each problem a 1e-3 relative perturbation of the

@@ -99,29 +99,33 @@ fn scipy_cases_general_solver() {
     let Some(cases) = load() else { return };
     for c in &cases {
         let s = nnls(&c.a, c.m, c.n, &c.b, &NnlsOptions::default()).unwrap();
-        assert_eq!(s.status, NnlsStatus::Converged, "{}", c.test);
-        let scale = rounding_scale(c, &s.x);
-        assert!(
-            (s.rnorm - c.rnorm_scipy).abs() <= 10.0 * scale,
-            "{}: rnorm {} vs scipy {} (allowed {:e})",
-            c.test,
-            s.rnorm,
-            c.rnorm_scipy,
-            10.0 * scale
-        );
-        if !NON_UNIQUE.contains(&c.test.as_str()) {
-            let xmax = c.x_scipy.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for (j, (x, xs)) in s.x.iter().zip(&c.x_scipy).enumerate() {
-                assert!(
-                    (x - xs).abs() <= 1e-9 * (xmax + 1.0),
-                    "{}: x[{j}] = {x} vs scipy {xs}",
-                    c.test
-                );
-            }
+        check_against_scipy(c, &s);
+    }
+}
+
+fn check_against_scipy(c: &Case, s: &NnlsSolution) {
+    assert_eq!(s.status, NnlsStatus::Converged, "{}", c.test);
+    let scale = rounding_scale(c, &s.x);
+    assert!(
+        (s.rnorm - c.rnorm_scipy).abs() <= 10.0 * scale,
+        "{}: rnorm {} vs scipy {} (allowed {:e})",
+        c.test,
+        s.rnorm,
+        c.rnorm_scipy,
+        10.0 * scale
+    );
+    if !NON_UNIQUE.contains(&c.test.as_str()) {
+        let xmax = c.x_scipy.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (j, (x, xs)) in s.x.iter().zip(&c.x_scipy).enumerate() {
+            assert!(
+                (x - xs).abs() <= 1e-9 * (xmax + 1.0),
+                "{}: x[{j}] = {x} vs scipy {xs}",
+                c.test
+            );
         }
-        if let Err(e) = check_kkt(&c.a, c.m, c.n, &c.b, &s, 10.0) {
-            panic!("{}: {e}", c.test);
-        }
+    }
+    if let Err(e) = check_kkt(&c.a, c.m, c.n, &c.b, s, 10.0) {
+        panic!("{}: {e}", c.test);
     }
 }
 
@@ -145,42 +149,45 @@ fn gh20302_known_answer() {
     assert!((s.rnorm - 1.0556460808977297).abs() < 1e-13, "{}", s.rnorm);
 }
 
-fn fixed<const M: usize, const N: usize>(c: &Case) -> NnlsSolution<[f64; N]> {
+fn fixed<const M: usize, const N: usize>(c: &Case) -> NnlsSolution<Vec<f64>> {
     assert_eq!((c.m, c.n), (M, N), "{}", c.test);
     let mut a = [[0.0; N]; M];
     for (i, row) in a.iter_mut().enumerate() {
         row.copy_from_slice(&c.a[i * N..(i + 1) * N]);
     }
     let b: [f64; M] = c.b.as_slice().try_into().unwrap();
-    nnls_fixed(&a, &b, &NnlsOptions::default()).unwrap()
+    let s = nnls_fixed(&a, &b, &NnlsOptions::default()).unwrap();
+    NnlsSolution {
+        x: s.x.to_vec(),
+        rnorm: s.rnorm,
+        dual: s.dual.to_vec(),
+        iterations: s.iterations,
+        status: s.status,
+        tol: s.tol,
+    }
 }
 
-/// The fixed-size solver runs the same operations in the same order as the general one, so
-/// the results agree bit for bit (the compiler may not reassociate floating-point sums).
+/// The fixed-size solver on the cases of a size it is meant for (the normal-equation path
+/// where the passive columns are well enough conditioned, the QR path otherwise, e.g. for
+/// gh-20302 with column norms 0.4 .. 2e13): the same checks and tolerances as
+/// [`scipy_cases_general_solver`].
 #[test]
-fn scipy_cases_fixed_equals_general() {
+fn scipy_cases_fixed_solver() {
     let Some(cases) = load() else { return };
     let mut compared = 0;
     for c in &cases {
-        let g = nnls(&c.a, c.m, c.n, &c.b, &NnlsOptions::default()).unwrap();
-        let (x, rnorm, dual, iterations) = match (c.m, c.n) {
-            (5, 12) => split(fixed::<5, 12>(c)),
-            (5, 5) => split(fixed::<5, 5>(c)),
-            (89, 5) => split(fixed::<89, 5>(c)),
-            (5, 8) => split(fixed::<5, 8>(c)),
-            (4, 2) => split(fixed::<4, 2>(c)),
-            (25, 5) => split(fixed::<25, 5>(c)),
-            (50, 10) => split(fixed::<50, 10>(c)),
+        let s = match (c.m, c.n) {
+            (5, 12) => fixed::<5, 12>(c),
+            (5, 5) => fixed::<5, 5>(c),
+            (89, 5) => fixed::<89, 5>(c),
+            (5, 8) => fixed::<5, 8>(c),
+            (4, 2) => fixed::<4, 2>(c),
+            (25, 5) => fixed::<25, 5>(c),
+            (50, 10) => fixed::<50, 10>(c),
             _ => continue, // 67 x 67, 68 x 68, 100 x 120: not the fixed solver's use
         };
-        assert_eq!(x, g.x, "{}", c.test);
-        assert_eq!(dual, g.dual, "{}", c.test);
-        assert_eq!((rnorm, iterations), (g.rnorm, g.iterations), "{}", c.test);
+        check_against_scipy(c, &s);
         compared += 1;
     }
     assert_eq!(compared, 7);
-}
-
-fn split<const N: usize>(s: NnlsSolution<[f64; N]>) -> (Vec<f64>, f64, Vec<f64>, usize) {
-    (s.x.to_vec(), s.rnorm, s.dual.to_vec(), s.iterations)
 }
