@@ -4,7 +4,7 @@
 //!   scaled 1..1e3, 5 constraint rows weighted 100, 5 contact forces), 256 seeded problems
 //!   solved in turn: `fixed_cold`, `fixed_warm` (each problem warm-started from the solution
 //!   of the previous sample, i.e. the same problem before a 1e-3 relative perturbation), and
-//!   `general_cold` (the Vec-based solver on the same problems, for comparison).
+//!   `general_cold` (the Vec-based QR solver on the same problems, for comparison).
 //! - `nnls_general`: SciPy-like random problems with a planted non-negative solution
 //!   (half zeros, as `test_nnls_tall` / `test_nnls_wide`): 50 x 10 and 100 x 120.
 //!

@@ -76,7 +76,12 @@
 //! orders of magnitude: on SciPy's gh-20302 problem (column norms 0.4 to $2\cdot 10^{13}$)
 //! it exceeds the duals of the two small columns that the solution needs, and the solve stops
 //! early at a residual of 8.5 instead of 1.056. The tolerance used is reported in
-//! [`NnlsSolution::tol`].
+//! [`NnlsSolution::tol`]. A limit of any positive tolerance: the dual of a column at an
+//! angle $\theta$ to the span of the passive ones is of order $\theta^2\lVert a_j\rVert^2
+//! x_j$, so a column within $\theta \lesssim 10^{-7}$ of dependence ($\kappa(A) \gtrsim
+//! 10^7$) can stay inactive: the objective is then optimal to rounding, but $x$ is not the
+//! exact minimiser. `Some(0.0)` removes that limit at the price of iterations spent on
+//! rounding noise.
 //!
 //! **Iterations** count the passive-set solves (back-substitutions), as the Fortran code
 //! counts them; the default cap is $3n$ (MATLAB, SciPy). Reaching it is not an error: the
@@ -93,7 +98,8 @@
 //!
 //! **Output.** The returned residual norm and dual vector are recomputed from the caller's
 //! $A$ and $b$ (not from the transformed ones): `rnorm` $= \lVert b - A x\rVert_2$,
-//! `dual` $= A^T(b - A x)$. For $n = 0$, $x = []$ and `rnorm` $= \lVert b\rVert$; for $m = 0$,
+//! `dual` $= A^T(b - A x)$ (after the fixed-size path's refinement step $d$, as
+//! $r - A_P d$ and $w - G_{:P} d$). For $n = 0$, $x = []$ and `rnorm` $= \lVert b\rVert$; for $m = 0$,
 //! $x = 0$ and `rnorm` $= 0$.
 //!
 //! ```
