@@ -320,6 +320,66 @@ impl Histogram {
     }
 }
 
+impl Histogram {
+    /// The cumulative distribution at the upper edges, eq. 5.2.6: $F(e_{i+1}) =
+    /// (\text{below} + \sum_{j \le i} n_j)/n$ (zeros when empty).
+    pub fn cdf(&self) -> Vec<f64> {
+        let n = self.total.max(1) as f64;
+        let mut c = self.below;
+        self.counts
+            .iter()
+            .map(|&k| {
+                c += k;
+                c as f64 / n
+            })
+            .collect()
+    }
+
+    /// The value where the histogram's CDF reaches `p` (in [0, 1]), interpolating linearly
+    /// inside the bin (samples taken as uniform within each bin): the thesis' way of reading
+    /// knee velocities off a histogram (eq. 5.2.5-5.2.7). The bin chosen holds the order
+    /// statistic of rank $\max(1, \lceil p n \rceil)$, so the result is within one bin width
+    /// of the ECDF's generalised inverse $\hat F^{-1}(p)$ (`core_math::stats::Ecdf::inverse`,
+    /// a property test).
+    ///
+    /// Errors: `p` outside [0, 1], an empty histogram, or a `p` that falls among the
+    /// samples below or above the range (widen the bins).
+    pub fn quantile(&self, p: f64) -> Result<f64> {
+        self.check()?;
+        if !(0.0..=1.0).contains(&p) {
+            return Err(invalid("a probability must be in [0, 1]", "p", p));
+        }
+        if self.total == 0 {
+            return Err(crate::Error::TooFewSamples {
+                what: "Histogram::quantile",
+                min: 1,
+                got: 0,
+            });
+        }
+        let target = p * self.total as f64;
+        let below = self.below as f64;
+        let in_range: u64 = self.counts.iter().sum();
+        if target < below || target > below + in_range as f64 || in_range == 0 {
+            return Err(crate::Error::Core(core_math::Error::InvalidInput(format!(
+                "Histogram::quantile: p = {p} falls outside the bins ({} samples below, {} above \
+                 of {}); widen the bins",
+                self.below, self.above, self.total
+            ))));
+        }
+        let e = &self.bins.edges;
+        let mut c = below;
+        for (i, &k) in self.counts.iter().enumerate() {
+            let next = c + k as f64;
+            if k > 0 && target <= next {
+                let t = ((target - c) / k as f64).clamp(0.0, 1.0);
+                return Ok(e[i] + t * (e[i + 1] - e[i]));
+            }
+            c = next;
+        }
+        Ok(e[e.len() - 1])
+    }
+}
+
 /// The histogram of `x` over `bins`. Errors on a non-finite sample (naming its index);
 /// an empty `x` gives an empty histogram.
 pub fn histogram(x: &[f64], bins: &Bins) -> Result<Histogram> {
@@ -420,7 +480,39 @@ mod tests {
         );
     }
 
+    /// The histogram quantile of a uniform grid of samples is the exact quantile, and the
+    /// CDF at the upper edges steps by the bin fractions (eq. 5.2.6).
+    #[test]
+    fn histogram_cdf_and_quantile() {
+        let x: Vec<f64> = (0..1000).map(|i| (i as f64 + 0.5) / 1000.0).collect();
+        let h = histogram(&x, &Bins::uniform(0.0, 1.0, 10).unwrap()).unwrap();
+        let c = h.cdf();
+        for (i, v) in c.iter().enumerate() {
+            assert!((v - (i + 1) as f64 / 10.0).abs() < 1e-15);
+        }
+        for p in [0.0, 0.1, 0.25, 0.5, 0.75, 1.0] {
+            assert!((h.quantile(p).unwrap() - p).abs() < 1e-12, "p {p}");
+        }
+        let narrow = histogram(&x, &Bins::uniform(0.2, 0.8, 6).unwrap()).unwrap();
+        assert!(narrow.quantile(0.1).is_err());
+        assert!(narrow.quantile(0.5).is_ok());
+        assert!(h.quantile(1.5).is_err());
+    }
+
     proptest! {
+        /// Histogram quantiles are within one bin width of the ECDF's generalised inverse
+        /// (type-1 quantile) when the data lie inside the bins (see `Histogram::quantile`).
+        #[test]
+        fn histogram_quantile_within_a_bin(x in prop::collection::vec(-1.0f64..1.0, 2..400),
+                                           p in 0.0f64..1.0, k in 5usize..60) {
+            let b = Bins::uniform(-1.0, 1.0, k).unwrap();
+            let h = histogram(&x, &b).unwrap();
+            let exact = core_math::stats::Ecdf::new(&x).unwrap().inverse(p).unwrap();
+            let approx = h.quantile(p).unwrap();
+            // one bin width, plus rounding of the edges and of the interpolation
+            prop_assert!((approx - exact).abs() <= 2.0 / k as f64 + 1e-12, "{approx} vs {exact}");
+        }
+
         /// Every finite sample lands in exactly one place, in the bin whose edges hold it;
         /// uniform and explicit-edge lookups agree.
         #[test]

@@ -18,6 +18,14 @@
 //! stroke minus 3 mm, as Sufni does) and ends when it falls below
 //! `threshold - hysteresis`, so that chatter at the threshold is one event, not many.
 //!
+//! **Knee velocities.** Thesis 5.2.2 (eq. 5.2.5-5.2.7) sets a damper's knee velocities
+//! where the cumulative distribution of the suspension velocity is 0.25 (rebound knee) and
+//! 0.75 (compression knee), so that the four damping slopes are equally likely to act.
+//! [`VelocityCdf`] is the empirical CDF (`core_math::stats::Ecdf`) and its quantiles are
+//! type 7 (linear interpolation, numpy's default); for a constant-memory streaming estimate
+//! use a fine [`crate::histogram::Histogram`] and its `quantile` (the thesis' own
+//! histogram method, exact to one bin width).
+//!
 //! **Airtime.** The wheel is taken as airborne while the travel of every channel given
 //! (fork and shock for a motorcycle) is at most `travel_threshold` - the suspension is
 //! topped out - and an airtime is such a run lasting at least `min_duration`. (Without
@@ -37,6 +45,8 @@
 //! ```
 
 use serde::{Deserialize, Serialize};
+
+use core_math::stats::Ecdf;
 
 use crate::Accumulator;
 use crate::error::{Error, Result, check_finite, check_finite_param, check_positive, non_finite};
@@ -176,6 +186,112 @@ impl TimeShareCounter {
             });
         }
         Ok(TimeShares::from_counts(self.counts))
+    }
+}
+
+/// The empirical CDF of a suspension velocity [m/s] and its quartiles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VelocityCdf {
+    ecdf: Ecdf,
+}
+
+/// Knee velocities from the velocity CDF (thesis 5.2.2): where $F = 0.25$ and $F = 0.75$.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KneeVelocities {
+    /// Velocity at $F = 0.25$ [m/s] (negative for a suspension that rebounds a quarter of
+    /// the time or more): the rebound knee.
+    pub rebound: f64,
+    /// Velocity at $F = 0.75$ [m/s]: the compression knee.
+    pub compression: f64,
+}
+
+impl VelocityCdf {
+    /// The CDF of `velocity` [m/s] (copied and sorted, $O(N \log N)$). Errors: empty or
+    /// non-finite input (naming the sample).
+    pub fn new(velocity: &[f64]) -> Result<Self> {
+        crate::error::check_min_len("VelocityCdf: velocity", velocity, 1)?;
+        check_finite("VelocityCdf: velocity", velocity)?;
+        Ok(Self {
+            ecdf: Ecdf::new(velocity)?,
+        })
+    }
+
+    /// $\hat F(v)$: the fraction of samples with velocity $\le v$.
+    pub fn eval(&self, v: f64) -> f64 {
+        self.ecdf.eval(v)
+    }
+
+    /// The type-7 quantile at `p` in [0, 1] [m/s].
+    pub fn quantile(&self, p: f64) -> Result<f64> {
+        Ok(self.ecdf.quantile(p)?)
+    }
+
+    /// The quartiles at $F = 0.25, 0.5, 0.75$ [m/s].
+    pub fn quartiles(&self) -> [f64; 3] {
+        [0.25, 0.5, 0.75].map(|p| self.ecdf.quantile(p).unwrap_or(f64::NAN))
+    }
+
+    /// The knee velocities (quartiles 0.25 and 0.75).
+    pub fn knees(&self) -> KneeVelocities {
+        let [q1, _, q3] = self.quartiles();
+        KneeVelocities {
+            rebound: q1,
+            compression: q3,
+        }
+    }
+
+    /// The underlying ECDF.
+    pub fn ecdf(&self) -> &Ecdf {
+        &self.ecdf
+    }
+}
+
+/// Knee velocities of a velocity signal [m/s] (see [`VelocityCdf::knees`]).
+pub fn knee_velocities(velocity: &[f64]) -> Result<KneeVelocities> {
+    Ok(VelocityCdf::new(velocity)?.knees())
+}
+
+/// Streaming collection of velocity samples for an exact [`VelocityCdf`]. Exact quantiles
+/// need every sample, so memory grows with the signal (amortised, one `f64` per sample);
+/// for constant memory use a histogram (module docs).
+#[derive(Debug, Clone, Default)]
+pub struct VelocityCdfBuilder {
+    samples: Vec<f64>,
+    seen: usize,
+    bad: Option<(usize, f64)>,
+}
+
+impl VelocityCdfBuilder {
+    /// An empty builder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a velocity sample [m/s]; a non-finite one is reported by [`Self::finish`].
+    #[inline]
+    pub fn push(&mut self, v: f64) {
+        let index = self.seen;
+        self.seen += 1;
+        if v.is_finite() {
+            self.samples.push(v);
+        } else if self.bad.is_none() {
+            self.bad = Some((index, v));
+        }
+    }
+
+    /// The CDF of the samples pushed.
+    pub fn finish(self) -> Result<VelocityCdf> {
+        if let Some((index, value)) = self.bad {
+            return Err(non_finite(
+                "VelocityCdfBuilder: pushed velocity",
+                index,
+                value,
+            ));
+        }
+        crate::error::check_min_len("VelocityCdfBuilder: velocity", &self.samples, 1)?;
+        Ok(VelocityCdf {
+            ecdf: Ecdf::from_vec(self.samples)?,
+        })
     }
 }
 
@@ -598,6 +714,61 @@ mod tests {
         d.extend_from_slice(&x);
         assert!((d.value().unwrap() - 0.3).abs() < 1e-15);
         assert_eq!(d.events().unwrap(), a);
+    }
+
+    /// An asymmetric Laplace velocity, scale b_c in compression and b_r in rebound, has
+    /// F(0) = 1/2 and quartiles b_c ln 2 and -b_r ln 2 (closed form). With b chosen so that
+    /// they are the thesis' front knees [0.1, -0.18] m/s (Fig. 5.2.8), a 100,001-sample
+    /// inverse-CDF grid recovers them to 1e-5 m/s (grid spacing near the quartiles).
+    #[test]
+    fn knees_of_asymmetric_laplace() {
+        let (bc, br) = (0.1 / 2f64.ln(), 0.18 / 2f64.ln());
+        let n = 100_001;
+        let v: Vec<f64> = (0..n)
+            .map(|i| {
+                let p = i as f64 / (n - 1) as f64;
+                let p = p.clamp(1e-12, 1.0 - 1e-12);
+                if p >= 0.5 {
+                    -bc * (2.0 * (1.0 - p)).ln()
+                } else {
+                    br * (2.0 * p).ln()
+                }
+            })
+            .collect();
+        let k = knee_velocities(&v).unwrap();
+        assert!((k.compression - 0.1).abs() < 1e-5, "{k:?}");
+        assert!((k.rebound + 0.18).abs() < 1e-5, "{k:?}");
+        let cdf = VelocityCdf::new(&v).unwrap();
+        assert!(cdf.quartiles()[1].abs() < 1e-9);
+        assert!((cdf.eval(0.0) - 0.5).abs() < 1e-5);
+        // The histogram route (thesis eq. 5.2.6-5.2.7) agrees within a bin (1 mm/s bins).
+        let h = crate::histogram::histogram(
+            &v,
+            &crate::histogram::Bins::with_width(-20.0, 20.0, 0.001).unwrap(),
+        )
+        .unwrap();
+        assert!((h.quantile(0.75).unwrap() - 0.1).abs() < 1e-3);
+        assert!((h.quantile(0.25).unwrap() + 0.18).abs() < 1e-3);
+        let mut b = VelocityCdfBuilder::new();
+        v.iter().for_each(|&x| b.push(x));
+        assert_eq!(b.finish().unwrap(), cdf);
+    }
+
+    #[test]
+    fn velocity_cdf_validation() {
+        assert!(knee_velocities(&[]).is_err());
+        let e = knee_velocities(&[0.0, f64::NAN]).unwrap_err();
+        assert!(matches!(
+            e,
+            Error::Core(core_math::Error::NonFinite { index: 1, .. })
+        ));
+        let mut b = VelocityCdfBuilder::new();
+        b.push(f64::INFINITY);
+        assert!(b.finish().is_err());
+        assert!(VelocityCdfBuilder::new().finish().is_err());
+        // numpy.quantile([-1, 0, 2, 3], [0.25, 0.75]) = [-0.25, 2.25]
+        let k = knee_velocities(&[3.0, -1.0, 2.0, 0.0]).unwrap();
+        assert_eq!((k.rebound, k.compression), (-0.25, 2.25));
     }
 
     proptest! {

@@ -32,9 +32,9 @@
 //! $W\epsilon$ relative, whatever came before; the cost is two additions per sample.
 //!
 //! **Standard deviation.** [`std`] uses $N-1$ (MATLAB's `std`, the thesis' tool);
-//! [`std_population`] uses $N$. The batch functions use two passes (mean, then squared
-//! deviations); the streaming [`Std`] uses Welford's update (Welford 1962; Knuth TAOCP
-//! vol. 2, 4.2.2).
+//! [`std_population`] uses $N$. Both are `core_math::stats` (corrected two-pass, Chan,
+//! Golub & LeVeque 1983); the streaming [`Std`] is `core_math::stats::RunningMoments`
+//! (Welford 1962).
 //!
 //! ```
 //! use metrics::vibration::{vdv, crest_factor, severity_ratio, mtvv};
@@ -50,6 +50,7 @@
 use crate::Accumulator;
 use crate::error::{Error, Result, check_finite, check_min_len, check_positive, non_finite};
 use crate::means::{Order, PowerMean, power_mean};
+use core_math::stats::RunningMoments;
 
 /// Vibration dose value, eq. 2.1.5: $\left(\Delta t\sum a_i^4\right)^{1/4}$ with
 /// $\Delta t = 1/f_s$; `a` in m/s², `sample_rate` in Hz, result in m s$^{-1.75}$.
@@ -89,40 +90,28 @@ fn ratio(what: &'static str, num: f64, den: f64) -> Result<f64> {
     }
 }
 
-/// Arithmetic (signed) mean $\bar x = \frac1N\sum x_i$, in the unit of `x`.
+/// Arithmetic (signed) mean $\bar x = \frac1N\sum x_i$, in the unit of `x`
+/// (`core_math::stats::mean`).
 pub fn mean(x: &[f64]) -> Result<f64> {
     check_min_len("mean: signal x", x, 1)?;
     check_finite("mean: signal x", x)?;
-    Ok(x.iter().sum::<f64>() / x.len() as f64)
-}
-
-/// Sum of squared deviations from the mean (two passes) and the count.
-fn sum_sq_dev(what: &'static str, x: &[f64], min: usize) -> Result<f64> {
-    check_min_len(what, x, min)?;
-    check_finite(what, x)?;
-    let m = x.iter().sum::<f64>() / x.len() as f64;
-    // The second-pass correction term (sum of deviations, zero in exact arithmetic) removes
-    // the rounding of the mean (Chan, Golub & LeVeque 1983, "corrected two-pass").
-    let (mut s2, mut s1) = (0.0, 0.0);
-    for &v in x {
-        let d = v - m;
-        s2 += d * d;
-        s1 += d;
-    }
-    Ok((s2 - s1 * s1 / x.len() as f64).max(0.0))
+    Ok(core_math::stats::mean(x)?)
 }
 
 /// Sample standard deviation with $N-1$ (MATLAB's default), in the unit of `x`.
-/// Needs at least 2 samples.
+/// Needs at least 2 samples (`core_math::stats::std_dev`, corrected two-pass).
 pub fn std(x: &[f64]) -> Result<f64> {
-    let s = sum_sq_dev("std: signal x", x, 2)?;
-    Ok((s / (x.len() - 1) as f64).sqrt())
+    check_min_len("std: signal x", x, 2)?;
+    check_finite("std: signal x", x)?;
+    Ok(core_math::stats::std_dev(x)?)
 }
 
-/// Population standard deviation with $N$, in the unit of `x`. Needs at least 1 sample.
+/// Population standard deviation with $N$, in the unit of `x`. Needs at least 1 sample
+/// (`core_math::stats::population_std_dev`).
 pub fn std_population(x: &[f64]) -> Result<f64> {
-    let s = sum_sq_dev("std_population: signal x", x, 1)?;
-    Ok((s / x.len() as f64).sqrt())
+    check_min_len("std_population: signal x", x, 1)?;
+    check_finite("std_population: signal x", x)?;
+    Ok(core_math::stats::population_std_dev(x)?)
 }
 
 /// Window length in samples for a window of `tau` seconds at `sample_rate` Hz.
@@ -287,16 +276,15 @@ impl Accumulator for SeverityRatio {
     }
 }
 
-/// Streaming arithmetic mean and standard deviation by Welford's update.
+/// Streaming arithmetic mean and standard deviation (Welford's update,
+/// `core_math::stats::RunningMoments`).
 ///
 /// [`Accumulator::value`] is the sample standard deviation ($N-1$, needs 2 samples);
 /// [`Std::population`] and [`Std::mean`] give the others.
 #[derive(Debug, Clone, Default)]
 pub struct Std {
+    moments: RunningMoments,
     count: usize,
-    valid: usize,
-    mean: f64,
-    m2: f64,
     bad: Option<(usize, f64)>,
 }
 
@@ -323,13 +311,13 @@ impl Std {
     /// Mean of the samples seen so far.
     pub fn mean(&self) -> Result<f64> {
         self.check(1)?;
-        Ok(self.mean)
+        Ok(self.moments.mean().unwrap_or(0.0))
     }
 
     /// Population standard deviation ($N$) of the samples seen so far.
     pub fn population(&self) -> Result<f64> {
         self.check(1)?;
-        Ok((self.m2 / self.count as f64).sqrt())
+        Ok(self.moments.population_variance().unwrap_or(0.0).sqrt())
     }
 }
 
@@ -338,21 +326,13 @@ impl Accumulator for Std {
     fn push(&mut self, x: f64) {
         let index = self.count;
         self.count += 1;
-        if !x.is_finite() {
-            if self.bad.is_none() {
-                self.bad = Some((index, x));
-            }
-            return;
+        if self.moments.push(x).is_err() && self.bad.is_none() {
+            self.bad = Some((index, x));
         }
-        self.valid += 1;
-        let n = self.valid as f64;
-        let d = x - self.mean;
-        self.mean += d / n;
-        self.m2 += d * (x - self.mean);
     }
     fn value(&self) -> Result<f64> {
         self.check(2)?;
-        Ok((self.m2 / (self.count - 1) as f64).sqrt())
+        Ok(self.moments.variance().unwrap_or(0.0).sqrt())
     }
     fn count(&self) -> usize {
         self.count
