@@ -13,7 +13,11 @@
 //! | [`vliet`] | Vliet's stationary and transient indices $V_s$, $V_t$, $F_{opt}$ | eq. 2.1.8-2.1.10 |
 //! | [`objectives`] | the normalised optimisation objectives $J_1$, $J_2$ | eq. 5.2.8-5.2.9 |
 //! | [`histogram`] | travel and velocity histograms with configurable bins, densities | eq. 5.2.7 |
-//! | [`tuning`] | time shares in low/high-speed compression and rebound, bottom-outs, airtime | (telemetry practice) |
+//! | [`tuning`] | velocity CDF and knee velocities, time shares in low/high-speed compression and rebound, bottom-outs, airtime | eq. 5.2.5-5.2.7 (and telemetry practice) |
+//! | [`weighting`] | ISO 2631-1 $W_k$ and $W_d$ as digital filters for any rate >= 200 Hz; weighted accumulators | App. A.4 |
+//!
+//! Filtering and statistics come from `core-math` (`signal`: bilinear biquads, SOS cascades,
+//! Kaiser FIR design; `stats`: moments, ECDF, quantiles).
 //!
 //! Inputs are validated: an empty signal, a NaN or infinite sample (named by its index), a
 //! sample rate or window <= 0 are an [`Error`]. Accumulators never fail on `push`; a bad
@@ -40,6 +44,7 @@ pub mod objectives;
 pub mod tuning;
 pub mod vibration;
 pub mod vliet;
+pub mod weighting;
 
 pub use error::{Error, Result};
 
