@@ -1,12 +1,12 @@
 //! Road-holding by time off the ground: the flying time of eq. 2.1.11.
 //!
-//! The thesis (2.1.2, after ref. [63]) measures loss of contact as the sum of the time
+//! The thesis (2.1.2, after ref. \[63\]) measures loss of contact as the sum of the time
 //! intervals in which the normal load on the wheel is null,
 //!
 //! $$ \text{flyt} = \sum \Delta t_{N = 0}. $$
 //!
 //! Sampled at $f_s$, each sample stands for $\Delta t = 1/f_s$, and a sample counts as
-//! airborne when $N_i \le N_c$, a contact threshold [N]. $N_c = 0$ reproduces the
+//! airborne when $N_i \le N_c$, a contact threshold \[N\]. $N_c = 0$ reproduces the
 //! definition for a model whose unilateral contact gives exactly zero force; a small
 //! positive $N_c$ is what measured or estimated forces need (noise keeps them from being
 //! exactly 0). Negative forces (a tyre that pulls) count as airborne.
@@ -24,7 +24,7 @@ use crate::error::{
     Error, Result, check_finite, check_finite_param, check_min_len, check_positive, non_finite,
 };
 
-/// Flying time, eq. 2.1.11 [s]: the number of samples with `normal_force <= threshold`
+/// Flying time, eq. 2.1.11 \[s\]: the number of samples with `normal_force <= threshold`
 /// times $1/f_s$. `normal_force` in N, `sample_rate` in Hz (> 0), `threshold` in N (finite).
 pub fn flying_time(normal_force: &[f64], sample_rate: f64, threshold: f64) -> Result<f64> {
     check_positive("sample_rate", sample_rate)?;

@@ -54,15 +54,15 @@ pub fn j1(accel: &[f64], reference_rms4: f64) -> Result<f64> {
     Ok(power_mean(accel, Order::Four, "j1: chassis acceleration")? / reference_rms4)
 }
 
-/// Road-holding objective $J_2$, eq. 5.2.9: rms8 of $N_f + N_r$ [N] (sample by sample)
-/// over `reference_rms8` [N], the rms8 of the reference suspension (> 0).
+/// Road-holding objective $J_2$, eq. 5.2.9: rms8 of $N_f + N_r$ \[N\] (sample by sample)
+/// over `reference_rms8` \[N\], the rms8 of the reference suspension (> 0).
 /// `normal_front` and `normal_rear` must have the same length.
 pub fn j2(normal_front: &[f64], normal_rear: &[f64], reference_rms8: f64) -> Result<f64> {
     check_reference("j2: reference rms8", reference_rms8)?;
     Ok(rms8_of_sum(normal_front, normal_rear)? / reference_rms8)
 }
 
-/// The reference index of $J_2$: rms8 of $N_f + N_r$ [N] for the reference suspension.
+/// The reference index of $J_2$: rms8 of $N_f + N_r$ \[N\] for the reference suspension.
 pub fn j2_reference(normal_front: &[f64], normal_rear: &[f64]) -> Result<f64> {
     rms8_of_sum(normal_front, normal_rear)
 }
@@ -106,7 +106,7 @@ impl Objective {
         })
     }
 
-    /// $J_2$ (eq. 5.2.9) against `reference_rms8` [N] (> 0); push $N_f + N_r$.
+    /// $J_2$ (eq. 5.2.9) against `reference_rms8` \[N\] (> 0); push $N_f + N_r$.
     pub fn j2(reference_rms8: f64) -> Result<Self> {
         check_reference("j2: reference rms8", reference_rms8)?;
         Ok(Self {

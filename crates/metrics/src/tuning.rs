@@ -1,7 +1,7 @@
 //! Suspension-telemetry statistics as tuners read them (Sufni, MotionIQ and data-logger
 //! software): time shares per damper speed band, bottom-outs, airtime.
 //!
-//! **Sign convention.** Travel is compression from full extension [m] (0 = topped out,
+//! **Sign convention.** Travel is compression from full extension \[m\] (0 = topped out,
 //! the stroke = bottomed); velocity is its time derivative [m/s], positive in
 //! compression and negative in rebound.
 //!
@@ -295,7 +295,7 @@ impl VelocityCdfBuilder {
     }
 }
 
-/// Bottom-out detection: threshold travel [m] and hysteresis [m].
+/// Bottom-out detection: threshold travel \[m\] and hysteresis \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BottomOutParams {
     threshold: f64,
@@ -412,7 +412,7 @@ impl Accumulator for BottomOutCounter {
     }
 }
 
-/// Bottom-outs of a travel signal [m].
+/// Bottom-outs of a travel signal \[m\].
 pub fn bottom_outs(travel: &[f64], params: &BottomOutParams) -> Result<BottomOuts> {
     check_finite("bottom_outs: travel", travel)?;
     let mut c = BottomOutCounter::new(*params);
@@ -420,7 +420,7 @@ pub fn bottom_outs(travel: &[f64], params: &BottomOutParams) -> Result<BottomOut
     c.result()
 }
 
-/// Airtime detection: topped-out travel threshold [m] and minimum duration [s].
+/// Airtime detection: topped-out travel threshold \[m\] and minimum duration \[s\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AirtimeParams {
     travel_threshold: f64,
@@ -455,15 +455,15 @@ pub struct Airtime {
     pub start: usize,
     /// One past the last airborne sample.
     pub end: usize,
-    /// Start time [s] from the first sample.
+    /// Start time \[s\] from the first sample.
     pub start_s: f64,
-    /// Duration [s], `(end - start) / sample_rate`.
+    /// Duration \[s\], `(end - start) / sample_rate`.
     pub duration_s: f64,
 }
 
 /// Streaming airtime detector. Push the largest travel of the channels at each instant
 /// ([`AirtimeDetector::push_channels`] does that); [`Accumulator::value`] is the total
-/// airtime [s], counting a run still open if it is already long enough.
+/// airtime \[s\], counting a run still open if it is already long enough.
 #[derive(Debug, Clone)]
 pub struct AirtimeDetector {
     params: AirtimeParams,
@@ -501,7 +501,7 @@ impl AirtimeDetector {
         })
     }
 
-    /// Pushes one instant given the travel of every channel [m] (the largest decides).
+    /// Pushes one instant given the travel of every channel \[m\] (the largest decides).
     pub fn push_channels(&mut self, travel: &[f64]) {
         let m = travel.iter().fold(f64::NEG_INFINITY, |a, &b| {
             if b.is_nan() || a.is_nan() {
@@ -579,7 +579,7 @@ impl Accumulator for AirtimeDetector {
     }
 }
 
-/// Airtimes of one or more travel channels [m] of equal length, sampled at
+/// Airtimes of one or more travel channels \[m\] of equal length, sampled at
 /// `sample_rate` Hz: runs where every channel is topped out for at least the minimum
 /// duration (see the module docs).
 pub fn detect_airtime(

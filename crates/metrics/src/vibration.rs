@@ -11,7 +11,7 @@
 //! | running rms $a_w(t_0)$ | eq. 2.1.4 | $\left(\frac{1}{W}\sum_{i=i_0-W+1}^{i_0} a_i^2\right)^{1/2}$, $W = \mathrm{round}(\tau f_s)$ |
 //! | MTVV | ISO 2631-1 6.3.1 | $\max_{t_0} a_w(t_0)$ |
 //! | VDV | eq. 2.1.5 | $\left(\Delta t\sum a_i^4\right)^{1/4} = T^{1/4}\,\text{rms4}$ [m s$^{-1.75}$] |
-//! | std | 2.1.1 (ref. [30]) | $\left(\frac{1}{N-1}\sum (a_i - \bar a)^2\right)^{1/2}$ |
+//! | std | 2.1.1 (ref. \[30\]) | $\left(\frac{1}{N-1}\sum (a_i - \bar a)^2\right)^{1/2}$ |
 //!
 //! Because the rectangle rule makes $T$ cancel, the severity ratio does not depend on the
 //! sample rate: $r = \text{rms4}/\text{rms}$. For a sine $r = \sqrt2\,(3/8)^{1/4} = 1.107$.
@@ -31,7 +31,7 @@
 //! Gil-Werman). Every value is a sum of exactly $W$ non-negative squares, accurate to
 //! $W\epsilon$ relative, whatever came before; the cost is two additions per sample.
 //!
-//! **Standard deviation.** [`std`] uses $N-1$ (MATLAB's `std`, the thesis' tool);
+//! **Standard deviation.** [`std()`] uses $N-1$ (MATLAB's `std`, the thesis' tool);
 //! [`std_population`] uses $N$. Both are `core_math::stats` (corrected two-pass, Chan,
 //! Golub & LeVeque 1983); the streaming [`Std`] is `core_math::stats::RunningMoments`
 //! (Welford 1962).
@@ -60,7 +60,7 @@ pub fn vdv(a: &[f64], sample_rate: f64) -> Result<f64> {
     Ok(r4 * duration(a.len(), sample_rate).powf(0.25))
 }
 
-/// Duration $T = N/f_s$ [s] represented by `len` samples.
+/// Duration $T = N/f_s$ \[s\] represented by `len` samples.
 fn duration(len: usize, sample_rate: f64) -> f64 {
     len as f64 / sample_rate
 }

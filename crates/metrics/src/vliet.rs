@@ -1,6 +1,6 @@
 //! The Vliet indices for off-road motorcycle suspensions (thesis 2.1.1, eq. 2.1.8-2.1.10).
 //!
-//! Vliet [33] analysed a single-degree-of-freedom motorcycle and proposed two indices:
+//! Vliet \[33\] analysed a single-degree-of-freedom motorcycle and proposed two indices:
 //!
 //! - **stationary** (sinusoidal road of amplitude $z_0$), a weighted sum of the vertical
 //!   displacement transmissibility at the natural frequency and at eight times it,
@@ -26,7 +26,7 @@
 use crate::error::{Result, check_finite_param, check_positive};
 use crate::means::{Order, power_mean};
 
-/// Optimal force of eq. 2.1.10, $F_{opt} = m v^2 / (2 l_{max})$ [N], for a mass `mass` kg
+/// Optimal force of eq. 2.1.10, $F_{opt} = m v^2 / (2 l_{max})$ \[N\], for a mass `mass` kg
 /// (> 0) landing at `impact_speed` m/s (finite; its sign is irrelevant) on a stroke
 /// `max_stroke` m (> 0).
 pub fn optimal_force(mass: f64, impact_speed: f64, max_stroke: f64) -> Result<f64> {
@@ -45,8 +45,8 @@ pub fn vliet_transient(force: &[f64], optimal_force: f64) -> Result<f64> {
 }
 
 /// Stationary Vliet index, eq. 2.1.8: $a_1 z_{\omega_n}/z_0 + a_2 z_{8\omega_n}/z_0$
-/// (dimensionless), from the response amplitudes `z_at_wn` and `z_at_8wn` [m] to a road of
-/// amplitude `z0` [m] (> 0) and the weights `a1`, `a2` (finite).
+/// (dimensionless), from the response amplitudes `z_at_wn` and `z_at_8wn` \[m\] to a road of
+/// amplitude `z0` \[m\] (> 0) and the weights `a1`, `a2` (finite).
 pub fn vliet_stationary(a1: f64, a2: f64, z_at_wn: f64, z_at_8wn: f64, z0: f64) -> Result<f64> {
     check_finite_param("a1", a1)?;
     check_finite_param("a2", a2)?;

@@ -20,7 +20,7 @@
 //! | $W_k$ (vertical) | 0.4 | $1/\sqrt2$ | 100 | $1/\sqrt2$ | 12.5 | 12.5 | 0.63 | 2.37 | 0.91 | 3.35 | 0.91 |
 //! | $W_d$ (horizontal) | 0.4 | $1/\sqrt2$ | 100 | $1/\sqrt2$ | 2.0 | 2.0 | 0.63 | - | - | - | - |
 //!
-//! ($W_d$ has no upward step, $H_s = 1$.) [`Weighting::analog`] evaluates this; at
+//! ($W_d$ has no upward step, $H_s = 1$.) [`Weighting::analog_gain`] evaluates this; at
 //! 100 rad/s it gives $|W_k| = 0.7718$ and $|W_d| = 0.1261$, ISO 8041-1's reference values.
 //!
 //! # Digital filters
@@ -97,10 +97,10 @@ use core_math::signal::{
 use crate::Accumulator;
 use crate::error::{Result, check_finite, check_min_len, non_finite};
 
-/// The lowest sample rate [Hz] accepted by [`WeightingFilter::new`].
+/// The lowest sample rate \[Hz\] accepted by [`WeightingFilter::new`].
 pub const MIN_SAMPLE_RATE: f64 = 200.0;
 
-/// From this sample rate [Hz] up the weighting is applied directly at the input rate;
+/// From this sample rate \[Hz\] up the weighting is applied directly at the input rate;
 /// below, at the internal rate $\lceil 1000/f_s \rceil f_s$ (module docs).
 pub const DIRECT_MIN_RATE: f64 = 1000.0;
 
@@ -117,17 +117,17 @@ pub enum Weighting {
 /// The analogue parameters of one weighting (ISO 2631-1 Table A.2), frequencies in Hz.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WeightingParams {
-    /// High-pass band limit $f_1$ [Hz] and its $Q_1$.
+    /// High-pass band limit $f_1$ \[Hz\] and its $Q_1$.
     pub high_pass: (f64, f64),
-    /// Low-pass band limit $f_2$ [Hz] and its $Q_2$.
+    /// Low-pass band limit $f_2$ \[Hz\] and its $Q_2$.
     pub low_pass: (f64, f64),
-    /// Acceleration-velocity transition: zero $f_3$ [Hz], pole pair $f_4$ [Hz], $Q_4$.
+    /// Acceleration-velocity transition: zero $f_3$ \[Hz\], pole pair $f_4$ \[Hz\], $Q_4$.
     pub transition: (f64, f64, f64),
-    /// Upward step: zeros $f_5$ [Hz], $Q_5$, poles $f_6$ [Hz], $Q_6$; `None` for $W_d$.
+    /// Upward step: zeros $f_5$ \[Hz\], $Q_5$, poles $f_6$ \[Hz\], $Q_6$; `None` for $W_d$.
     pub step: Option<(f64, f64, f64, f64)>,
 }
 
-/// One analogue section and the frequency [Hz] its bilinear transform is prewarped at.
+/// One analogue section and the frequency \[Hz\] its bilinear transform is prewarped at.
 struct Section {
     analog: AnalogBiquad,
     prewarp_hz: f64,
@@ -199,7 +199,7 @@ impl Weighting {
         Ok(s)
     }
 
-    /// The analogue response $H(j 2\pi f)$ at `f_hz` [Hz] (finite, >= 0).
+    /// The analogue response $H(j 2\pi f)$ at `f_hz` \[Hz\] (finite, >= 0).
     pub fn analog_response(self, f_hz: f64) -> Result<Complex<f64>> {
         crate::error::check_finite_param("f_hz", f_hz)?;
         Ok(self
@@ -208,7 +208,7 @@ impl Weighting {
             .fold(Complex::new(1.0, 0.0), |h, s| h * s.analog.response(f_hz)))
     }
 
-    /// The analogue gain $|H(j 2\pi f)|$ (the ISO weighting factor) at `f_hz` [Hz].
+    /// The analogue gain $|H(j 2\pi f)|$ (the ISO weighting factor) at `f_hz` \[Hz\].
     pub fn analog_gain(self, f_hz: f64) -> Result<f64> {
         Ok(self.analog_response(f_hz)?.norm())
     }
@@ -289,7 +289,7 @@ impl WeightingFilter {
         self.weighting
     }
 
-    /// The input sample rate [Hz].
+    /// The input sample rate \[Hz\].
     pub fn sample_rate(&self) -> f64 {
         self.sample_rate
     }
@@ -315,7 +315,7 @@ impl WeightingFilter {
         self.delay_internal / self.factor
     }
 
-    /// The response of the (aligned, batch) digital filter at `f_hz` [Hz] in
+    /// The response of the (aligned, batch) digital filter at `f_hz` \[Hz\] in
     /// $[0, f_s/2]$: the cascade at $L f_s$ times the interpolator's zero-phase amplitude.
     pub fn response(&self, f_hz: f64) -> Result<Complex<f64>> {
         crate::error::check_finite_param("f_hz", f_hz)?;
@@ -339,7 +339,7 @@ impl WeightingFilter {
         })
     }
 
-    /// The digital gain $|H|$ at `f_hz` [Hz] (see [`WeightingFilter::response`]).
+    /// The digital gain $|H|$ at `f_hz` \[Hz\] (see [`WeightingFilter::response`]).
     pub fn gain(&self, f_hz: f64) -> Result<f64> {
         Ok(self.response(f_hz)?.norm())
     }
