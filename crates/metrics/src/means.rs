@@ -326,6 +326,46 @@ fn small_order_mean(x: &[f64], p: f64) -> f64 {
     s * ((u / x.len() as f64).ln_1p() / p).exp()
 }
 
+/// $\sum_i |x_i / m|^n$ for a power order (`m = 1` for the plain sum), with the power
+/// chosen outside the loop so that each kernel is monomorphised and vectorised.
+#[inline]
+fn sum_powers(x: &[f64], order: Order, m: f64) -> f64 {
+    if m == 1.0 {
+        match order {
+            Order::Two => lane_sum(x, |v| v * v),
+            Order::Four => lane_sum(x, |v| {
+                let y = v * v;
+                y * y
+            }),
+            Order::Eight => lane_sum(x, |v| {
+                let y = v * v;
+                let y = y * y;
+                y * y
+            }),
+            Order::Int(k) => lane_sum(x, |v| v.abs().powi(k)),
+            Order::Real(p) => lane_sum(x, |v| v.abs().powf(p)),
+            _ => f64::NAN,
+        }
+    } else {
+        // Division, not a multiplication by 1/m, which overflows for subnormal m.
+        match order {
+            Order::Two => lane_sum(x, |v| (v / m) * (v / m)),
+            Order::Four => lane_sum(x, |v| {
+                let y = (v / m) * (v / m);
+                y * y
+            }),
+            Order::Eight => lane_sum(x, |v| {
+                let y = (v / m) * (v / m);
+                let y = y * y;
+                y * y
+            }),
+            Order::Int(k) => lane_sum(x, |v| (v.abs() / m).powi(k)),
+            Order::Real(p) => lane_sum(x, |v| (v.abs() / m).powf(p)),
+            _ => f64::NAN,
+        }
+    }
+}
+
 /// The generalised mean for a classified order; `what` names the signal in errors.
 pub(crate) fn power_mean(x: &[f64], order: Order, what: &'static str) -> Result<f64> {
     check_min_len(what, x, 1)?;
@@ -350,7 +390,7 @@ pub(crate) fn power_mean(x: &[f64], order: Order, what: &'static str) -> Result<
         _ if order.positive() => {
             // Fast path: a NaN or infinite sample makes the sum NaN or inf (terms are >= 0 and
             // cannot cancel), so validation is only needed when the sum is not usable.
-            let s = lane_sum(x, |v| order.power(v.abs()));
+            let s = sum_powers(x, order, 1.0);
             if s.is_finite() && s >= SAFE_MIN {
                 return Ok(order.root(s / len));
             }
@@ -359,15 +399,15 @@ pub(crate) fn power_mean(x: &[f64], order: Order, what: &'static str) -> Result<
             if m == 0.0 {
                 return Ok(0.0);
             }
-            // Terms in [0, 1]; division, since 1/m overflows for subnormal m.
-            let s = lane_sum(x, |v| order.power(v.abs() / m));
+            // Terms in [0, 1].
+            let s = sum_powers(x, order, m);
             Ok(m * order.root(s / len))
         }
         _ => {
             // Negative order: an infinite sample would give a zero term, so check first.
             debug_assert!(order.negative());
             check_finite(what, x)?;
-            let s = lane_sum(x, |v| order.power(v.abs()));
+            let s = sum_powers(x, order, 1.0);
             if s.is_finite() && s >= SAFE_MIN {
                 return Ok(order.root(s / len));
             }
@@ -375,7 +415,7 @@ pub(crate) fn power_mean(x: &[f64], order: Order, what: &'static str) -> Result<
             if m == 0.0 {
                 return Ok(0.0); // |0|^n = inf for n < 0: the mean is 0
             }
-            let s = lane_sum(x, |v| order.power(v.abs() / m));
+            let s = sum_powers(x, order, m);
             Ok(m * order.root(s / len))
         }
     }
@@ -529,9 +569,49 @@ impl PowerMean {
     }
 }
 
-impl Accumulator for PowerMean {
-    #[inline]
-    fn push(&mut self, x: f64) {
+/// Smallest partial-sum scale of the fixed orders 2, 4, 8, so that 1/scale stays finite:
+/// with $a \le$ scale, the largest term is at least $(2^{-1074} \cdot 2^{1000})^8 \approx 10^{-178}$,
+/// still a normal number.
+const MIN_FIXED_SCALE: f64 = 9.332_636_185_032_189e-302; // 2^-1000
+
+impl PowerMean {
+    /// The hot path of orders 2, 4 and 8: a finite sample no larger than the current scale
+    /// needs one comparison, a multiplication, the power and an addition. Everything else
+    /// (NaN, infinity, a new maximum) goes to [`Self::push_fixed_cold`].
+    #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // deliberate: one comparison that is also true for NaN
+    fn push_fixed(&mut self, x: f64, power: impl Fn(f64) -> f64) {
+        let a = x.abs();
+        // `!(a <= scale)` is also true for NaN.
+        if !(a <= self.scale) {
+            self.push_fixed_cold(x);
+            return;
+        }
+        self.count += 1;
+        self.lanes[self.lane] += power(a * self.inv);
+        self.lane = (self.lane + 1) % LANES;
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn push_fixed_cold(&mut self, x: f64) {
+        let index = self.count;
+        self.count += 1;
+        if !x.is_finite() {
+            if self.bad.is_none() {
+                self.bad = Some((index, x));
+            }
+            return;
+        }
+        let a = x.abs();
+        self.rescale(a.max(MIN_FIXED_SCALE));
+        self.lanes[self.lane] += self.order.power(a * self.inv);
+        self.lane = (self.lane + 1) % LANES;
+    }
+
+    /// Every other order.
+    #[inline(never)]
+    fn push_general(&mut self, x: f64) {
         let index = self.count;
         self.count += 1;
         if !x.is_finite() {
@@ -592,6 +672,25 @@ impl Accumulator for PowerMean {
                 }
                 self.add(o.power(self.ratio(a)));
             }
+        }
+    }
+}
+
+impl Accumulator for PowerMean {
+    #[inline]
+    fn push(&mut self, x: f64) {
+        match self.order {
+            Order::Two => self.push_fixed(x, |r| r * r),
+            Order::Four => self.push_fixed(x, |r| {
+                let r2 = r * r;
+                r2 * r2
+            }),
+            Order::Eight => self.push_fixed(x, |r| {
+                let r2 = r * r;
+                let r4 = r2 * r2;
+                r4 * r4
+            }),
+            _ => self.push_general(x),
         }
     }
 

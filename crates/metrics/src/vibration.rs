@@ -157,9 +157,9 @@ pub fn mtvv(x: &[f64], sample_rate: f64, tau: f64) -> Result<f64> {
     check_finite("mtvv: signal x", x)?;
     let mut acc = RunningRms::new(sample_rate, tau)?;
     for &v in x {
-        acc.step(v);
+        acc.advance(v);
     }
-    Ok(acc.max)
+    acc.mtvv()
 }
 
 /// Streaming VDV (eq. 2.1.5): an rms4 accumulator and the sample rate.
@@ -369,7 +369,9 @@ pub struct RunningRms {
     pos: usize,
     prefix: f64,
     count: usize,
+    /// Sum of squares of the current window.
     last: f64,
+    /// Largest window sum so far.
     max: f64,
     bad: Option<(usize, f64)>,
 }
@@ -402,6 +404,14 @@ impl RunningRms {
     /// is recorded as an error (see [`Accumulator::value`]) and counted as 0 in the window.
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {
+        self.advance(x);
+        (self.last * self.inv_window).sqrt()
+    }
+
+    /// Pushes `x`, updating the window sum (`last`) and its maximum, without the square root
+    /// (sqrt is monotonic, so the MTVV is the root of the largest mean square).
+    #[inline]
+    fn advance(&mut self, x: f64) {
         let index = self.count;
         self.count += 1;
         let x = if x.is_finite() {
@@ -416,15 +426,14 @@ impl RunningRms {
         self.block[self.pos] = sq;
         self.prefix += sq;
         self.pos += 1;
-        let r = ((self.prefix + self.suffix[self.pos]) * self.inv_window).sqrt();
+        let sum = self.prefix + self.suffix[self.pos];
         if self.pos == self.window {
             self.roll();
         }
-        if r > self.max {
-            self.max = r;
+        if sum > self.max {
+            self.max = sum;
         }
-        self.last = r;
-        r
+        self.last = sum;
     }
 
     /// The block is full: its suffix sums become the previous block's.
@@ -455,18 +464,18 @@ impl RunningRms {
     /// Maximum transient vibration value: the largest running rms so far.
     pub fn mtvv(&self) -> Result<f64> {
         self.check()?;
-        Ok(self.max)
+        Ok((self.max * self.inv_window).sqrt())
     }
 }
 
 impl Accumulator for RunningRms {
     #[inline]
     fn push(&mut self, x: f64) {
-        self.step(x);
+        self.advance(x);
     }
     fn value(&self) -> Result<f64> {
         self.check()?;
-        Ok(self.last)
+        Ok((self.last * self.inv_window).sqrt())
     }
     fn count(&self) -> usize {
         self.count

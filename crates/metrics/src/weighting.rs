@@ -226,6 +226,9 @@ pub struct WeightingFilter {
     sos: Sos,
     /// The interpolating lowpass at $L f_s$ (`factor > 1` only).
     interpolator: Option<Fir>,
+    /// Its polyphase components at the input rate, scaled by $L$: phase $p$ has taps
+    /// $L h[p + iL]$ and gives the interpolated samples $nL + p$ (empty when direct).
+    phases: Vec<Fir>,
     /// Interpolator delay $D$ in samples at $L f_s$ (0 when direct).
     delay_internal: usize,
 }
@@ -274,12 +277,28 @@ impl WeightingFilter {
         } else {
             (None, 0)
         };
+        let phases = match &interpolator {
+            None => Vec::new(),
+            Some(fir) => (0..factor)
+                .map(|p| {
+                    let taps: Vec<f64> = fir
+                        .taps()
+                        .iter()
+                        .skip(p)
+                        .step_by(factor)
+                        .map(|h| h * factor as f64)
+                        .collect();
+                    Fir::new(taps, sample_rate)
+                })
+                .collect::<core_math::Result<Vec<_>>>()?,
+        };
         Ok(Self {
             weighting,
             sample_rate,
             factor,
             sos,
             interpolator,
+            phases,
             delay_internal,
         })
     }
@@ -348,10 +367,8 @@ impl WeightingFilter {
     pub fn stream(&self) -> WeightingStream {
         WeightingStream {
             sos: self.sos.stream(),
-            interpolator: self.interpolator.as_ref().map(Fir::stream),
-            factor: self.factor,
+            phases: self.phases.iter().map(Fir::stream).collect(),
             phase: self.delay_internal % self.factor,
-            gain: self.factor as f64,
             count: 0,
         }
     }
@@ -363,15 +380,27 @@ impl WeightingFilter {
         if self.factor == 1 {
             return Ok(self.sos.filter(x)?);
         }
-        let lag = self.stream_delay();
-        let mut s = self.stream();
-        let mut y = Vec::with_capacity(x.len());
-        for (i, &v) in x.iter().chain(std::iter::repeat_n(&0.0, lag)).enumerate() {
-            let w = s.process(v)?;
-            if i >= lag {
-                y.push(w);
+        // Polyphase interpolation of x followed by `lag` zeros (so that the last outputs
+        // exist), interleaved to the internal rate, weighted, and the samples nL + D kept:
+        // the same arithmetic as the stream, shifted by its lag.
+        let (l, lag) = (self.factor, self.stream_delay());
+        let mut ext = Vec::with_capacity(x.len() + lag);
+        ext.extend_from_slice(x);
+        ext.resize(x.len() + lag, 0.0);
+        let mut u = vec![0.0; ext.len() * l];
+        for (p, fir) in self.phases.iter().enumerate() {
+            for (n, v) in fir.filter(&ext)?.into_iter().enumerate() {
+                u[n * l + p] = v;
             }
         }
+        let w = self.sos.filter(&u)?;
+        let start = lag * l + self.delay_internal % l;
+        let y: Vec<f64> = w[start..]
+            .iter()
+            .step_by(l)
+            .take(x.len())
+            .copied()
+            .collect();
         Ok(y)
     }
 }
@@ -383,10 +412,10 @@ impl WeightingFilter {
 #[derive(Debug, Clone)]
 pub struct WeightingStream {
     sos: SosStream,
-    interpolator: Option<FirStream>,
-    factor: usize,
+    /// Polyphase interpolator streams (empty when direct).
+    phases: Vec<FirStream>,
+    /// The interpolated sample kept per input sample, $D \bmod L$.
     phase: usize,
-    gain: f64,
     count: usize,
 }
 
@@ -399,14 +428,13 @@ impl WeightingStream {
             return Err(non_finite("weighting stream: sample", self.count, x));
         }
         self.count += 1;
-        let Some(fir) = self.interpolator.as_mut() else {
+        if self.phases.is_empty() {
             return Ok(self.sos.process(x)?);
-        };
+        }
         let mut out = 0.0;
-        for i in 0..self.factor {
-            let u = if i == 0 { self.gain * x } else { 0.0 };
-            let v = self.sos.process(fir.process(u)?)?;
-            if i == self.phase {
+        for (p, fir) in self.phases.iter_mut().enumerate() {
+            let v = self.sos.process(fir.process(x)?)?;
+            if p == self.phase {
                 out = v;
             }
         }
