@@ -3,7 +3,8 @@
 //!
 //! Groups: `means_88k` (rms, rms4, rms8, rms_n(3.3), max, VDV, crest factor), `running_88k`
 //! (running rms and MTVV, tau = 1 s), `streaming_vs_batch_88k` (the same index by the
-//! accumulator, pushed sample by sample, and by the slice function), `weighting_88k` (W_k at
+//! accumulator, pushed sample by sample and in blocks of 1600 samples, and by the slice
+//! function), `weighting_88k` (W_k at
 //! 1600 Hz: slice, streaming, weighted-rms accumulator; and at 200 Hz through the internal
 //! rate). Reference figures (numpy/scipy on the same signal, this machine, issue 3):
 //! rms4 0.13 ms, W_k `sosfilt` 0.65 ms.
@@ -70,6 +71,14 @@ fn stream<A: Accumulator>(mut acc: A, x: &[f64]) -> f64 {
     acc.value().unwrap()
 }
 
+/// Feeds `x` to `acc` in blocks of 1600 samples (1 s at 1600 Hz, as a logger delivers).
+fn stream_blocks<A: Accumulator>(mut acc: A, x: &[f64]) -> f64 {
+    for block in x.chunks(1600) {
+        acc.extend_from_slice(block);
+    }
+    acc.value().unwrap()
+}
+
 fn bench_streaming(c: &mut Criterion) {
     let x = signal();
     let mut g = c.benchmark_group("streaming_vs_batch_88k");
@@ -77,9 +86,15 @@ fn bench_streaming(c: &mut Criterion) {
     g.bench_function("rms4_stream", |b| {
         b.iter(|| stream(PowerMean::new(4.0).unwrap(), black_box(&x)))
     });
+    g.bench_function("rms4_stream_blocks_1600", |b| {
+        b.iter(|| stream_blocks(PowerMean::new(4.0).unwrap(), black_box(&x)))
+    });
     g.bench_function("rms8_batch", |b| b.iter(|| rms8(black_box(&x)).unwrap()));
     g.bench_function("rms8_stream", |b| {
         b.iter(|| stream(PowerMean::new(8.0).unwrap(), black_box(&x)))
+    });
+    g.bench_function("rms8_stream_blocks_1600", |b| {
+        b.iter(|| stream_blocks(PowerMean::new(8.0).unwrap(), black_box(&x)))
     });
     g.bench_function("rms_n_3.3_batch", |b| {
         b.iter(|| rms_n(black_box(&x), 3.3).unwrap())
@@ -91,11 +106,17 @@ fn bench_streaming(c: &mut Criterion) {
     g.bench_function("vdv_stream", |b| {
         b.iter(|| stream(Vdv::new(FS).unwrap(), black_box(&x)))
     });
+    g.bench_function("vdv_stream_blocks_1600", |b| {
+        b.iter(|| stream_blocks(Vdv::new(FS).unwrap(), black_box(&x)))
+    });
     g.bench_function("crest_factor_batch", |b| {
         b.iter(|| crest_factor(black_box(&x)).unwrap())
     });
     g.bench_function("crest_factor_stream", |b| {
         b.iter(|| stream(CrestFactor::new(), black_box(&x)))
+    });
+    g.bench_function("crest_factor_stream_blocks_1600", |b| {
+        b.iter(|| stream_blocks(CrestFactor::new(), black_box(&x)))
     });
     g.bench_function("mtvv_batch", |b| {
         b.iter(|| mtvv(black_box(&x), FS, 1.0).unwrap())

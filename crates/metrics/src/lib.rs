@@ -64,7 +64,9 @@ pub trait Accumulator {
     /// Number of samples pushed so far (including any non-finite ones).
     fn count(&self) -> usize;
 
-    /// Pushes every sample of `xs`, in order.
+    /// Pushes every sample of `xs`, in order. Implementations may process the block at once
+    /// (the rms-n accumulators of orders 2, 4, 8 and $\pm\infty$ do, vectorised); the value
+    /// is the same as pushing one by one, to rounding.
     fn extend_from_slice(&mut self, xs: &[f64]) {
         for &x in xs {
             self.push(x);

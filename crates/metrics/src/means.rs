@@ -737,6 +737,53 @@ impl Accumulator for PowerMean {
     fn count(&self) -> usize {
         self.count
     }
+
+    /// Pushes a block. For orders 2, 4, 8 and $\pm\infty$ the block is processed at once
+    /// (one vectorised pass for its maximum and finiteness, one for the scaled powers, as
+    /// the batch functions do); other orders, and a block with a non-finite sample, go
+    /// sample by sample. The value is the same as pushing one by one, to rounding.
+    fn extend_from_slice(&mut self, xs: &[f64]) {
+        let fixed = matches!(self.order, Order::Two | Order::Four | Order::Eight);
+        let extreme = matches!(self.order, Order::Max | Order::Min);
+        if !(fixed || extreme) || xs.len() < 2 * LANES {
+            for &x in xs {
+                self.push(x);
+            }
+            return;
+        }
+        if crate::error::check_finite("", xs).is_err() {
+            for &x in xs {
+                self.push(x);
+            }
+            return;
+        }
+        self.count += xs.len();
+        match self.order {
+            Order::Max => self.scale = self.scale.max(max_abs_unchecked(xs)),
+            Order::Min => self.scale = self.scale.min(min_abs_unchecked(xs)),
+            order => {
+                let m = max_abs_unchecked(xs);
+                if m > self.scale {
+                    self.rescale(m.max(MIN_FIXED_SCALE));
+                }
+                let inv = self.inv;
+                let s = match order {
+                    Order::Two => lane_sum(xs, |v| (v * inv) * (v * inv)),
+                    Order::Four => lane_sum(xs, |v| {
+                        let r = (v * inv) * (v * inv);
+                        r * r
+                    }),
+                    _ => lane_sum(xs, |v| {
+                        let r = (v * inv) * (v * inv);
+                        let r = r * r;
+                        r * r
+                    }),
+                };
+                self.lanes[self.lane] += s;
+                self.lane = (self.lane + 1) % LANES;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -877,6 +924,12 @@ mod tests {
                 let mut acc = PowerMean::new(n).unwrap();
                 acc.extend_from_slice(&x);
                 assert_relative_eq!(acc.value().unwrap(), want, max_relative = 1e-13);
+                // the vectorised block path (blocks of >= 16 samples): 8 copies, same mean
+                let long: Vec<f64> = x.iter().cycle().take(8 * x.len()).copied().collect();
+                let mut acc = PowerMean::new(n).unwrap();
+                acc.extend_from_slice(&long[..20]);
+                acc.extend_from_slice(&long[20..]);
+                assert_relative_eq!(acc.value().unwrap(), want, max_relative = 1e-13);
             }
         }
     }
@@ -912,6 +965,15 @@ mod tests {
                 );
             }
         }
+        let mut acc = PowerMean::new(4.0).unwrap();
+        acc.extend_from_slice(&[1.0; 40]);
+        let mut block = vec![2.0; 40];
+        block[17] = f64::NAN;
+        acc.extend_from_slice(&block);
+        assert!(matches!(
+            acc.value(),
+            Err(Error::Core(core_math::Error::NonFinite { index: 57, .. }))
+        ));
         assert!(rms_n(&[1.0], f64::NAN).is_err());
         assert!(PowerMean::new(f64::NAN).is_err());
         assert!(matches!(
@@ -968,6 +1030,28 @@ mod tests {
                 (batch - stream).abs() <= 1e-12 * batch.abs(),
                 "n {}: batch {} stream {}", n, batch, stream
             );
+        }
+
+        /// Block pushes (`extend_from_slice` over random chunks, with the vectorised block path
+        /// for orders 2, 4, 8, +-inf) equal the batch function (1e-12 relative, as above).
+        #[test]
+        fn chunked_streaming_equals_batch(
+            x in prop::collection::vec(-100.0f64..100.0, 1..600),
+            cuts in prop::collection::vec(0usize..600, 0..6),
+            n in prop::sample::select(vec![2.0, 4.0, 8.0, 3.3, f64::INFINITY, f64::NEG_INFINITY]),
+        ) {
+            let mut cuts: Vec<usize> = cuts.into_iter().map(|c| c % (x.len() + 1)).collect();
+            cuts.push(0);
+            cuts.push(x.len());
+            cuts.sort_unstable();
+            let mut acc = PowerMean::new(n).unwrap();
+            for w in cuts.windows(2) {
+                acc.extend_from_slice(&x[w[0]..w[1]]);
+            }
+            let batch = rms_n(&x, n).unwrap();
+            let stream = acc.value().unwrap();
+            prop_assert_eq!(acc.count(), x.len());
+            prop_assert!((batch - stream).abs() <= 1e-12 * batch.abs(), "n {}: {} vs {}", n, batch, stream);
         }
 
         /// Homogeneity: $M_n(c x) = |c| M_n(x)$ (1e-13 relative: a few roundings).

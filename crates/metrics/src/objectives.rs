@@ -121,6 +121,9 @@ impl Accumulator for Objective {
     fn push(&mut self, x: f64) {
         self.acc.push(x);
     }
+    fn extend_from_slice(&mut self, xs: &[f64]) {
+        self.acc.extend_from_slice(xs);
+    }
     fn value(&self) -> Result<f64> {
         Ok(self.acc.value()? / self.reference)
     }

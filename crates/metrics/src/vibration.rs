@@ -193,6 +193,9 @@ impl Accumulator for Vdv {
     fn push(&mut self, x: f64) {
         self.rms4.push(x);
     }
+    fn extend_from_slice(&mut self, xs: &[f64]) {
+        self.rms4.extend_from_slice(xs);
+    }
     fn value(&self) -> Result<f64> {
         let r4 = self.rms4.value()?;
         Ok(r4 * duration(self.rms4.count(), self.sample_rate).powf(0.25))
@@ -231,6 +234,10 @@ impl Accumulator for CrestFactor {
         self.peak.push(x);
         self.rms.push(x);
     }
+    fn extend_from_slice(&mut self, xs: &[f64]) {
+        self.peak.extend_from_slice(xs);
+        self.rms.extend_from_slice(xs);
+    }
     fn value(&self) -> Result<f64> {
         ratio("crest_factor: rms", self.peak.value()?, self.rms.value()?)
     }
@@ -267,6 +274,10 @@ impl Accumulator for SeverityRatio {
     fn push(&mut self, x: f64) {
         self.rms4.push(x);
         self.rms.push(x);
+    }
+    fn extend_from_slice(&mut self, xs: &[f64]) {
+        self.rms4.extend_from_slice(xs);
+        self.rms.extend_from_slice(xs);
     }
     fn value(&self) -> Result<f64> {
         ratio("severity_ratio: rms", self.rms4.value()?, self.rms.value()?)
