@@ -38,7 +38,12 @@
 //! $s = \min|x_i|$ ($n < 0$), which keeps every term in $[0, 1]$, and
 //! $M_n = s\,M_n(x/s)$. The streaming [`PowerMean`] always works scaled by the running
 //! extreme (rescaling its partial sums by $(s_{\text{old}}/s_{\text{new}})^n$ when a new
-//! extreme arrives), so it never overflows either. Both are accurate to a few ulps times
+//! extreme arrives), so it never overflows either; a block pushed with
+//! [`Accumulator::extend_from_slice`] is summed with the same vectorised kernels as the
+//! batch functions. Orders $0 < |n| < 1$ are computed as
+//! $s \exp(\mathrm{ln1p}(\frac1N\sum \mathrm{expm1}(n \ln(|x_i|/s)))/n)$, which keeps the
+//! accuracy that $(\frac1N\sum|x_i|^n)^{1/n}$ loses to rounding near 1 (amplified by $1/n$),
+//! and the geometric mean sums the binary exponents exactly. Both are accurate to a few ulps times
 //! $N/(8n)$ (positive terms, so summation is perfectly conditioned); batch and streaming
 //! agree to $10^{-12}$ relative (a property test).
 //!
