@@ -143,22 +143,24 @@ impl Polynomial {
     pub fn to_monomial(&self) -> Vec<f64> {
         // Horner in polynomial arithmetic: q <- q * (x - c)/s + a_k.
         let (inv_s, shift) = (1.0 / self.scale, -self.centre / self.scale);
-        let mut q = vec![0.0; self.coeffs.len()];
-        let mut len = 0usize; // number of meaningful entries of q
+        let mut q: Vec<f64> = Vec::with_capacity(self.coeffs.len());
         for &a in self.coeffs.iter().rev() {
-            // q * (inv_s x + shift)
-            let mut next = vec![0.0; len + 1];
-            for (i, &qi) in q.iter().take(len).enumerate() {
+            // q <- q * (inv_s x + shift) + a
+            let mut next = vec![0.0; q.len() + 1];
+            for (i, &qi) in q.iter().enumerate() {
                 next[i] += qi * shift;
                 next[i + 1] += qi * inv_s;
             }
             next[0] += a;
-            len += 1;
-            q[..len].copy_from_slice(&next);
+            q = next;
         }
         q
     }
 }
+
+/// Largest degree [`polyfit`] accepts: the monomial basis on $[-1, 1]$ has a condition number
+/// growing like $(1 + \sqrt 2)^d$ even on Chebyshev points, $10^{15}$ at $d = 40$.
+pub const MAX_DEGREE: usize = 40;
 
 /// A least-squares polynomial fit with its diagnostics.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,7 +178,8 @@ pub struct PolyFit {
 
 /// Least-squares fit of a polynomial of degree `degree` to the points $(x_i, y_i)$.
 ///
-/// Errors: `x` and `y` of different lengths; non-finite entries; `degree` not smaller than the
+/// Errors: `x` and `y` of different lengths; non-finite entries; `degree` above
+/// [`POLYFIT_MAX_DEGREE`](crate::linalg::POLYFIT_MAX_DEGREE) (40); `degree` not smaller than the
 /// number of distinct abscissae (the fit would not be unique); a scaled Vandermonde matrix
 /// that is numerically rank deficient ($\min|R_{kk}| \le N\varepsilon \max|R_{kk}|$, numpy's
 /// default `rcond`), which happens only for nearly coincident abscissae or very high
@@ -197,9 +200,15 @@ pub fn polyfit(x: &[f64], y: &[f64], degree: usize) -> Result<PolyFit> {
     check_finite("polyfit: x", x)?;
     check_finite("polyfit: y", y)?;
     let n = x.len();
-    let m = degree
-        .checked_add(1)
-        .ok_or_else(|| Error::InvalidInput("polyfit: degree too large".into()))?;
+    if degree > MAX_DEGREE {
+        return Err(Error::InvalidParameter {
+            name: "degree",
+            value: degree as f64,
+            reason: "must be <= 40: beyond, the monomial basis is numerically rank deficient \
+                     even on [-1, 1]",
+        });
+    }
+    let m = degree + 1;
     let mut sorted = x.to_vec();
     sorted.sort_unstable_by(f64::total_cmp);
     let distinct = if n == 0 {
