@@ -550,6 +550,13 @@ mod tests {
                 if f.internal_factor() == 1 {
                     assert!(f.gain(0.5 * fs).unwrap() < 1e-9);
                 }
+                // l1 norm of the cascade's impulse response (60 s, decayed to < 1e-12): the
+                // bound on error amplification used in `stream_equals_batch`.
+                let n = (60.0 * fs * f.internal_factor() as f64) as usize;
+                let mut imp = vec![0.0; n];
+                imp[0] = 1.0;
+                let l1: f64 = f.sos().filter(&imp).unwrap().iter().map(|v| v.abs()).sum();
+                assert!(l1 < 100.0, "{w:?} {fs}: l1 gain {l1}");
             }
         }
     }
@@ -616,8 +623,11 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
         /// At 1000 Hz and above the stream is the batch filter, sample by sample (the same
-        /// arithmetic: exact equality); below, it is the batch filter delayed by
-        /// `stream_delay` samples (same arithmetic again).
+        /// arithmetic: exact equality). Below, it is the batch filter delayed by
+        /// `stream_delay` samples; the batch polyphase convolution (`Fir::filter`, blocked)
+        /// sums the same <= 40 products per output in another order than the ring buffer of
+        /// `FirStream`, a few ulps of sum |h||x| <= 1e-14 max|x|, which the weighting cascade
+        /// (l1 gain well below 100) carries on: 1e-10 max|x| absolute covers it.
         #[test]
         fn stream_equals_batch(x in signal(),
                                fs in prop::sample::select(vec![200.0, 310.0, 640.0, 1000.0, 1600.0]),
@@ -629,8 +639,9 @@ mod tests {
             let mut s = f.stream();
             let stream: Vec<f64> = x.iter().map(|&v| s.process(v).unwrap()).collect();
             let d = f.stream_delay();
+            let tol = if d == 0 { 0.0 } else { 1e-10 * x.iter().fold(0.0f64, |m, v| m.max(v.abs())) };
             for i in d..x.len() {
-                prop_assert_eq!(stream[i], batch[i - d], "i {}", i);
+                prop_assert!((stream[i] - batch[i - d]).abs() <= tol, "i {}: {} vs {}", i, stream[i], batch[i - d]);
             }
         }
 
