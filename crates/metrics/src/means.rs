@@ -592,9 +592,9 @@ impl PowerMean {
             self.push_fixed_cold(x);
             return;
         }
+        // The lane follows the sample count (no second counter to store).
+        self.lanes[self.count % LANES] += power(a * self.inv);
         self.count += 1;
-        self.lanes[self.lane] += power(a * self.inv);
-        self.lane = (self.lane + 1) % LANES;
     }
 
     #[cold]
@@ -682,7 +682,7 @@ impl PowerMean {
 }
 
 impl Accumulator for PowerMean {
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, x: f64) {
         match self.order {
             Order::Two => self.push_fixed(x, |r| r * r),
@@ -695,6 +695,21 @@ impl Accumulator for PowerMean {
                 let r4 = r2 * r2;
                 r4 * r4
             }),
+            // The running extreme: only a new extreme (or NaN/inf) leaves the hot path.
+            Order::Max => {
+                if x.abs() <= self.scale {
+                    self.count += 1;
+                } else {
+                    self.push_general(x);
+                }
+            }
+            Order::Min => {
+                if x.abs() >= self.scale && x.is_finite() {
+                    self.count += 1;
+                } else {
+                    self.push_general(x);
+                }
+            }
             _ => self.push_general(x),
         }
     }
@@ -756,38 +771,84 @@ impl Accumulator for PowerMean {
             }
             return;
         }
-        if crate::error::check_finite("", xs).is_err() {
+        match self.order {
+            Order::Max | Order::Min => {
+                if crate::error::check_finite("", xs).is_err() {
+                    for &x in xs {
+                        self.push(x);
+                    }
+                    return;
+                }
+                self.count += xs.len();
+                self.scale = if self.order == Order::Max {
+                    self.scale.max(max_abs_unchecked(xs))
+                } else {
+                    self.scale.min(min_abs_unchecked(xs))
+                };
+            }
+            Order::Two => self.extend_fixed(xs, |v| v * v),
+            Order::Four => self.extend_fixed(xs, |v| {
+                let y = v * v;
+                y * y
+            }),
+            _ => self.extend_fixed(xs, |v| {
+                let y = v * v;
+                let y = y * y;
+                y * y
+            }),
+        }
+    }
+}
+
+/// [`lane_sum`] of `f(x_i)` and, in the same pass, $\max|x_i|$.
+#[inline(always)]
+fn lane_sum_max(x: &[f64], f: impl Fn(f64) -> f64) -> (f64, f64) {
+    let mut acc = [0.0f64; LANES];
+    let mut mx = [0.0f64; LANES];
+    let chunks = x.chunks_exact(LANES);
+    let rem = chunks.remainder();
+    for c in chunks {
+        for j in 0..LANES {
+            acc[j] += f(c[j]);
+            let a = c[j].abs();
+            mx[j] = if a > mx[j] { a } else { mx[j] };
+        }
+    }
+    for (j, &v) in rem.iter().enumerate() {
+        acc[j] += f(v);
+        mx[j] = mx[j].max(v.abs());
+    }
+    (combine(&acc), mx.iter().fold(0.0f64, |a, &b| a.max(b)))
+}
+
+impl PowerMean {
+    /// Block push of the fixed orders: one fused pass gives the plain sum of powers $S$
+    /// and the block maximum (as the batch fast path; a NaN or infinity makes $S$ non-finite);
+    /// after rescaling to a new maximum, $S\,s^{-n}$ joins the partial sums. When $S$ or
+    /// $s^{-n}$ over- or underflows, the block is summed scaled, as the batch fallback does.
+    #[inline(always)]
+    fn extend_fixed(&mut self, xs: &[f64], power: impl Fn(f64) -> f64 + Copy) {
+        let (sum, m) = lane_sum_max(xs, power);
+        if !sum.is_finite() && crate::error::check_finite("", xs).is_err() {
             for &x in xs {
                 self.push(x);
             }
             return;
         }
-        self.count += xs.len();
-        match self.order {
-            Order::Max => self.scale = self.scale.max(max_abs_unchecked(xs)),
-            Order::Min => self.scale = self.scale.min(min_abs_unchecked(xs)),
-            order => {
-                let m = max_abs_unchecked(xs);
-                if m > self.scale {
-                    self.rescale(m.max(MIN_FIXED_SCALE));
-                }
-                let inv = self.inv;
-                let s = match order {
-                    Order::Two => lane_sum(xs, |v| (v * inv) * (v * inv)),
-                    Order::Four => lane_sum(xs, |v| {
-                        let r = (v * inv) * (v * inv);
-                        r * r
-                    }),
-                    _ => lane_sum(xs, |v| {
-                        let r = (v * inv) * (v * inv);
-                        let r = r * r;
-                        r * r
-                    }),
-                };
-                self.lanes[self.lane] += s;
-                self.lane = (self.lane + 1) % LANES;
-            }
+        if m > self.scale {
+            self.rescale(m.max(MIN_FIXED_SCALE));
         }
+        let inv_n = power(self.inv);
+        let direct = sum * inv_n;
+        let add = if sum.is_finite() && sum >= SAFE_MIN && inv_n.is_normal() && direct.is_finite() {
+            direct
+        } else {
+            let inv = self.inv;
+            lane_sum(xs, |v| power(v * inv))
+        };
+        self.count += xs.len();
+        self.lanes[self.lane] += add;
+        self.lane = (self.lane + 1) % LANES;
     }
 }
 
