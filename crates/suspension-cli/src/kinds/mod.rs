@@ -10,6 +10,7 @@ use crate::error::CliError;
 
 pub mod quarter_car;
 pub mod road;
+pub mod telemetry;
 
 /// The kind of an experiment (`kind = "..."` in the config).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -19,6 +20,8 @@ pub enum Kind {
     QuarterCar,
     /// Generate or load a road profile; PSD, ISO class and waviness (2.2.2, A.2).
     Road,
+    /// Load a suspension log; histograms, velocity CDF and knees, bottom-outs, airtime.
+    Telemetry,
 }
 
 impl Kind {
@@ -27,6 +30,7 @@ impl Kind {
         match self {
             Kind::QuarterCar => "quarter-car",
             Kind::Road => "road",
+            Kind::Telemetry => "telemetry",
         }
     }
 }
@@ -50,6 +54,9 @@ pub struct ExperimentConfig {
     /// Settings of `kind = "road"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub road: Option<road::Settings>,
+    /// Settings of `kind = "telemetry"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub telemetry: Option<telemetry::Settings>,
 }
 
 impl ExperimentConfig {
@@ -61,6 +68,9 @@ impl ExperimentConfig {
         }
         if self.road.is_some() {
             s.push(("road", Kind::Road));
+        }
+        if self.telemetry.is_some() {
+            s.push(("telemetry", Kind::Telemetry));
         }
         s
     }
@@ -82,6 +92,7 @@ impl ExperimentConfig {
         let found = match self.kind {
             Kind::QuarterCar => self.quarter_car.clone().unwrap_or_default().check(),
             Kind::Road => self.road.clone().unwrap_or_default().check(),
+            Kind::Telemetry => self.telemetry.clone().unwrap_or_default().check(),
         };
         if let Err((key, message)) = found {
             errors.push(l.invalid(&format!("{}.{key}", self.kind.as_str()), message));
@@ -100,6 +111,9 @@ impl ExperimentConfig {
             Kind::Road => {
                 r.road.get_or_insert_with(Default::default);
             }
+            Kind::Telemetry => {
+                r.telemetry.get_or_insert_with(Default::default);
+            }
         }
         r
     }
@@ -112,6 +126,7 @@ pub fn run_experiment(l: &Loaded, ctx: &RunContext<'_>) -> Result<(), CliError> 
     let mut summary = match cfg.kind {
         Kind::QuarterCar => quarter_car::run(cfg.quarter_car.as_ref().expect("resolved"), ctx),
         Kind::Road => road::run(cfg.road.as_ref().expect("resolved"), ctx),
+        Kind::Telemetry => telemetry::run(cfg.telemetry.as_ref().expect("resolved"), ctx),
     }
     .map_err(|m| CliError::run(name, m))?;
     if let serde_json::Value::Object(map) = &mut summary {

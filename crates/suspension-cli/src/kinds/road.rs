@@ -4,16 +4,16 @@
 
 use std::path::{Path, PathBuf};
 
-use road::iso8608::{ClassBound, IsoClass, Psd, ISO_BAND_MAX, ISO_BAND_MIN, N0};
+use road::iso8608::{ClassBound, ISO_BAND_MAX, ISO_BAND_MIN, IsoClass, N0, Psd};
 use road::profile::Profile;
-use road::spectrum::{fit_class, welch_profile, Detrend, FitOptions, WelchOptions};
-use road::synthesis::{synthesize_fft, synthesize_sines, SynthesisSpec};
+use road::spectrum::{Detrend, FitOptions, WelchOptions, fit_class, welch_profile};
+use road::synthesis::{SynthesisSpec, synthesize_fft, synthesize_sines};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use crate::output::{json_number, Table};
-use crate::plot::{Plot, Series};
 use crate::RunContext;
+use crate::output::{Table, json_number};
+use crate::plot::{Plot, Series};
 
 /// Where the profile comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -142,7 +142,10 @@ impl Settings {
                 } else if self.class.gd_n0(self.bound).is_none() {
                     return Err((
                         "bound".into(),
-                        format!("class {} has no {:?} limit (Table 2.2.4)", self.class, self.bound),
+                        format!(
+                            "class {} has no {:?} limit (Table 2.2.4)",
+                            self.class, self.bound
+                        ),
                     ));
                 }
                 if self.spacing_m * 4.0 > self.length_m {
@@ -175,7 +178,10 @@ impl Settings {
         }
         let (a, b) = self.fit_band;
         if !(a.is_finite() && a > 0.0 && b.is_finite() && b > a) {
-            return Err(("fit_band".into(), format!("[{a}, {b}] needs 0 < low < high")));
+            return Err((
+                "fit_band".into(),
+                format!("[{a}, {b}] needs 0 < low < high"),
+            ));
         }
         if let Some(n) = self.segment_len
             && n < 8
@@ -248,7 +254,8 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
     let n = profile.len();
     let options = WelchOptions {
         detrend: s.detrend,
-        ..s.segment_len.map_or(WelchOptions::for_length(n), WelchOptions::new)
+        ..s.segment_len
+            .map_or(WelchOptions::for_length(n), WelchOptions::new)
     };
     let spectrum = welch_profile(&profile, &options).map_err(|e| e.to_string())?;
     let fit = fit_class(
@@ -270,14 +277,23 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
     let xs: Vec<f64> = (0..n).step_by(step).map(|i| profile.x(i)).collect();
     let zs: Vec<f64> = (0..n).step_by(step).map(|i| profile.z()[i]).collect();
     ctx.dir
-        .write_csv("profile.csv", &Table::new().column("x_m", xs.clone()).column("z_m", zs.clone()))
+        .write_csv(
+            "profile.csv",
+            &Table::new()
+                .column("x_m", xs.clone())
+                .column("z_m", zs.clone()),
+        )
         .map_err(|e| e.to_string())?;
     let fitted = |f: f64| fit.gd_n0 * (f / N0).powf(-fit.waviness);
     let bands: Vec<(IsoClass, f64, f64)> = [fit.class]
         .iter()
         .map(|c| {
-            let lo = c.gd_n0(ClassBound::Lower).unwrap_or(c.geometric_mean() / 2.0);
-            let hi = c.gd_n0(ClassBound::Upper).unwrap_or(c.geometric_mean() * 2.0);
+            let lo = c
+                .gd_n0(ClassBound::Lower)
+                .unwrap_or(c.geometric_mean() / 2.0);
+            let hi = c
+                .gd_n0(ClassBound::Upper)
+                .unwrap_or(c.geometric_mean() * 2.0);
             (*c, lo, hi)
         })
         .collect();
@@ -292,13 +308,25 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
                 .column("n_cycles_per_m", freqs.clone())
                 .column("psd_m3", psd.clone())
                 .column("fit_m3", freqs.iter().map(|f| fitted(*f)).collect())
-                .column("class_lower_w2_m3", freqs.iter().map(|f| iso(lo, *f)).collect())
-                .column("class_upper_w2_m3", freqs.iter().map(|f| iso(hi, *f)).collect()),
+                .column(
+                    "class_lower_w2_m3",
+                    freqs.iter().map(|f| iso(lo, *f)).collect(),
+                )
+                .column(
+                    "class_upper_w2_m3",
+                    freqs.iter().map(|f| iso(hi, *f)).collect(),
+                ),
         )
         .map_err(|e| e.to_string())?;
 
     // Plots.
-    let pts = |ys: &[f64]| freqs.iter().copied().zip(ys.iter().copied()).collect::<Vec<_>>();
+    let pts = |ys: &[f64]| {
+        freqs
+            .iter()
+            .copied()
+            .zip(ys.iter().copied())
+            .collect::<Vec<_>>()
+    };
     let psd_plot = Plot::new(
         &format!(
             "Road PSD: fitted class {}, Gd(n0) = {:.3e} m^3, w = {:.2}",
