@@ -1,0 +1,76 @@
+//! Overhead of the generation loop next to expensive evaluations: ZDT1 whose evaluation
+//! busy-waits 1 ms (a stand-in for a simulation), population 100, 2,000 evaluations
+//! (generations 0-19), on rayon pools of 1 and 2 threads. The ideal is
+//! evaluations x 1 ms / threads; the overhead is the excess. Also checks that both runs give
+//! the same bits.
+//!
+//! ```sh
+//! cargo run --release -p optim-nsga2 --example eval_overhead
+//! ```
+//!
+//! (Timings on a machine shared with other jobs are upper bounds.)
+
+use std::time::{Duration, Instant};
+
+use optim_nsga2::problems::{TestProblem, TestProblemKind};
+use optim_nsga2::{EvaluationError, Nsga2, Nsga2Settings, Problem};
+
+struct Slow(TestProblem);
+
+impl Problem for Slow {
+    fn bounds(&self) -> Vec<(f64, f64)> {
+        self.0.bounds()
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<(), EvaluationError> {
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_millis(1) {
+            std::hint::spin_loop();
+        }
+        self.0.evaluate(x, f, g)
+    }
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let problem = Slow(TestProblem::new(TestProblemKind::Zdt1));
+    let settings = Nsga2Settings {
+        population_size: 100,
+        max_evaluations: Some(2_000),
+        seed: 3,
+        ..Default::default()
+    };
+    let nsga2 = Nsga2::new(settings.check()?);
+    let mut fronts = Vec::new();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let mut times = Vec::new();
+        for _ in 0..3 {
+            let t = Instant::now();
+            let result = pool.install(|| nsga2.run(&problem))?;
+            times.push(t.elapsed().as_secs_f64());
+            fronts.push(result.front_objectives());
+            assert_eq!(result.evaluations, 2_000);
+        }
+        times.sort_by(f64::total_cmp);
+        let ideal = 2_000.0 * 1e-3 / threads as f64;
+        println!(
+            "{threads} thread(s): median {:.3} s over 3 runs, ideal {ideal:.3} s, overhead {:+.1} %",
+            times[1],
+            100.0 * (times[1] / ideal - 1.0)
+        );
+    }
+    let same = fronts.windows(2).all(|w| {
+        w[0].len() == w[1].len()
+            && w[0]
+                .iter()
+                .flatten()
+                .zip(w[1].iter().flatten())
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    });
+    println!("identical fronts for 1 and 2 threads: {same}");
+    Ok(())
+}

@@ -1,0 +1,225 @@
+//! Tests against third-party data in `../shared/data/nsga2/` (skipped, saying so, when the
+//! folder is absent): hypervolume known answers of the jMetal reference fronts, and NSGA-II
+//! against pymoo 0.6.2 at pymoo's budget over 11 seeds.
+
+use std::path::{Path, PathBuf};
+
+use optim_nsga2::indicators::{gd, hypervolume, igd, spread};
+use optim_nsga2::problems::{TestProblem, TestProblemKind, parse_front_csv};
+use optim_nsga2::{Nsga2, Nsga2Settings};
+use rayon::prelude::*;
+
+fn data_dir() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nsga2");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        println!("skipped: {} not found", dir.display());
+        None
+    }
+}
+
+fn front(dir: &Path, file: &str) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(dir.join("reference_fronts").join(file)).unwrap();
+    parse_front_csv(&text).unwrap()
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// `../shared/data/README.md`, "Known answers": exact 2-D sweeps of the jMetal fronts,
+/// printed to six decimals, so they hold to 5e-7 (half a unit of the last digit); jMetal's
+/// own `PISAHypervolumeTest` asserts ZDT1 = 0.6661 within 1e-4.
+#[test]
+fn hypervolume_of_the_reference_fronts() {
+    let Some(dir) = data_dir() else { return };
+    for (file, at_1, at_1_1) in [
+        ("ZDT1.csv", 0.666160, 0.876160),
+        ("ZDT2.csv", 0.332834, 0.542834),
+        ("ZDT3.csv", 1.044032, 1.331369),
+        ("ZDT4.csv", 0.666177, 0.876177),
+        ("ZDT6.csv", 0.325624, 0.507546),
+    ] {
+        let f = front(&dir, file);
+        let hv1 = hypervolume(&f, &[1.0, 1.0]).unwrap();
+        let hv11 = hypervolume(&f, &[1.1, 1.1]).unwrap();
+        assert!((hv1 - at_1).abs() < 5e-7, "{file}: {hv1} vs {at_1}");
+        assert!((hv11 - at_1_1).abs() < 5e-7, "{file}: {hv11} vs {at_1_1}");
+        // Each reference front is non-dominated: GD to itself is 0 and its hypervolume
+        // approaches the continuous value from below (ZDT1, ZDT4: 2/3 at (1, 1)).
+        assert_eq!(gd(&f, &f).unwrap(), 0.0);
+    }
+    assert!((hypervolume(&front(&dir, "ZDT1.csv"), &[1.0, 1.0]).unwrap() - 0.6661).abs() < 1e-4);
+}
+
+/// The 3-objective fronts (9,901 and 10,000 points) lie on the continuous fronts, so their
+/// hypervolume is below the continuous one: DTLZ1 (simplex sum f = 1/2), reference
+/// (1, 1, 1): 1 - (1/2)^3/6 = 0.979167; DTLZ2 (unit sphere), reference (1.1, 1.1, 1.1):
+/// 1.1^3 - pi/6 = 0.807401. That upper bound is exact; how far below a sampled front lies
+/// depends on its sampling (measured: DTLZ1 0.58 %, DTLZ2 1.22 %), so the lower bounds
+/// (1 % and 2 %) only guard against regressions. The exactness of the 3-D sweep itself is
+/// checked in the unit tests of `indicators` (against slicing, on these fronts, and against a
+/// brute-force grid).
+#[test]
+fn hypervolume_of_the_three_objective_fronts() {
+    let Some(dir) = data_dir() else { return };
+    let hv = hypervolume(&front(&dir, "DTLZ1.3D.csv"), &[1.0; 3]).unwrap();
+    let exact = 1.0 - 0.125 / 6.0;
+    println!("DTLZ1.3D: {hv} vs continuous {exact}");
+    assert!(
+        hv < exact && hv > exact * (1.0 - 0.01),
+        "DTLZ1: {hv} vs {exact}"
+    );
+    let hv = hypervolume(&front(&dir, "DTLZ2.3D.csv"), &[1.1; 3]).unwrap();
+    let exact = 1.1f64.powi(3) - std::f64::consts::PI / 6.0;
+    println!("DTLZ2.3D: {hv} vs continuous {exact}");
+    assert!(
+        hv < exact && hv > exact * (1.0 - 0.02),
+        "DTLZ2: {hv} vs {exact}"
+    );
+}
+
+struct Summary {
+    hv: f64,
+    igd: f64,
+    spread: Option<f64>,
+}
+
+/// Runs NSGA-II at pymoo's budget (population 100, 25,000 evaluations, SBX p 0.9 eta 20,
+/// polynomial mutation eta 20 with probability 1/n: the defaults) for `seeds`, in parallel
+/// over the seeds, and returns the median hypervolume at 1.1 per objective, IGD against the
+/// reference front and Deb's spread (two objectives).
+fn run_medians(
+    kind: TestProblemKind,
+    reference: &[Vec<f64>],
+    seeds: std::ops::Range<u64>,
+) -> Summary {
+    let problem = TestProblem::new(kind);
+    let r = vec![1.1; reference[0].len()];
+    let runs: Vec<(f64, f64, Option<f64>)> = seeds
+        .into_par_iter()
+        .map(|seed| {
+            let settings = Nsga2Settings {
+                max_evaluations: Some(25_000),
+                seed,
+                parallel: false,
+                ..Default::default()
+            };
+            let result = Nsga2::new(settings.check().unwrap()).run(&problem).unwrap();
+            assert_eq!(result.evaluations, 25_000);
+            let f = result.front_objectives();
+            let s = (f[0].len() == 2).then(|| spread(&f, Some(reference)).unwrap());
+            (hypervolume(&f, &r).unwrap(), igd(&f, reference).unwrap(), s)
+        })
+        .collect();
+    let mut hv: Vec<f64> = runs.iter().map(|r| r.0).collect();
+    let mut ig: Vec<f64> = runs.iter().map(|r| r.1).collect();
+    let mut sp: Vec<f64> = runs.iter().filter_map(|r| r.2).collect();
+    Summary {
+        hv: median(&mut hv),
+        igd: median(&mut ig),
+        spread: (!sp.is_empty()).then(|| median(&mut sp)),
+    }
+}
+
+/// The claim of the crate: at pymoo's budget, over 11 seeds (0-10, the first eleven, not
+/// chosen), the median hypervolume on ZDT1-3 is at least pymoo 0.6.2's median and the median
+/// IGD at most pymoo's. Deterministic (the seeds fix the runs), so no tolerance: the
+/// comparison is of the numbers.
+///
+/// Honest context, from `cargo run --release -p optim-nsga2 --example pymoo_compare 11 <k>`
+/// for the seed blocks 11-21, 22-32 and 33-43: the hypervolume medians were at or above
+/// pymoo's in every block, the IGD medians scattered around pymoo's (ZDT1 4.81e-3 - 4.92e-3
+/// against 4.83e-3, ZDT3 5.26e-3 - 5.43e-3 against 5.27e-3). The two implementations are on
+/// par; the margin on IGD is within seed-to-seed noise.
+#[test]
+fn at_least_as_good_as_pymoo_on_zdt1_to_3() {
+    let Some(dir) = data_dir() else { return };
+    let pymoo: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("pymoo/nsga2_pymoo_zdt1-3.json")).unwrap(),
+    )
+    .unwrap();
+    let pymoo_median = |problem: &str, key: &str| {
+        let mut v: Vec<f64> = pymoo[problem][key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(v.len(), 11);
+        median(&mut v)
+    };
+    let mut failures = Vec::new();
+    for kind in [
+        TestProblemKind::Zdt1,
+        TestProblemKind::Zdt2,
+        TestProblemKind::Zdt3,
+    ] {
+        let reference = front(
+            &dir,
+            &TestProblem::new(kind).reference_front_file().unwrap(),
+        );
+        let ours = run_medians(kind, &reference, 0..11);
+        let (p_hv, p_igd) = (
+            pymoo_median(kind.name(), "hv_ref1.1"),
+            pymoo_median(kind.name(), "igd"),
+        );
+        println!(
+            "{kind}: HV {:.5} (pymoo {p_hv:.5}), IGD {:.4e} (pymoo {p_igd:.4e}), spread {:.3}",
+            ours.hv,
+            ours.igd,
+            ours.spread.unwrap()
+        );
+        if ours.hv < p_hv {
+            failures.push(format!("{kind}: median HV {} < pymoo's {p_hv}", ours.hv));
+        }
+        if ours.igd > p_igd {
+            failures.push(format!("{kind}: median IGD {} > pymoo's {p_igd}", ours.igd));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// The other problems, reported (`--nocapture`) with floors that only say "converged": the
+/// median hypervolume at 1.1 per objective reaches 97 % of the reference front's (100
+/// points against 1,000 lose about 0.5 % on the ZDT fronts; ZDT4's 21^9 local fronts and
+/// ZDT6's biased density are the hard parts) - for DTLZ2, 100 points on a sphere octant
+/// reach about 87 % of the continuous 0.8074, so its floor is 85 % of that.
+#[test]
+fn converges_on_zdt4_zdt6_dtlz1_dtlz2() {
+    let Some(dir) = data_dir() else { return };
+    for (kind, floor) in [
+        (TestProblemKind::Zdt4, 0.97),
+        (TestProblemKind::Zdt6, 0.97),
+        (TestProblemKind::Dtlz1, 0.97),
+        (TestProblemKind::Dtlz2, 0.85),
+    ] {
+        let problem = TestProblem::new(kind);
+        let reference = front(&dir, &problem.reference_front_file().unwrap());
+        let m = reference[0].len();
+        let front_hv = if kind == TestProblemKind::Dtlz2 {
+            1.1f64.powi(3) - std::f64::consts::PI / 6.0
+        } else {
+            hypervolume(&reference, &vec![1.1; m]).unwrap()
+        };
+        let ours = run_medians(kind, &reference, 0..11);
+        println!(
+            "{kind}: median HV {:.4} ({:.1} % of {front_hv:.4}), IGD {:.3e}",
+            ours.hv,
+            100.0 * ours.hv / front_hv,
+            ours.igd
+        );
+        assert!(
+            ours.hv > floor * front_hv,
+            "{kind}: {} vs {front_hv}",
+            ours.hv
+        );
+    }
+}
