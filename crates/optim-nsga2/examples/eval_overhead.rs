@@ -5,17 +5,21 @@
 //! the same bits.
 //!
 //! ```sh
-//! cargo run --release -p optim-nsga2 --example eval_overhead
+//! cargo run --release -p optim-nsga2 --example eval_overhead [sleep]
 //! ```
 //!
-//! (Timings on a machine shared with other jobs are upper bounds.)
+//! The evaluation busy-waits by default (it occupies a core, like a simulation); `sleep`
+//! makes it sleep instead (it then needs no core, so other jobs on the machine disturb the
+//! measurement less, but the timer's slack adds to every call). The time of the same run
+//! with free evaluations (the loop alone) is printed too. Timings on a machine shared with
+//! other jobs are upper bounds.
 
 use std::time::{Duration, Instant};
 
 use optim_nsga2::problems::{TestProblem, TestProblemKind};
 use optim_nsga2::{EvaluationError, Nsga2, Nsga2Settings, Problem};
 
-struct Slow(TestProblem);
+struct Slow(TestProblem, bool);
 
 impl Problem for Slow {
     fn bounds(&self) -> Vec<(f64, f64)> {
@@ -25,16 +29,21 @@ impl Problem for Slow {
         2
     }
     fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<(), EvaluationError> {
-        let t = Instant::now();
-        while t.elapsed() < Duration::from_millis(1) {
-            std::hint::spin_loop();
+        if self.1 {
+            std::thread::sleep(Duration::from_millis(1));
+        } else {
+            let t = Instant::now();
+            while t.elapsed() < Duration::from_millis(1) {
+                std::hint::spin_loop();
+            }
         }
         self.0.evaluate(x, f, g)
     }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let problem = Slow(TestProblem::new(TestProblemKind::Zdt1));
+    let sleep = std::env::args().nth(1).is_some_and(|a| a == "sleep");
+    let problem = Slow(TestProblem::new(TestProblemKind::Zdt1), sleep);
     let settings = Nsga2Settings {
         population_size: 100,
         max_evaluations: Some(2_000),
@@ -42,6 +51,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..Default::default()
     };
     let nsga2 = Nsga2::new(settings.check()?);
+    let t = Instant::now();
+    nsga2.run(&problem.0)?;
+    println!(
+        "the loop alone (free evaluations): {:.1} ms; evaluations {}",
+        t.elapsed().as_secs_f64() * 1e3,
+        if sleep {
+            "sleep 1 ms"
+        } else {
+            "busy-wait 1 ms"
+        }
+    );
     let mut fronts = Vec::new();
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()

@@ -308,9 +308,10 @@ impl Nsga2 {
     /// Continues the run that wrote `checkpoint` and gives, bit for bit, the result the
     /// uninterrupted run would have given (with the same termination settings).
     ///
-    /// The problem, seed, population size and variation operators must be those of the
-    /// checkpoint ([`Error::CheckpointMismatch`] otherwise); the termination settings may
-    /// differ (to extend a run). The stall history is kept when the stall indicator and
+    /// The problem, seed, population size and variation operators (probabilities,
+    /// distribution indices, duplicate elimination) must be those of the checkpoint
+    /// ([`Error::CheckpointMismatch`] otherwise); the termination settings, `parallel` and
+    /// the observer may differ (to extend a run). The stall history is kept when the stall indicator and
     /// hypervolume reference are unchanged, and restarts otherwise. Generations after the
     /// checkpoint are reported and checkpointed as in [`run_with`](Self::run_with).
     pub fn resume<P: Problem + ?Sized>(
@@ -950,6 +951,10 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
                 same(c.mutation_probability, self.mutation_probability),
             ),
             ("mutation_eta", same(a.mutation_eta, b.mutation_eta)),
+            (
+                "eliminate_duplicates",
+                a.eliminate_duplicates == b.eliminate_duplicates,
+            ),
         ] {
             if !equal {
                 return mismatch(format!("{name} differs from the checkpoint's"));

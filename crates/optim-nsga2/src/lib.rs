@@ -31,7 +31,8 @@
 //! al. 2009, slicing beyond), IGD, GD, Deb's spread and the generalised spread. Test
 //! problems ([`problems`]): ZDT1-4, ZDT6 (Zitzler, Deb & Thiele, Evolutionary Computation
 //! 8(2), 2000), DTLZ1-2 (Deb, Thiele, Laumanns & Zitzler, CEC 2002), and the constrained
-//! SRN, CONSTR and BNH.
+//! SRN, CONSTR and BNH. Analysis of a final set ([`analysis`]): the Pearson correlation
+//! matrix of $[x, f(x)]$, means and standard deviations (thesis chapter 5).
 //!
 //! The crate knows nothing about motorcycles; the problem is a trait ([`Problem`]).
 //! Settings are a serde struct ([`Nsga2Settings`]) for a TOML table, validated by
@@ -63,6 +64,7 @@
 #![warn(missing_docs)]
 
 pub mod algorithm;
+pub mod analysis;
 pub mod checkpoint;
 pub mod error;
 pub mod indicators;

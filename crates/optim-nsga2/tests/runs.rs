@@ -211,6 +211,11 @@ fn checkpoints_of_another_run_are_refused() {
         ..settings(8, 3, 1)
     };
     assert!(mismatch(nsga2(eta), &problem).contains("crossover_eta"));
+    let keep_duplicates = Nsga2Settings {
+        eliminate_duplicates: false,
+        ..settings(8, 3, 1)
+    };
+    assert!(mismatch(nsga2(keep_duplicates), &problem).contains("eliminate_duplicates"));
     assert!(
         mismatch(
             nsga2(settings(8, 3, 1)),
