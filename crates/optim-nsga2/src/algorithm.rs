@@ -9,7 +9,11 @@
 //!    of the population, as Deb's C code does with its two shuffled arrays.
 //! 2. **Variation.** Each pair of winners gives two children by SBX; each child is mutated
 //!    by polynomial mutation ([`operators`](crate::operators)); $N$ children in all (an odd
-//!    $N$ drops the last pair's second child).
+//!    $N$ drops the last pair's second child). With
+//!    [`eliminate_duplicates`](crate::Nsga2Settings::eliminate_duplicates) (the default, as
+//!    pymoo), a child whose design equals a parent's or an earlier child's is replaced by the
+//!    child of a new mating (up to 100 attempts) - an addition to Deb's code, which keeps
+//!    duplicates.
 //! 3. **Evaluation** of the $N$ children, in parallel on the current rayon pool when
 //!    [`parallel`](crate::Nsga2Settings::parallel) is set.
 //! 4. **Survival.** $R_t = P_t \cup Q_t$ is sorted into fronts under constraint domination
@@ -25,7 +29,8 @@
 //! No generator is shared between tasks. Every random decision draws from its own
 //! [`RandomStream`] of the run's seed, with the id
 //! `stream_id(&[generation, index, purpose])`: the initial design `index`, the tournaments of
-//! a generation (`index` 0), the crossover of pair `index`, the mutation of child `index`.
+//! a generation (`index` 0), the crossover of pair `index`, the mutation of child `index`,
+//! attempt `a` at replacing duplicate child `index` (`[generation, index, purpose, a]`).
 //! Evaluations write only their own individual. Hence the result depends on the seed alone,
 //! not on the number of threads or the order they run in, and the state between generations
 //! is just the population and a few counters: a [`Checkpoint`] restores it exactly.

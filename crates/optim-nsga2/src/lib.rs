@@ -13,7 +13,9 @@
 //! - **SBX crossover** (Deb & Agrawal 1995) and **polynomial mutation** (Deb & Goyal 1996),
 //!   bounded forms ([`operators`]); defaults as pymoo's NSGA-II: crossover probability 0.9,
 //!   $\eta_c = 20$, mutation $\eta_m = 20$ with per-variable probability $1/n$;
-//! - elitist survival of the best $N$ of parents and offspring.
+//! - elitist survival of the best $N$ of parents and offspring;
+//! - one addition, pymoo's default: children that duplicate a design of the population are
+//!   replaced before evaluation (`eliminate_duplicates = false` reproduces Deb's code).
 //!
 //! Around it, what users of the open alternatives miss ([`algorithm`]):
 //!
