@@ -113,7 +113,7 @@ impl TestProblemKind {
     }
 
     /// Standard number of variables for `objectives` objectives.
-    fn default_variables(self, objectives: usize) -> usize {
+    pub fn default_variables(self, objectives: usize) -> usize {
         match self {
             TestProblemKind::Zdt1 | TestProblemKind::Zdt2 | TestProblemKind::Zdt3 => 30,
             TestProblemKind::Zdt4 | TestProblemKind::Zdt6 => 10,

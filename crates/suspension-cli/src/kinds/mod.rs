@@ -8,6 +8,7 @@ use crate::RunContext;
 use crate::config::Loaded;
 use crate::error::CliError;
 
+pub mod optimise;
 pub mod quarter_car;
 pub mod road;
 pub mod telemetry;
@@ -22,6 +23,8 @@ pub enum Kind {
     Road,
     /// Load a suspension log; histograms, velocity CDF and knees, bottom-outs, airtime.
     Telemetry,
+    /// Multi-objective optimisation with NSGA-II (test problems; chapter 5 later).
+    Optimise,
 }
 
 impl Kind {
@@ -31,6 +34,7 @@ impl Kind {
             Kind::QuarterCar => "quarter-car",
             Kind::Road => "road",
             Kind::Telemetry => "telemetry",
+            Kind::Optimise => "optimise",
         }
     }
 }
@@ -57,6 +61,9 @@ pub struct ExperimentConfig {
     /// Settings of `kind = "telemetry"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub telemetry: Option<telemetry::Settings>,
+    /// Settings of `kind = "optimise"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimise: Option<optimise::Settings>,
 }
 
 impl ExperimentConfig {
@@ -71,6 +78,9 @@ impl ExperimentConfig {
         }
         if self.telemetry.is_some() {
             s.push(("telemetry", Kind::Telemetry));
+        }
+        if self.optimise.is_some() {
+            s.push(("optimise", Kind::Optimise));
         }
         s
     }
@@ -93,6 +103,7 @@ impl ExperimentConfig {
             Kind::QuarterCar => self.quarter_car.clone().unwrap_or_default().check(),
             Kind::Road => self.road.clone().unwrap_or_default().check(),
             Kind::Telemetry => self.telemetry.clone().unwrap_or_default().check(),
+            Kind::Optimise => self.optimise.clone().unwrap_or_default().check(),
         };
         if let Err((key, message)) = found {
             errors.push(l.invalid(&format!("{}.{key}", self.kind.as_str()), message));
@@ -114,6 +125,9 @@ impl ExperimentConfig {
             Kind::Telemetry => {
                 r.telemetry.get_or_insert_with(Default::default);
             }
+            Kind::Optimise => {
+                r.optimise.get_or_insert_with(Default::default);
+            }
         }
         r
     }
@@ -127,6 +141,7 @@ pub fn run_experiment(l: &Loaded, ctx: &RunContext<'_>) -> Result<(), CliError> 
         Kind::QuarterCar => quarter_car::run(cfg.quarter_car.as_ref().expect("resolved"), ctx),
         Kind::Road => road::run(cfg.road.as_ref().expect("resolved"), ctx),
         Kind::Telemetry => telemetry::run(cfg.telemetry.as_ref().expect("resolved"), ctx),
+        Kind::Optimise => optimise::run(cfg.optimise.as_ref().expect("resolved"), ctx),
     }
     .map_err(|m| CliError::run(name, m))?;
     if let serde_json::Value::Object(map) = &mut summary {

@@ -1,0 +1,358 @@
+//! `kind = "optimise"`: multi-objective optimisation with NSGA-II (`optim-nsga2`).
+//! `problem` names a test problem (ZDT1-4, ZDT6, DTLZ1-2, SRN, CONSTR, BNH); the
+//! suspension problem of thesis chapter 5 will reuse this kind.
+//!
+//! A checkpoint is written atomically after every generation to `DIR/<name>/checkpoint.json`;
+//! `suspension run` resumes from it (bit for bit the uninterrupted result), `--fresh`
+//! starts over. A killed run loses at most one generation.
+
+use std::path::PathBuf;
+
+use optim_nsga2::indicators::{hypervolume, igd};
+use optim_nsga2::problems::{TestProblem, TestProblemKind, parse_front_csv};
+use optim_nsga2::{
+    AtomicFileSink, Checkpoint, Control, GenerationReport, GenerationSummary, Nsga2, Nsga2Settings,
+    Problem,
+};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use crate::RunContext;
+use crate::output::{Table, json_number};
+use crate::plot::{Plot, Series};
+
+/// `[experiment.optimise]` settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Settings {
+    /// Test problem name (`zdt1`, ..., `dtlz2`, `srn`, `constr`, `bnh`).
+    pub problem: String,
+    /// Number of design variables (default: the problem's standard, e.g. 30 for ZDT1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub variables: Option<usize>,
+    /// Number of objectives (DTLZ only; default 3 for DTLZ, 2 otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub objectives: Option<usize>,
+    /// Reference front CSV (relative to the config's folder). Default: the jMetal front of
+    /// the problem in `reference_front_dir`, when there is one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_front: Option<PathBuf>,
+    /// Folder of the jMetal reference fronts (relative to the config's folder).
+    pub reference_front_dir: PathBuf,
+    /// Hypervolume reference point (default 1.1 per objective, as the pymoo comparison).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hypervolume_reference: Option<Vec<f64>>,
+    /// The algorithm's settings (population, seed, operators, budget, stall).
+    pub nsga2: Nsga2Settings,
+}
+
+impl Default for Settings {
+    /// ZDT1 at pymoo's budget: population 100, 25,000 evaluations, SBX p 0.9 eta 20,
+    /// polynomial mutation eta 20 with probability 1/n.
+    fn default() -> Self {
+        Self {
+            problem: "zdt1".into(),
+            variables: None,
+            objectives: None,
+            reference_front: None,
+            reference_front_dir: PathBuf::from("../../shared/data/nsga2/reference_fronts"),
+            hypervolume_reference: None,
+            nsga2: Nsga2Settings {
+                max_evaluations: Some(25_000),
+                ..Nsga2Settings::default()
+            },
+        }
+    }
+}
+
+impl Settings {
+    fn problem(&self) -> Result<TestProblem, String> {
+        let kind: TestProblemKind = self
+            .problem
+            .parse()
+            .map_err(|e: optim_nsga2::Error| e.to_string())?;
+        let m = self.objectives.unwrap_or_else(|| match kind {
+            TestProblemKind::Dtlz1 | TestProblemKind::Dtlz2 => 3,
+            _ => 2,
+        });
+        let n = self.variables.unwrap_or_else(|| kind.default_variables(m));
+        TestProblem::with_dimensions(kind, n, m).map_err(|e| e.to_string())
+    }
+
+    fn reference_point(&self, m: usize) -> Vec<f64> {
+        self.hypervolume_reference
+            .clone()
+            .unwrap_or_else(|| vec![1.1; m])
+    }
+
+    /// Checks every value; returns the offending key and why.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let p = self.problem().map_err(|e| ("problem".to_string(), e))?;
+        let m = p.num_objectives();
+        let r = self.reference_point(m);
+        if r.len() != m || r.iter().any(|v| !v.is_finite()) {
+            return Err((
+                "hypervolume_reference".into(),
+                format!("needs {m} finite values, got {r:?}"),
+            ));
+        }
+        let mut s = self.nsga2.clone();
+        s.hypervolume_reference = Some(r);
+        s.check()
+            .map_err(|e| ("nsga2".to_string(), e.to_string()))?;
+        Ok(())
+    }
+}
+
+/// Runs (or resumes) the optimisation, writes the population, front, log, plot; returns
+/// the summary.
+pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+    let problem = s.problem()?;
+    let m = problem.num_objectives();
+    let reference = s.reference_point(m);
+    let mut settings = s.nsga2.clone();
+    settings.hypervolume_reference = Some(reference.clone());
+    let params = settings.check().map_err(|e| e.to_string())?;
+    let nsga2 = Nsga2::new(params);
+
+    let checkpoint_path = ctx.dir.file("checkpoint.json");
+    std::fs::create_dir_all(ctx.dir.path())
+        .map_err(|e| format!("{}: {e}", ctx.dir.path().display()))?;
+    // Checkpoints replace the file atomically (temporary file + rename) after every
+    // generation, so a killed process loses at most one generation. They are not fsync'ed
+    // per generation - that costs ~10 ms each, 100 times a fast problem's generation - but
+    // the final one is (`AtomicFileSink`), so a finished run also survives a power cut.
+    let tmp = ctx.dir.file(".checkpoint.json.tmp");
+    let mut sink = |cp: &Checkpoint| -> std::io::Result<()> {
+        let text = cp.to_json().map_err(std::io::Error::other)?;
+        std::fs::write(&tmp, text)?;
+        std::fs::rename(&tmp, &checkpoint_path)
+    };
+    let total = settings
+        .max_generations
+        .map(|g| g as u64 + 1)
+        .or(settings
+            .max_evaluations
+            .map(|e| (e / settings.population_size.max(1)) as u64))
+        .unwrap_or(0);
+    let bar = ctx.progress.add(indicatif::ProgressBar::new(total));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg}")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(
+        ctx.dir
+            .path()
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    );
+    let mut log: Vec<GenerationSummary> = Vec::new();
+    let mut observer = |r: &GenerationReport<'_>| {
+        bar.set_position(r.summary.generation as u64 + 1);
+        if let Some(hv) = r.summary.hypervolume {
+            bar.set_message(format!("HV {hv:.4}"));
+        }
+        log.push(r.summary.clone());
+        Control::Continue
+    };
+    let resumed_from = if ctx.resume && checkpoint_path.is_file() {
+        Some(Checkpoint::read(&checkpoint_path).map_err(|e| {
+            format!(
+                "{}: {e} (run with --fresh to start over)",
+                checkpoint_path.display()
+            )
+        })?)
+    } else {
+        None
+    };
+    let result = match &resumed_from {
+        Some(cp) => nsga2
+            .resume(&problem, cp, &mut observer, Some(&mut sink))
+            .map_err(|e| {
+                format!(
+                    "cannot resume from {}: {e} (run with --fresh to start over)",
+                    checkpoint_path.display()
+                )
+            })?,
+        None => nsga2
+            .run_with(&problem, &mut observer, Some(&mut sink))
+            .map_err(|e| e.to_string())?,
+    };
+    bar.finish_and_clear();
+    if let Some(cp) = &resumed_from {
+        eprintln!(
+            "{}: resumed from the checkpoint of generation {}",
+            ctx.dir.path().display(),
+            cp.generation
+        );
+    }
+    if let Ok(cp) = Checkpoint::read(&checkpoint_path) {
+        use optim_nsga2::CheckpointSink;
+        AtomicFileSink::new(&checkpoint_path)
+            .save(&cp)
+            .map_err(|e| format!("{}: {e}", checkpoint_path.display()))?;
+    }
+
+    // The per-generation log of this invocation, merged with the earlier part of a
+    // resumed run (kept in generations.json next to the checkpoint).
+    let log_path = ctx.dir.file("generations.json");
+    let mut full_log: Vec<GenerationSummary> = if resumed_from.is_some() {
+        std::fs::read_to_string(&log_path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    if let Some(first) = log.first() {
+        full_log.retain(|r| r.generation < first.generation);
+    }
+    full_log.extend(log);
+    ctx.dir
+        .write_text(
+            "generations.json",
+            &serde_json::to_string_pretty(&full_log).map_err(|e| e.to_string())?,
+        )
+        .map_err(|e| e.to_string())?;
+    ctx.dir
+        .write_csv(
+            "generations.csv",
+            &Table::new()
+                .column(
+                    "generation",
+                    full_log.iter().map(|r| r.generation as f64).collect(),
+                )
+                .column(
+                    "evaluations",
+                    full_log.iter().map(|r| r.evaluations as f64).collect(),
+                )
+                .column(
+                    "front_size",
+                    full_log.iter().map(|r| r.front_size as f64).collect(),
+                )
+                .column(
+                    "hypervolume",
+                    full_log
+                        .iter()
+                        .map(|r| r.hypervolume.unwrap_or(f64::NAN))
+                        .collect(),
+                ),
+        )
+        .map_err(|e| e.to_string())?;
+
+    // Final population and front.
+    let n = problem.bounds().len();
+    let mut pop = Table::new();
+    for j in 0..n {
+        pop = pop.column(
+            &format!("x{}", j + 1),
+            result.population.iter().map(|i| i.x[j]).collect(),
+        );
+    }
+    for k in 0..m {
+        pop = pop.column(
+            &format!("f{}", k + 1),
+            result.population.iter().map(|i| i.objectives[k]).collect(),
+        );
+    }
+    pop = pop
+        .column(
+            "rank",
+            result.population.iter().map(|i| i.rank as f64).collect(),
+        )
+        .column(
+            "violation",
+            result.population.iter().map(|i| i.violation).collect(),
+        );
+    ctx.dir
+        .write_csv("population.csv", &pop)
+        .map_err(|e| e.to_string())?;
+    let mut front = result.front_objectives();
+    front.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let mut ft = Table::new();
+    for k in 0..m {
+        ft = ft.column(&format!("f{}", k + 1), front.iter().map(|f| f[k]).collect());
+    }
+    ctx.dir
+        .write_csv("front.csv", &ft)
+        .map_err(|e| e.to_string())?;
+
+    let hv = if front.is_empty() {
+        0.0
+    } else {
+        hypervolume(&front, &reference).map_err(|e| e.to_string())?
+    };
+    // Reference front.
+    let ref_path = s
+        .reference_front
+        .clone()
+        .or_else(|| {
+            problem
+                .reference_front_file()
+                .map(|f| s.reference_front_dir.join(f))
+        })
+        .map(|p| {
+            if p.is_absolute() {
+                p
+            } else {
+                ctx.config_dir.join(p)
+            }
+        });
+    let ref_front = match &ref_path {
+        Some(p) if p.is_file() => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            Some(parse_front_csv(&text).map_err(|e| format!("{}: {e}", p.display()))?)
+        }
+        Some(p) => {
+            if s.reference_front.is_some() {
+                return Err(format!("reference front {} not found", p.display()));
+            }
+            eprintln!(
+                "note: no reference front at {} - IGD and the reference curve are left out",
+                p.display()
+            );
+            None
+        }
+        None => None,
+    };
+    let igd_value = match (&ref_front, front.is_empty()) {
+        (Some(r), false) => Some(igd(&front, r).map_err(|e| e.to_string())?),
+        _ => None,
+    };
+    let mut plot = Plot::new(
+        &format!("NSGA-II on {}: final front", problem.kind().name()),
+        "f1",
+        "f2",
+    );
+    if let Some(r) = &ref_front {
+        plot = plot.with(Series::line(
+            "reference front",
+            r.iter().map(|p| (p[0], p[1])).collect(),
+        ));
+    }
+    plot = plot.with(Series::points(
+        "NSGA-II front",
+        front.iter().map(|p| (p[0], p[1])).collect(),
+    ));
+    ctx.dir
+        .write_text("front.svg", &plot.to_svg()?)
+        .map_err(|e| e.to_string())?;
+
+    Ok(json!({
+        "problem": problem.kind().name(),
+        "variables": n,
+        "objectives": m,
+        "seed": settings.seed,
+        "hypervolume": json_number(hv),
+        "hypervolume_reference": reference,
+        "igd": igd_value.map(json_number),
+        "reference_front": ref_path.filter(|p| p.is_file()).map(|p| p.display().to_string()),
+        "generations": result.generation,
+        "evaluations": result.evaluations,
+        "failed_evaluations": result.failed_evaluations,
+        "front_size": front.len(),
+        "termination": result.termination.to_string(),
+    }))
+}

@@ -1,0 +1,184 @@
+//! End-to-end tests of the `suspension` binary: configs in, files out, errors located.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_suspension"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("suspension-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn read_json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn unknown_key_names_file_line_and_key() {
+    let d = scratch("unknown-key");
+    let cfg = write(
+        &d,
+        "bad.toml",
+        "[[experiment]]\nname = \"a\"\nkind = \"road\"\n\n[experiment.road]\nclass = \"D\"\nlenght_m = 100.0\n",
+    );
+    let out = bin().arg("validate").arg(&cfg).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:7:1"), "{err}");
+    assert!(err.contains("experiment.road.lenght_m"), "{err}");
+    assert!(err.contains("unknown field"), "{err}");
+}
+
+#[test]
+fn non_physical_value_and_duplicate_name_are_both_reported() {
+    let d = scratch("semantic");
+    let cfg = write(
+        &d,
+        "bad.toml",
+        "[[experiment]]\nname = \"a\"\nkind = \"road\"\n[experiment.road]\nspacing_m = -0.05\n\n\
+         [[experiment]]\nname = \"a\"\nkind = \"quarter-car\"\n[experiment.road]\n",
+    );
+    let out = bin().arg("validate").arg(&cfg).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml:5: experiment `a`, key `road.spacing_m`"),
+        "{err}"
+    );
+    assert!(err.contains("duplicate name"), "{err}");
+    assert!(
+        err.contains("[experiment.road] given, but kind = \"quarter-car\""),
+        "{err}"
+    );
+}
+
+#[test]
+fn malformed_toml_and_missing_file_are_errors() {
+    let d = scratch("malformed");
+    let cfg = write(
+        &d,
+        "bad.toml",
+        "[[experiment]]\nname = \"a\nkind = \"road\"\n",
+    );
+    let out = bin()
+        .arg("validate")
+        .arg(&cfg)
+        .arg(d.join("missing.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:2:"), "{err}");
+    assert!(err.contains("missing.toml: cannot read"), "{err}");
+    assert!(err.contains("2 errors found"), "{err}");
+}
+
+/// The same config twice gives the same summary.json, whatever --jobs.
+#[test]
+fn reruns_are_deterministic_across_thread_counts() {
+    let d = scratch("determinism");
+    let cfg = write(
+        &d,
+        "c.toml",
+        "[[experiment]]\nname = \"road\"\nkind = \"road\"\n[experiment.road]\nlength_m = 500.0\n\n\
+         [[experiment]]\nname = \"opt\"\nkind = \"optimise\"\n[experiment.optimise]\nproblem = \"zdt2\"\n\
+         reference_front_dir = \"nowhere\"\n[experiment.optimise.nsga2]\npopulation_size = 20\nmax_generations = 15\n",
+    );
+    let mut summaries = Vec::new();
+    for jobs in ["1", "2"] {
+        let out_dir = d.join(format!("out{jobs}"));
+        let out = bin()
+            .args(["run", "--fresh", "--jobs", jobs, "--out"])
+            .arg(&out_dir)
+            .arg(&cfg)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        summaries.push((
+            std::fs::read_to_string(out_dir.join("road/summary.json")).unwrap(),
+            std::fs::read_to_string(out_dir.join("opt/summary.json")).unwrap(),
+        ));
+        for f in [
+            "road/psd.svg",
+            "road/psd.csv",
+            "road/config.resolved.toml",
+            "opt/front.csv",
+            "opt/checkpoint.json",
+        ] {
+            assert!(out_dir.join(f).is_file(), "{f} missing");
+        }
+    }
+    assert_eq!(summaries[0], summaries[1]);
+    let road = read_json(&d.join("out1/road/summary.json"));
+    assert_eq!(road["iso_class"], "D");
+    assert!(road["igd"].is_null());
+}
+
+/// A run interrupted after generation 6 and resumed gives the uninterrupted result.
+#[test]
+fn optimise_resumes_to_the_uninterrupted_result() {
+    let d = scratch("resume");
+    let body = |gens: usize| {
+        format!(
+            "[[experiment]]\nname = \"opt\"\nkind = \"optimise\"\n[experiment.optimise]\nproblem = \"zdt1\"\n\
+             reference_front_dir = \"nowhere\"\n[experiment.optimise.nsga2]\npopulation_size = 24\nseed = 7\nmax_generations = {gens}\n"
+        )
+    };
+    let full = write(&d, "full.toml", &body(20));
+    let short = write(&d, "short.toml", &body(6));
+    let run = |cfg: &Path, out: &Path, fresh: bool| {
+        let mut c = bin();
+        c.arg("run").arg("--out").arg(out).arg(cfg);
+        if fresh {
+            c.arg("--fresh");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    run(&full, &d.join("a"), true);
+    run(&short, &d.join("b"), true);
+    let log = run(&full, &d.join("b"), false);
+    assert!(
+        log.contains("resumed from the checkpoint of generation 6"),
+        "{log}"
+    );
+    for f in ["opt/summary.json", "opt/front.csv", "opt/population.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(d.join("a").join(f)).unwrap(),
+            std::fs::read_to_string(d.join("b").join(f)).unwrap(),
+            "{f} differs after resume"
+        );
+    }
+}
+
+#[test]
+fn quickstart_is_valid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let mut c = bin();
+    c.arg("validate");
+    for f in ["quickstart.toml", "nsga2-zdt.toml", "sufni-sst.toml"] {
+        c.arg(root.join(f));
+    }
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
