@@ -97,8 +97,11 @@ fn report(errors: &[CliError]) {
 
 fn load_or_builtin(configs: &[PathBuf]) -> Result<Vec<Loaded>, Vec<CliError>> {
     if configs.is_empty() {
+        // The built-in copy is labelled with the file it was compiled from, so messages
+        // point at it and relative paths in it resolve from `configs/` as for the file.
+        eprintln!("no config given: running the built-in copy of configs/quickstart.toml");
         let exps = config::parse(
-            std::path::Path::new("<built-in configs/quickstart.toml>"),
+            std::path::Path::new("configs/quickstart.toml"),
             QUICKSTART.to_string(),
         )
         .map_err(|e| vec![e])?;

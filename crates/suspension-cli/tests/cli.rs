@@ -182,3 +182,99 @@ fn quickstart_is_valid() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A CSV log of a sinusoidal travel x = 0.05 + 0.04 sin(2 pi t) at 1000 Hz: the velocity
+/// v = 0.04 (2 pi) cos(2 pi t) has quantiles F(v) = 1 - acos(v / V)/pi, so the knee
+/// velocities (0.25 and 0.75 quantiles, thesis 5.2.2) are -+ V/sqrt(2) = -+0.17772 m/s.
+/// Tolerance 0.5 %: the differentiator's passband error is 7.6e-4 and the sample
+/// quantile of 10 full periods is exact to ~1e-3.
+#[test]
+fn telemetry_kind_on_a_csv_log_gives_the_closed_form_knees() {
+    let d = scratch("telemetry-csv");
+    let mut csv = String::from("time [s],front [m]\n");
+    for i in 0..10_000 {
+        let t = i as f64 / 1000.0;
+        csv.push_str(&format!(
+            "{t},{}\n",
+            0.05 + 0.04 * (std::f64::consts::TAU * t).sin()
+        ));
+    }
+    write(&d, "log.csv", &csv);
+    let cfg = write(
+        &d,
+        "t.toml",
+        "[[experiment]]\nname = \"t\"\nkind = \"telemetry\"\n[experiment.telemetry]\nformat = \"csv\"\n\
+         file = \"log.csv\"\nsuspensions = [{ name = \"front\", travel_channel = \"front\", stroke_m = 0.1 }]\n\
+         [experiment.telemetry.csv]\ntime_column = \"time [s]\"\n\
+         channels = [{ name = \"front\", column = \"front [m]\", unit = \"m\", scale = 1.0 }]\n",
+    );
+    let out = bin()
+        .arg("run")
+        .arg("--out")
+        .arg(d.join("out"))
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = read_json(&d.join("out/t/summary.json"));
+    assert_eq!(s["records"], 10_000);
+    assert_eq!(s["sample_rate_hz"], 1000.0);
+    let knees = &s["suspensions"]["front"]["knee_velocities_m_s"];
+    let v = 0.04 * std::f64::consts::TAU / 2f64.sqrt();
+    let (r, c) = (knees[0].as_f64().unwrap(), knees[1].as_f64().unwrap());
+    assert!(
+        (r + v).abs() < 5e-3 * v && (c - v).abs() < 5e-3 * v,
+        "{knees} vs {v}"
+    );
+    assert_eq!(s["suspensions"]["front"]["bottom_outs"], 0);
+}
+
+/// The real Sufni recordings (skipped when ../shared/data is absent): record counts and
+/// durations of `../shared/data/README.md`.
+#[test]
+fn telemetry_kind_on_the_real_sst_files() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    if !root.join("../shared/data/sufni_sst/00642.SST").is_file() {
+        eprintln!("skipped: ../shared/data/sufni_sst is absent");
+        return;
+    }
+    let d = scratch("sst");
+    let out = bin()
+        .arg("run")
+        .arg("--out")
+        .arg(&d)
+        .arg(root.join("configs/sufni-sst.toml"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (f, records) in [
+        ("00642", 103318),
+        ("00643", 103886),
+        ("00647", 54035),
+        ("00648", 53066),
+        ("00649", 76399),
+    ] {
+        let s = read_json(&d.join(format!("sst-{f}/summary.json")));
+        assert_eq!(s["records"], records, "{f}");
+        assert_eq!(
+            s["duration_s"].as_f64().unwrap(),
+            records as f64 / 1000.0,
+            "{f}"
+        );
+        for sus in ["front", "rear"] {
+            let k = &s["suspensions"][sus]["knee_velocities_m_s"];
+            assert!(
+                k[0].as_f64().unwrap() < 0.0 && k[1].as_f64().unwrap() > 0.0,
+                "{f} {sus} {k}"
+            );
+        }
+    }
+}

@@ -342,6 +342,14 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
             ));
         vel_plot = vel_plot.with(Series::line(&sus.name, vh_points(&vbins, &vfrac)));
         trav_plot = trav_plot.with(Series::line(&sus.name, vh_points(&tbins, &tfrac)));
+        // This suspension topped out (its wheel off the ground, or unloaded) long enough.
+        let own_air = detect_airtime(
+            &[travel],
+            fs,
+            &AirtimeParams::new(s.airtime_travel_m, s.airtime_min_s).map_err(|e| e.to_string())?,
+        )
+        .map_err(|e| e.to_string())?;
+        let own_airtime_s: f64 = own_air.iter().map(|a| a.duration_s).sum();
         let max_travel = travel.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let mean_travel = travel.iter().sum::<f64>() / n;
         per.insert(
@@ -355,6 +363,8 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
                 "velocity_quartiles_m_s": q.map(json_number),
                 "bottom_outs": bo.events,
                 "bottomed_s": json_number(bo.samples_bottomed as f64 / fs),
+                "airtime_s": json_number(own_airtime_s),
+                "airtime_events": own_air.len(),
                 "time_shares": {
                     "high_speed_rebound": json_number(shares.high_speed_rebound),
                     "low_speed_rebound": json_number(shares.low_speed_rebound),
