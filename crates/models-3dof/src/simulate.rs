@@ -363,11 +363,8 @@ mod tests {
         assert_eq!(run.status, Status::Finished);
         assert_eq!(run.trace.len(), 1601);
         let y = model::static_equilibrium(&p);
-        for i in 0..3 {
-            let drift = run.trace.z[i]
-                .iter()
-                .map(|z| (z - y[i]).abs())
-                .fold(0.0, f64::max);
+        for (i, (zs, y_eq)) in run.trace.z.iter().zip(&y[..3]).enumerate() {
+            let drift = zs.iter().map(|z| (z - y_eq).abs()).fold(0.0, f64::max);
             assert!(drift < 1e-9, "body {i} drifts {drift}");
         }
     }

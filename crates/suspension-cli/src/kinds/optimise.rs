@@ -71,7 +71,7 @@ impl Settings {
             .problem
             .parse()
             .map_err(|e: optim_nsga2::Error| e.to_string())?;
-        let m = self.objectives.unwrap_or_else(|| match kind {
+        let m = self.objectives.unwrap_or(match kind {
             TestProblemKind::Dtlz1 | TestProblemKind::Dtlz2 => 3,
             _ => 2,
         });
