@@ -1,0 +1,59 @@
+//! # bike-planar: the in-plane motorcycle of thesis 3.1.1 and App. B
+//!
+//! Four bodies - rear wheel, swingarm, chassis (with engine and tank), front wheel - in the
+//! plane, described by $q = [x_s, z_s, \mu, z_f, \alpha_r]$ (chassis centre-of-mass
+//! position, pitch, fork compression, swingarm compression angle), plus the wheel spins.
+//! Everything is derived once from the body kinematics ([`kinematics`]): each body's
+//! position and angle as a function of $q$, their Jacobians, and from them the mass matrix,
+//! velocity terms and force projections of eq. 3.1.2 ([`dynamics`]),
+//!
+//! $$ M(q)\,\ddot q + m_v = A_w\, g + A_s f_s + A_r f_r + A_t f_t , $$
+//!
+//! used backwards by the estimator (the known-terms vector $b_1$ of eq. 3.1.3, per sample)
+//! and forwards by simulation. The closed forms printed in App. B are a cross-check (see
+//! `docs/models/bike-planar.md` for the printed terms that disagree). Parameters: the
+//! virtual experiment of Table 3.2.2 ([`params`]); suspension elements: spring curves, the
+//! continuous quadri-linear damper of 5.2.2 and the rear linkage ([`suspension`]).
+//!
+//! Frames (App. B, thesis-notes erratum 10): x forward, z **down**, pitch $\mu$ about y with
+//! positive $\mu$ nose-up ($z_3 = (\sin\mu, \cos\mu)$).
+//!
+//! ```
+//! use bike_planar::{params::BikeConfig, kinematics::Q, dynamics::{Sample, RiderForces}};
+//! let bike = BikeConfig::default().check().unwrap();
+//! // at rest in the nominal configuration, b1 is minus the weight along z_s
+//! let b1 = bike.b1(&Sample::default());
+//! assert!((b1[1] + 111.0 * 9.81).abs() < 1e-9);
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod dynamics;
+pub mod kinematics;
+pub mod params;
+pub mod suspension;
+
+#[cfg(test)]
+mod app_b;
+
+/// Errors of `bike-planar`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter outside its admissible range.
+    #[error("invalid parameter {name} = {value}: {reason}")]
+    Parameter {
+        /// Config key.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// The rule broken.
+        reason: &'static str,
+    },
+    /// An error of the numerical foundation.
+    #[error(transparent)]
+    Math(#[from] core_math::Error),
+}
+
+/// Result alias of `bike-planar`.
+pub type Result<T> = std::result::Result<T, Error>;
