@@ -29,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod dynamics;
+pub mod forward;
 pub mod kinematics;
 pub mod params;
 pub mod suspension;

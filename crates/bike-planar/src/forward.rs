@@ -1,0 +1,666 @@
+//! Forward model: the five coordinates plus the two wheel spins, integrated in time.
+//!
+//! State $y = [q, \dot q, \dot\theta_r, \dot\theta_f]$ (12 components; the spin angles
+//! themselves do not enter the dynamics). With $M_{q\theta}$ the spin coupling of
+//! [`Bike::spin_coupling`] and $D = \mathrm{diag}(I_1, I_4)$,
+//!
+//! $$ \begin{bmatrix} M & M_{q\theta} \\ M_{q\theta}^T & D \end{bmatrix}
+//!    \begin{bmatrix} \ddot q \\ \ddot\theta \end{bmatrix} =
+//!    \begin{bmatrix} A_w g + A_s f_s + A_r f_r + Q_{tyre} - \textstyle\sum_i m_i J_i^T \dot J_i \dot q \\
+//!    Q_{\theta} \end{bmatrix} , $$
+//!
+//! solved by Cholesky per evaluation. The forces:
+//!
+//! - suspension $f_s$: front spring curve and quadri-linear damper on $(z_f, \dot z_f)$; rear
+//!   either torsional on $(\alpha_r, \dot\alpha_r)$ or through the linkage $s(\alpha_r)$
+//!   ([`crate::suspension`]);
+//! - rider: any [`Rider`] (forces of the rider on the chassis, see
+//!   [`RiderForces`]); the rider crate plugs in here;
+//! - tyres: radial spring-damper that only pushes, on the road height $y(x)$ (elevation,
+//!   up positive) under each axle: deflection $\delta = R + z_a + y(x_a)$,
+//!   $N = \max(0, k_t\delta + c_t\dot\delta)\, s(\delta)$ with the smooth step
+//!   $s$ of [`core_math::saturation`]; the force on the axle is $-N\,(y'(x_a), 1)$ (the
+//!   gradient of $\delta$: conservative when $c_t = 0$; vertical on level ground). The wheel
+//!   leaves the ground when $\delta < 0$ and lands again; the contact is the point under the
+//!   axle (the envelope over short bumps is not modelled);
+//! - longitudinal tyre force from the slip $\kappa = -v_s / \max(|v_a|, v_{min})$, with $v_s$
+//!   the velocity of the wheel's material point $R$ below the axle along the road tangent:
+//!   $F_x = \mu N \tanh(C_\kappa \kappa / \mu)$ (slope $C_\kappa N$ at small slip, friction
+//!   limit $\mu N$), acting at that point;
+//! - torques $Q_\theta$ ([`Controls`]): drive on the rear wheel reacting on the swingarm
+//!   (the thesis' shaft drive); brakes on each wheel reacting on swingarm or fork, as
+//!   $-T_b \tanh(\dot\theta / \omega_0)$ (smoothed Coulomb). Chain pull is not modelled.
+//!
+//! ```
+//! use bike_planar::{params::BikeConfig, forward::*};
+//! let bike = BikeConfig::default().check().unwrap();
+//! let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
+//! let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+//! let y0 = model.resting_state(10.0);
+//! let n = model.contact_forces(0.0, &y0).normal;
+//! assert!(n[0] > 0.0 && n[1] > 0.0);
+//! ```
+
+use core_math::ode::System;
+use core_math::saturation::saturation;
+use nalgebra::{SMatrix, SVector, Vector2};
+use serde::{Deserialize, Serialize};
+
+pub use crate::dynamics::RiderForces;
+use crate::kinematics::{AR, Body, MU, Point, Q, ZF};
+use crate::params::Bike;
+use crate::suspension::{Linkage, QuadriLinearDamper, Spring};
+use crate::{Error, Result};
+
+/// Length of the forward state vector.
+pub const N_STATE: usize = 12;
+
+/// The road under the wheels: elevation $y(x)$ \[m\] (up positive) and slope.
+pub trait Ground {
+    /// Elevation at chainage `x` \[m\].
+    fn height(&self, x: f64) -> f64;
+    /// Slope $dy/dx$ at `x` \[m/m\].
+    fn slope(&self, x: f64) -> f64;
+}
+
+/// Level ground at elevation 0.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Flat;
+
+impl Ground for Flat {
+    fn height(&self, _x: f64) -> f64 {
+        0.0
+    }
+    fn slope(&self, _x: f64) -> f64 {
+        0.0
+    }
+}
+
+impl Ground for road::profile::Profile {
+    fn height(&self, x: f64) -> f64 {
+        self.z_at(x)
+    }
+    fn slope(&self, x: f64) -> f64 {
+        self.dz_dx(x)
+    }
+}
+
+impl<F: Fn(f64) -> (f64, f64)> Ground for F {
+    /// A closure returning (elevation, slope).
+    fn height(&self, x: f64) -> f64 {
+        self(x).0
+    }
+    fn slope(&self, x: f64) -> f64 {
+        self(x).1
+    }
+}
+
+/// A view of the forward state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Coordinates $q$.
+    pub q: Q,
+    /// Rates $\dot q$.
+    pub qd: Q,
+    /// Wheel spin rates $[\dot\theta_r, \dot\theta_f]$ relative to swingarm and fork,
+    /// forward rolling positive \[rad/s\].
+    pub spin: [f64; 2],
+}
+
+impl State {
+    /// From the state vector.
+    pub fn from_array(y: &[f64; N_STATE]) -> Self {
+        Self {
+            q: Q::from_column_slice(&y[0..5]),
+            qd: Q::from_column_slice(&y[5..10]),
+            spin: [y[10], y[11]],
+        }
+    }
+
+    /// To the state vector.
+    pub fn to_array(&self) -> [f64; N_STATE] {
+        let mut y = [0.0; N_STATE];
+        y[0..5].copy_from_slice(self.q.as_slice());
+        y[5..10].copy_from_slice(self.qd.as_slice());
+        y[10] = self.spin[0];
+        y[11] = self.spin[1];
+        y
+    }
+}
+
+/// A rider model as seen by the motorcycle: forces on the chassis at foot-peg and
+/// handlebar (see [`RiderForces`] for the sign convention).
+pub trait Rider {
+    /// Rider forces at time `t` \[s\] and bike state `state`.
+    fn forces(&mut self, t: f64, state: &State) -> RiderForces;
+}
+
+impl<F: FnMut(f64, &State) -> RiderForces> Rider for F {
+    fn forces(&mut self, t: f64, state: &State) -> RiderForces {
+        self(t, state)
+    }
+}
+
+/// No rider (all rider forces zero).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoRider;
+
+impl Rider for NoRider {
+    fn forces(&mut self, _t: f64, _state: &State) -> RiderForces {
+        RiderForces::default()
+    }
+}
+
+/// Wheel torques.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Controls {
+    /// Drive torque on the rear wheel, forward positive \[N m\].
+    pub drive: f64,
+    /// Front brake torque magnitude, >= 0 \[N m\].
+    pub brake_front: f64,
+    /// Rear brake torque magnitude, >= 0 \[N m\].
+    pub brake_rear: f64,
+}
+
+/// Something that sets the wheel torques.
+pub trait Controller {
+    /// Torques at time `t` \[s\] and state `state`.
+    fn controls(&mut self, t: f64, state: &State) -> Controls;
+}
+
+/// No torques.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Coast;
+
+impl Controller for Coast {
+    fn controls(&mut self, _t: f64, _state: &State) -> Controls {
+        Controls::default()
+    }
+}
+
+impl<F: FnMut(f64, &State) -> Controls> Controller for F {
+    fn controls(&mut self, t: f64, state: &State) -> Controls {
+        self(t, state)
+    }
+}
+
+/// Speed tracking (thesis 5.2.1 scenarios): a total wheel torque
+/// $u = m_e R_r (\dot v^* + k_v (v^* - \dot x_s))$, positive as rear drive, negative as
+/// braking split between the wheels, each side saturated.
+#[derive(Debug, Clone)]
+pub struct SpeedController<V> {
+    /// Target speed and acceleration $(v^*, \dot v^*)$ at time t \[m/s, m/s^2\].
+    pub target: V,
+    /// Effective mass $m_e$ (bike + rider) \[kg\].
+    pub mass: f64,
+    /// Rear wheel radius used to turn force into torque \[m\].
+    pub radius: f64,
+    /// Speed-error gain $k_v$ \[1/s\].
+    pub gain: f64,
+    /// Share of braking torque on the front wheel, in \[0, 1\].
+    pub front_share: f64,
+    /// Largest drive torque \[N m\].
+    pub max_drive: f64,
+    /// Largest total brake torque \[N m\].
+    pub max_brake: f64,
+}
+
+impl<V: FnMut(f64) -> (f64, f64)> Controller for SpeedController<V> {
+    fn controls(&mut self, t: f64, state: &State) -> Controls {
+        let (v, a) = (self.target)(t);
+        let u = self.mass * self.radius * (a + self.gain * (v - state.qd[0]));
+        if u >= 0.0 {
+            Controls {
+                drive: u.min(self.max_drive),
+                ..Controls::default()
+            }
+        } else {
+            let b = (-u).min(self.max_brake);
+            Controls {
+                drive: 0.0,
+                brake_front: self.front_share * b,
+                brake_rear: (1.0 - self.front_share) * b,
+            }
+        }
+    }
+}
+
+/// Tyre parameters of the forward model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TyreConfig {
+    /// Radial stiffness $k_t$ \[N/m\].
+    pub stiffness: f64,
+    /// Radial damping $c_t$ \[N s/m\].
+    pub damping: f64,
+    /// Transition width $y_0$ of the contact switch $s(\delta)$ \[m\].
+    pub contact_width: f64,
+    /// Friction coefficient $\mu$ (0 disables longitudinal force).
+    pub friction: f64,
+    /// Longitudinal slip stiffness $C_\kappa$ per unit load (dimensionless).
+    pub slip_stiffness: f64,
+    /// Speed floor $v_{min}$ of the slip definition \[m/s\].
+    pub slip_speed_floor: f64,
+}
+
+impl Default for TyreConfig {
+    /// Typical motocross tyre values (the thesis gives only $k_t$; thesis-notes, "Where the
+    /// thesis is silent"): $k_t$ = 150 kN/m (Table A.3.1), $c_t$ = 100 N s/m (Table
+    /// A.3.1), $y_0$ = 1 mm, $\mu$ = 0.9 (loose dirt to hard pack), $C_\kappa$ = 10,
+    /// $v_{min}$ = 1 m/s.
+    fn default() -> Self {
+        Self {
+            stiffness: 150_000.0,
+            damping: 100.0,
+            contact_width: 1e-3,
+            friction: 0.9,
+            slip_stiffness: 10.0,
+            slip_speed_floor: 1.0,
+        }
+    }
+}
+
+/// Rear suspension of the forward model.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RearSuspension {
+    /// Torque about the pivot from the swingarm angle: `spring` in N m/rad terms
+    /// (torque vs angle) and `damper` on $\dot\alpha_r$.
+    Torsional {
+        /// Torque-angle curve.
+        spring: Spring,
+        /// Torque-rate curve.
+        damper: QuadriLinearDamper,
+    },
+    /// A shock through the linkage $s(\alpha_r)$: force from `spring(s)` and
+    /// `damper(s_dot)`, torque by virtual work.
+    Linkage {
+        /// Shock compression vs swingarm angle.
+        linkage: Linkage,
+        /// Shock spring (force vs shock compression).
+        spring: Spring,
+        /// Shock damper (force vs shock velocity).
+        damper: QuadriLinearDamper,
+    },
+}
+
+/// Configuration of the forward model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForwardConfig {
+    /// Fork spring (force vs $z_f$).
+    pub front_spring: Spring,
+    /// Fork damper (force vs $\dot z_f$).
+    pub front_damper: QuadriLinearDamper,
+    /// Rear suspension.
+    pub rear: RearSuspension,
+    /// Front tyre.
+    pub front_tyre: TyreConfig,
+    /// Rear tyre.
+    pub rear_tyre: TyreConfig,
+    /// Brake smoothing rate $\omega_0$ \[rad/s\].
+    pub brake_smoothing: f64,
+}
+
+impl ForwardConfig {
+    /// The linear suspension of the bike's parameters (Table 3.2.2 for the preset) and
+    /// default tyres.
+    pub fn from_bike(bike: &Bike) -> Self {
+        let c = bike.config();
+        Self {
+            front_spring: Spring::linear(c.fork_stiffness),
+            front_damper: QuadriLinearDamper::linear(c.fork_damping),
+            rear: RearSuspension::Torsional {
+                spring: Spring::linear(c.rear_torsional_stiffness),
+                damper: QuadriLinearDamper::linear(c.rear_torsional_damping),
+            },
+            front_tyre: TyreConfig::default(),
+            rear_tyre: TyreConfig::default(),
+            brake_smoothing: 0.5,
+        }
+    }
+
+    /// Validates every element (springs, dampers, tyre values >= 0 with stiffness,
+    /// contact width and speed floor > 0, brake smoothing > 0).
+    pub fn check(self) -> Result<Self> {
+        self.front_spring.clone().check()?;
+        self.front_damper.check()?;
+        match &self.rear {
+            RearSuspension::Torsional { spring, damper } => {
+                spring.clone().check()?;
+                damper.check()?;
+            }
+            RearSuspension::Linkage { spring, damper, .. } => {
+                spring.clone().check()?;
+                damper.check()?;
+            }
+        }
+        for t in [&self.front_tyre, &self.rear_tyre] {
+            for (name, v, strict) in [
+                ("tyre.stiffness", t.stiffness, true),
+                ("tyre.damping", t.damping, false),
+                ("tyre.contact_width", t.contact_width, true),
+                ("tyre.friction", t.friction, false),
+                ("tyre.slip_stiffness", t.slip_stiffness, false),
+                ("tyre.slip_speed_floor", t.slip_speed_floor, true),
+            ] {
+                if !(v.is_finite() && (v > 0.0 || (!strict && v == 0.0))) {
+                    return Err(Error::Parameter {
+                        name,
+                        value: v,
+                        reason: if strict {
+                            "must be finite and > 0"
+                        } else {
+                            "must be finite and >= 0"
+                        },
+                    });
+                }
+            }
+        }
+        if !(self.brake_smoothing.is_finite() && self.brake_smoothing > 0.0) {
+            return Err(Error::Parameter {
+                name: "brake_smoothing",
+                value: self.brake_smoothing,
+                reason: "must be finite and > 0",
+            });
+        }
+        Ok(self)
+    }
+}
+
+/// Tyre forces at one state (ground truth for virtual experiments).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactForces {
+    /// Normal force magnitudes $[N_f, N_r]$ \[N\].
+    pub normal: [f64; 2],
+    /// Longitudinal forces along the road tangent $[F_f, F_r]$, forward positive \[N\].
+    pub longitudinal: [f64; 2],
+    /// Tyre deflections $[\delta_f, \delta_r]$ \[m\] (negative: airborne).
+    pub deflection: [f64; 2],
+}
+
+/// The forward model as an ODE system ([`core_math::ode::System`]).
+pub struct ForwardModel<'a, G, R, C> {
+    bike: &'a Bike,
+    cfg: &'a ForwardConfig,
+    /// The road.
+    pub ground: G,
+    /// The rider.
+    pub rider: R,
+    /// The wheel-torque controller.
+    pub controller: C,
+}
+
+struct Eval {
+    qdd: Q,
+    spin_acc: [f64; 2],
+    contact: ContactForces,
+}
+
+/// Potential of the tyre force $k\delta s(\delta)$ from 0 to $\delta$ (closed form).
+fn tyre_potential(k: f64, a: f64, d: f64) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let r = (d * d + a * a).sqrt();
+    0.5 * k * (0.5 * d * d + 0.5 * (d * r - a * a * (d / a).asinh()))
+}
+
+impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
+    /// A model of `bike` with the forward configuration `cfg` (checked), on `ground`.
+    pub fn new(bike: &'a Bike, cfg: &'a ForwardConfig, ground: G, rider: R, controller: C) -> Self {
+        Self {
+            bike,
+            cfg,
+            ground,
+            rider,
+            controller,
+        }
+    }
+
+    /// Suspension forces $[S_f, T_r]$ at $(q, \dot q)$ \[N, N m\].
+    pub fn suspension_forces(&self, q: &Q, qd: &Q) -> [f64; 2] {
+        let c = self.cfg;
+        let sf = c.front_spring.force(q[ZF]) + c.front_damper.force(qd[ZF]);
+        let tr = match &c.rear {
+            RearSuspension::Torsional { spring, damper } => {
+                spring.force(q[AR]) + damper.force(qd[AR])
+            }
+            RearSuspension::Linkage {
+                linkage,
+                spring,
+                damper,
+            } => linkage.torque(q[AR], qd[AR], |s, sd| spring.force(s) + damper.force(sd)),
+        };
+        [sf, tr]
+    }
+
+    /// A state at forward speed `v` \[m/s\] with the wheels rolling and the suspension at
+    /// a rough static estimate (the linear sag under the bike's own weight); integrate a
+    /// second or so with damping to settle it exactly.
+    pub fn resting_state(&self, v: f64) -> [f64; N_STATE] {
+        let b = self.bike;
+        let c = b.config();
+        let g = c.gravity;
+        let w = b.mass() * g;
+        let nf = w * c.com_from_rear / c.wheelbase;
+        let nr = w - nf;
+        let kf = (self.cfg.front_spring.force(0.01) / 0.01).max(1.0);
+        let zf = nf * c.caster.cos() / kf;
+        let kr = match &self.cfg.rear {
+            RearSuspension::Torsional { spring, .. } => (spring.force(0.01) / 0.01).max(1.0),
+            RearSuspension::Linkage {
+                linkage, spring, ..
+            } => {
+                let [_, ds, _] = linkage.shock(0.0);
+                ((spring.force(0.01) / 0.01) * ds * ds).max(1.0)
+            }
+        };
+        let ar = nr * c.swingarm_length * (c.swingarm_angle0).cos() / kr;
+        let mut q = Q::new(0.0, 0.0, 0.0, zf, ar);
+        // lower the chassis so that both tyres carry roughly their static load
+        let z = Q::zeros();
+        let za_f = b.point(Point::FrontAxle, &q, &z).position[1];
+        let za_r = b.point(Point::RearAxle, &q, &z).position[1];
+        let df = nf / self.cfg.front_tyre.stiffness - (c.front_radius + za_f);
+        let dr = nr / self.cfg.rear_tyre.stiffness - (c.rear_radius + za_r);
+        q[1] = 0.5 * (df + dr);
+        q[MU] = (dr - df) / c.wheelbase;
+        let st = State {
+            q,
+            qd: Q::new(v, 0.0, 0.0, 0.0, 0.0),
+            spin: [v / c.rear_radius, v / c.front_radius],
+        };
+        st.to_array()
+    }
+
+    fn evaluate(&mut self, t: f64, y: &[f64; N_STATE]) -> Eval {
+        let b = self.bike;
+        let c = b.config();
+        let st = State::from_array(y);
+        let (q, qd) = (st.q, st.qd);
+        let e = b.equations(&q, &qd, [0.0; 2]);
+        let fs = self.suspension_forces(&q, &qd);
+        let fr = self.rider.forces(t, &st);
+        let ctl = self.controller.controls(t, &st);
+        let mut rhs = e.a_w * c.gravity
+            + e.a_s * Vector2::from(fs)
+            + e.a_r * nalgebra::Vector4::from(fr.to_array())
+            - e.m_v;
+        let mut rhs_spin = [
+            ctl.drive - ctl.brake_rear * (st.spin[0] / self.cfg.brake_smoothing).tanh(),
+            -ctl.brake_front * (st.spin[1] / self.cfg.brake_smoothing).tanh(),
+        ];
+        let mut contact = ContactForces::default();
+        let z = Q::zeros();
+        for (k, (pt, body, tyre, radius)) in [
+            (
+                Point::FrontAxle,
+                Body::FrontWheel,
+                &self.cfg.front_tyre,
+                c.front_radius,
+            ),
+            (
+                Point::RearAxle,
+                Body::RearWheel,
+                &self.cfg.rear_tyre,
+                c.rear_radius,
+            ),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let ax = b.point(pt, &q, &z);
+            let va = ax.jacobian * qd;
+            let x = ax.position[0];
+            let (y_road, slope) = (self.ground.height(x), self.ground.slope(x));
+            let delta = radius + ax.position[1] + y_road;
+            let delta_d = va[1] + slope * va[0];
+            let n = (tyre.stiffness * delta + tyre.damping * delta_d).max(0.0)
+                * saturation(delta, tyre.contact_width);
+            let fn_axle = Vector2::new(-n * slope, -n);
+            rhs += ax.jacobian.transpose() * fn_axle;
+            // longitudinal force at the material point R below the axle
+            let jw = b.body(body, &q, &z).angular_jacobian;
+            let omega = jw.dot(&qd) - st.spin[1 - k]; // absolute rate about +y
+            let vc = Vector2::new(va[0] + omega * radius, va[1]);
+            let norm = (1.0 + slope * slope).sqrt();
+            let tang = Vector2::new(1.0 / norm, -slope / norm);
+            let vs = vc.dot(&tang);
+            let vref = va.dot(&tang).abs().max(tyre.slip_speed_floor);
+            let fx = if tyre.friction > 0.0 && n > 0.0 {
+                let kappa = -vs / vref;
+                tyre.friction * n * (tyre.slip_stiffness * kappa / tyre.friction).tanh()
+            } else {
+                0.0
+            };
+            let ft = tang * fx;
+            rhs += ax.jacobian.transpose() * ft + jw * (radius * ft[0]);
+            rhs_spin[1 - k] -= radius * ft[0];
+            contact.normal[k] = n;
+            contact.longitudinal[k] = fx;
+            contact.deflection[k] = delta;
+        }
+        // assemble the 7x7 system
+        let mut m7 = SMatrix::<f64, 7, 7>::zeros();
+        m7.fixed_view_mut::<5, 5>(0, 0).copy_from(&e.m);
+        let cpl = b.spin_coupling();
+        m7.fixed_view_mut::<5, 2>(0, 5).copy_from(&cpl);
+        m7.fixed_view_mut::<2, 5>(5, 0).copy_from(&cpl.transpose());
+        m7[(5, 5)] = c.rear_wheel_inertia;
+        m7[(6, 6)] = c.front_wheel_inertia;
+        let mut r7 = SVector::<f64, 7>::zeros();
+        r7.fixed_rows_mut::<5>(0).copy_from(&rhs);
+        r7[5] = rhs_spin[0];
+        r7[6] = rhs_spin[1];
+        let sol = match m7.cholesky() {
+            Some(ch) => ch.solve(&r7),
+            // zero wheel inertia makes the spin rows singular: spin follows rolling then
+            None => SVector::<f64, 7>::from_element(f64::NAN),
+        };
+        Eval {
+            qdd: Q::from_column_slice(&sol.as_slice()[0..5]),
+            spin_acc: [sol[5], sol[6]],
+            contact,
+        }
+    }
+
+    /// Tyre forces at time `t` and state `y`.
+    pub fn contact_forces(&mut self, t: f64, y: &[f64; N_STATE]) -> ContactForces {
+        self.evaluate(t, y).contact
+    }
+
+    /// Mechanical energy (kinetic + gravity + springs + tyres) \[J\], for conservation
+    /// checks; the rear linkage spring energy is integrated along the shock stroke.
+    pub fn energy(&self, y: &[f64; N_STATE]) -> f64 {
+        let b = self.bike;
+        let c = b.config();
+        let st = State::from_array(y);
+        let m = b.mass_matrix(&st.q);
+        let cpl = b.spin_coupling();
+        let sp = Vector2::from(st.spin);
+        let kinetic = 0.5 * st.qd.dot(&(m * st.qd))
+            + st.qd.dot(&(cpl * sp))
+            + 0.5 * (c.rear_wheel_inertia * sp[0] * sp[0] + c.front_wheel_inertia * sp[1] * sp[1]);
+        let z = Q::zeros();
+        let mut v = 0.0;
+        for body in Body::ALL {
+            let (mass, _) = b.body_inertia(body);
+            v -= mass * c.gravity * b.body(body, &st.q, &z).com.position[1];
+        }
+        v += self.cfg.front_spring.energy(st.q[ZF]);
+        v += match &self.cfg.rear {
+            RearSuspension::Torsional { spring, .. } => spring.energy(st.q[AR]),
+            RearSuspension::Linkage {
+                linkage, spring, ..
+            } => spring.energy(linkage.shock(st.q[AR])[0]) - spring.energy(linkage.shock(0.0)[0]),
+        };
+        for (pt, tyre, radius) in [
+            (Point::FrontAxle, &self.cfg.front_tyre, c.front_radius),
+            (Point::RearAxle, &self.cfg.rear_tyre, c.rear_radius),
+        ] {
+            let p = b.point(pt, &st.q, &z).position;
+            let delta = radius + p[1] + self.ground.height(p[0]);
+            v += tyre_potential(tyre.stiffness, tyre.contact_width, delta);
+        }
+        kinetic + v
+    }
+}
+
+impl<G: Ground, R: Rider, C: Controller> System<N_STATE> for ForwardModel<'_, G, R, C> {
+    fn rhs(&mut self, t: f64, y: &[f64; N_STATE], dydt: &mut [f64; N_STATE]) {
+        let e = self.evaluate(t, y);
+        dydt[0..5].copy_from_slice(&y[5..10]);
+        dydt[5..10].copy_from_slice(e.qdd.as_slice());
+        dydt[10] = e.spin_acc[0];
+        dydt[11] = e.spin_acc[1];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tyre_potential_is_the_integral_of_the_force() {
+        let (k, a) = (150_000.0, 1e-3);
+        for d in [1e-4, 1e-3, 5e-3, 2e-2] {
+            let h = 1e-7;
+            let fd = (tyre_potential(k, a, d + h) - tyre_potential(k, a, d - h)) / (2.0 * h);
+            let f = k * d * saturation(d, a);
+            assert!((fd - f).abs() < 1e-4 * (1.0 + f), "{d}: {fd} vs {f}");
+        }
+    }
+
+    #[test]
+    fn config_rules_reject() {
+        let bike = crate::params::BikeConfig::default().check().unwrap();
+        let base = ForwardConfig::from_bike(&bike);
+        let mut c = base.clone();
+        c.front_tyre.stiffness = 0.0;
+        assert!(matches!(
+            c.check(),
+            Err(Error::Parameter {
+                name: "tyre.stiffness",
+                ..
+            })
+        ));
+        let mut c = base.clone();
+        c.rear_tyre.friction = -0.1;
+        assert!(matches!(
+            c.check(),
+            Err(Error::Parameter {
+                name: "tyre.friction",
+                ..
+            })
+        ));
+        let mut c = base.clone();
+        c.brake_smoothing = 0.0;
+        assert!(matches!(
+            c.check(),
+            Err(Error::Parameter {
+                name: "brake_smoothing",
+                ..
+            })
+        ));
+        assert!(base.check().is_ok());
+    }
+}

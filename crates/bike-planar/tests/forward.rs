@@ -1,0 +1,184 @@
+//! Invariants of the forward model: energy conservation without dissipation, static
+//! equilibrium after settling, speed tracking.
+
+use bike_planar::forward::*;
+use bike_planar::params::BikeConfig;
+use bike_planar::suspension::QuadriLinearDamper;
+use core_math::ode::{Dopri5, Grid, Settings, Status};
+
+/// Dampers, tyre damping and slip off: the mechanical energy (kinetic incl. wheel spins,
+/// gravity, springs, tyres) is conserved. The bike is dropped 3 cm onto a sinusoidal road
+/// at 8 m/s with a pitch rate, so both tyres unload and reload. Dopri5 at rtol 1e-10:
+/// relative drift over 2 s bound 1e-6 of the energy exchanged (the largest excursion).
+#[test]
+fn energy_is_conserved_without_dissipation() {
+    let bike = BikeConfig::default().check().unwrap();
+    let mut cfg = ForwardConfig::from_bike(&bike);
+    cfg.front_damper = QuadriLinearDamper::linear(0.0);
+    cfg.rear = RearSuspension::Torsional {
+        spring: bike_planar::suspension::Spring::linear(bike.config().rear_torsional_stiffness),
+        damper: QuadriLinearDamper::linear(0.0),
+    };
+    for t in [&mut cfg.front_tyre, &mut cfg.rear_tyre] {
+        t.damping = 0.0;
+        t.friction = 0.0;
+    }
+    let cfg = cfg.check().unwrap();
+    let road = |x: f64| (0.02 * (x * 2.0).sin(), 0.04 * (x * 2.0).cos());
+    let mut model = ForwardModel::new(&bike, &cfg, road, NoRider, Coast);
+    let mut y0 = model.resting_state(8.0);
+    y0[1] -= 0.03; // lift 3 cm (z down)
+    y0[7] = 0.5; // pitch rate
+    let e0 = model.energy(&y0);
+    let ode = Dopri5::new(Settings::new(1e-10, 1e-12)).unwrap();
+    let mut energies = Vec::new();
+    let mut max_unload = 0.0f64;
+    {
+        let mut obs = |_t: f64, y: &[f64; N_STATE]| energies.push(*y);
+        let sol = ode
+            .integrate(
+                &mut model,
+                (0.0, 2.0),
+                &y0,
+                Grid::Uniform {
+                    start: 0.0,
+                    dt: 0.01,
+                },
+                &mut obs,
+            )
+            .unwrap();
+        assert_eq!(sol.status, Status::Finished);
+    }
+    let mut max_dev = 0.0f64;
+    let mut max_swing = 0.0f64;
+    let ke0 = 0.5 * (bike.mass()) * 64.0;
+    for y in &energies {
+        let e = model.energy(y);
+        max_dev = max_dev.max((e - e0).abs());
+        let c = model.contact_forces(0.0, y);
+        max_unload = max_unload.max(-c.deflection[0].min(c.deflection[1]));
+        max_swing = max_swing.max((0.5 * bike.mass() * y[5] * y[5] - ke0).abs());
+    }
+    eprintln!(
+        "energy: drift {max_dev:e} J, e0 {e0} J, swing {max_swing} J, max unload {max_unload} m"
+    );
+    assert!(
+        max_unload > 0.0,
+        "a wheel should leave the ground at least once"
+    );
+    assert!(max_swing > 1.0, "the run exchanges energy: {max_swing}");
+    assert!(
+        max_dev < 1e-6 * e0.abs().max(max_swing),
+        "drift {max_dev} J of {e0} J (swing {max_swing})"
+    );
+}
+
+/// With dampers on, the bike settles on level ground; then N_f + N_r equals the weight
+/// (rider absent) to 1e-6 (residual motion after 4 s of damped settling) and the split
+/// is the centre-of-mass split of the settled configuration.
+#[test]
+fn settles_to_static_equilibrium() {
+    let bike = BikeConfig::default().check().unwrap();
+    let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
+    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+    let y0 = model.resting_state(0.0);
+    let ode = Dopri5::new(Settings::new(1e-8, 1e-10)).unwrap();
+    let sol = ode
+        .integrate(
+            &mut model,
+            (0.0, 4.0),
+            &y0,
+            Grid::None,
+            &mut core_math::ode::NoOutput,
+        )
+        .unwrap();
+    assert_eq!(sol.status, Status::Finished);
+    let c = model.contact_forces(sol.t, &sol.y);
+    let w = bike.mass() * bike.config().gravity;
+    eprintln!(
+        "settled: {:?} sum-1 {:e}",
+        c.normal,
+        (c.normal[0] + c.normal[1]) / w - 1.0
+    );
+    assert!(
+        ((c.normal[0] + c.normal[1]) / w - 1.0).abs() < 1e-6,
+        "{:?} vs {w}",
+        c.normal
+    );
+    // split by moments about the rear axle x (forces vertical at the axles)
+    let st = State::from_array(&sol.y);
+    let z = bike_planar::kinematics::Q::zeros();
+    let (mut m, mut mx) = (0.0, 0.0);
+    for b in bike_planar::kinematics::Body::ALL {
+        let (mass, _) = bike.body_inertia(b);
+        m += mass;
+        mx += mass * bike.body(b, &st.q, &z).com.position[0];
+    }
+    use bike_planar::kinematics::Point;
+    let xr = bike.point(Point::RearAxle, &st.q, &z).position[0];
+    let xf = bike.point(Point::FrontAxle, &st.q, &z).position[0];
+    let nf = w * (mx / m - xr) / (xf - xr);
+    assert!(
+        (c.normal[0] / nf - 1.0).abs() < 1e-6,
+        "N_f {} vs {nf}",
+        c.normal[0]
+    );
+}
+
+/// Speed tracking, the braking scenario of thesis 5.2.1 on level ground: 10 -> 4 m/s in
+/// 2 s, 60 % front. Speed within 0.2 m/s of the target after the ramp (P control with
+/// feed-forward; 0.2 m/s is 5 % of the final speed), and no wheel locks (|slip| small).
+#[test]
+fn speed_controller_tracks_a_braking_ramp() {
+    let bike = BikeConfig::default().check().unwrap();
+    let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
+    let target = |t: f64| {
+        if t < 0.5 {
+            (10.0, 0.0)
+        } else if t < 2.5 {
+            (10.0 - 3.0 * (t - 0.5), -3.0)
+        } else {
+            (4.0, 0.0)
+        }
+    };
+    let ctl = SpeedController {
+        target,
+        mass: bike.mass(),
+        radius: bike.config().rear_radius,
+        gain: 2.0,
+        front_share: 0.6,
+        max_drive: 500.0,
+        max_brake: 1500.0,
+    };
+    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, ctl);
+    let y0 = model.resting_state(10.0);
+    let ode = Dopri5::new(Settings::new(1e-6, 1e-8)).unwrap();
+    let mut samples = Vec::new();
+    {
+        let mut obs = |t: f64, y: &[f64; N_STATE]| samples.push((t, *y));
+        let sol = ode
+            .integrate(
+                &mut model,
+                (0.0, 4.0),
+                &y0,
+                Grid::Uniform {
+                    start: 0.0,
+                    dt: 0.05,
+                },
+                &mut obs,
+            )
+            .unwrap();
+        assert_eq!(sol.status, Status::Finished);
+    }
+    for (t, y) in &samples {
+        if *t > 3.0 && (*t - 4.0).abs() < 1e-9 {
+            eprintln!("final v {}", y[5]);
+        }
+        if *t > 3.0 {
+            assert!((y[5] - 4.0).abs() < 0.2, "t {t}: v {}", y[5]);
+        }
+        let v = y[5];
+        let slip_r = (y[10] * bike.config().rear_radius - v) / v;
+        assert!(slip_r.abs() < 0.1, "t {t}: rear slip {slip_r}");
+    }
+}
