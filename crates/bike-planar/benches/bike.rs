@@ -6,6 +6,9 @@
 //! - `b1/matrices`: the same from the explicit matrices (`Bike::equations` then
 //!   `Equations::b1`), for comparison.
 //!
+//! - `forward/class_c_1s`: one second of the forward model (7 DOF, no rider) at 10 m/s on a
+//!   seeded ISO 8608 class-C road, Dopri5 at rtol 1e-4, atol 1e-6, no output.
+//!
 //! Run: `cargo bench -p bike-planar --bench bike`.
 
 use std::hint::black_box;
@@ -82,5 +85,30 @@ fn bench_b1(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_b1);
+fn bench_forward(c: &mut Criterion) {
+    use bike_planar::forward::{Coast, ForwardConfig, ForwardModel, NoRider};
+    use core_math::ode::{Dopri5, Grid, NoOutput, Settings};
+    use road::iso8608::{IsoClass, Psd};
+    use road::synthesis::{SynthesisSpec, synthesize_fft};
+    let bike = BikeConfig::default().check().expect("preset is valid");
+    let cfg = ForwardConfig::from_bike(&bike).check().expect("valid");
+    let spec = SynthesisSpec::new(Psd::iso_class(IsoClass::C), 40.0, 0.02).expect("spec");
+    let z = synthesize_fft(&spec, 11, 0).expect("road").z().to_vec();
+    let profile = road::profile::Profile::uniform(-5.0, 0.02, z).expect("profile");
+    let ode = Dopri5::new(Settings::new(1e-4, 1e-6)).expect("settings");
+    let mut g = c.benchmark_group("forward");
+    g.sample_size(20);
+    g.bench_function("class_c_1s", |b| {
+        b.iter(|| {
+            let mut model = ForwardModel::new(&bike, &cfg, &profile, NoRider, Coast);
+            let y0 = model.resting_state(10.0);
+            ode.integrate(&mut model, (0.0, 1.0), &y0, Grid::None, &mut NoOutput)
+                .expect("run")
+                .stats
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_b1, bench_forward);
 criterion_main!(benches);

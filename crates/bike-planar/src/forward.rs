@@ -85,13 +85,25 @@ impl Ground for road::profile::Profile {
     }
 }
 
-impl<F: Fn(f64) -> (f64, f64)> Ground for F {
-    /// A closure returning (elevation, slope).
+/// A ground given by a closure `x -> (elevation [m], slope [m/m])`.
+#[derive(Debug, Clone, Copy)]
+pub struct FnGround<F>(pub F);
+
+impl<F: Fn(f64) -> (f64, f64)> Ground for FnGround<F> {
     fn height(&self, x: f64) -> f64 {
-        self(x).0
+        (self.0)(x).0
     }
     fn slope(&self, x: f64) -> f64 {
-        self(x).1
+        (self.0)(x).1
+    }
+}
+
+impl<T: Ground + ?Sized> Ground for &T {
+    fn height(&self, x: f64) -> f64 {
+        (**self).height(x)
+    }
+    fn slope(&self, x: f64) -> f64 {
+        (**self).slope(x)
     }
 }
 

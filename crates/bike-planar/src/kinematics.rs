@@ -35,8 +35,8 @@
 //!    \qquad \dot J \dot q = R\big(-p\,\dot\mu^2 + 2 K \dot p\, \dot\mu
 //!    + \partial^2_{\alpha_r} p\, \dot\alpha_r^2\big). $$
 //!
-//! The angular Jacobians are constant: chassis and front wheel $[0,0,1,0,0]$, swingarm and
-//! rear wheel $[0,0,1,0,-1]$ (plus $-1$ on their own spin). A force applied to a wheel at its
+//! The angular Jacobians are constant: chassis and front wheel $(0,0,1,0,0)$, swingarm and
+//! rear wheel $(0,0,1,0,-1)$ (plus $-1$ on their own spin). A force applied to a wheel at its
 //! contact point acts on a material point of the wheel, whose Jacobian is the axle's plus
 //! $J_\omega \otimes R_w x_3$ (the lever $R_w z_3$ turned by the wheel's rotation).
 //!

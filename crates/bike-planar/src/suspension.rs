@@ -6,7 +6,7 @@
 //!
 //! - **Spring** ([`Spring`]): a curve times a gain $k$ (eq. 5.2.2, $f_e = k f(z)$), where the
 //!   curve is either the eq. 5.2.1 form (linear spring plus a power-law gas/bump-stop end,
-//!   after [25] of the thesis)
+//!   after reference 25 of the thesis)
 //!   $$ f(z) = k_s z + (F_M - k_s z_M)\,\max\!\Big(0, \frac{z - z_i}{z_M - z_i}\Big)^{n} $$
 //!   or a measured table ([`core_math::linalg::Lookup1d`]); below full extension ($z < 0$) a
 //!   top-out spring $k_{top} z$ acts instead.
@@ -15,7 +15,7 @@
 //!   each side, e.g. in compression $f = C_1 v$ for $0 < v \le v_1$ and
 //!   $f = C_1 v_1 + C_2 (v - v_1)$ beyond.
 //! - **Linkage** ([`Linkage`]): shock compression as a polynomial of the swingarm angle,
-//!   $s(\alpha_r)$ (eq. 3.3.3 inverted, fitted by [`core_math::linalg::polyfit`]); the rear
+//!   $s(\alpha_r)$ (eq. 3.3.3 inverted, fitted by [`core_math::linalg::polyfit()`]); the rear
 //!   suspension torque about the pivot follows by virtual work,
 //!   $T_r = F_{shock}(s, \dot s)\, s'(\alpha_r)$ with $\dot s = s'(\alpha_r)\dot\alpha_r$.
 //!
@@ -317,7 +317,7 @@ impl Linkage {
     }
 
     /// Least-squares fit of degree `degree` to measured pairs (swingarm angle \[rad\],
-    /// shock compression \[m\]). Errors: those of [`polyfit`].
+    /// shock compression \[m\]). Errors: those of [`polyfit()`].
     pub fn fit(alpha: &[f64], shock: &[f64], degree: usize) -> Result<(Self, f64)> {
         let fit = polyfit(alpha, shock, degree)?;
         Ok((Self::new(fit.polynomial), fit.max_abs_residual))

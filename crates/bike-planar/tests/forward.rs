@@ -25,7 +25,7 @@ fn energy_is_conserved_without_dissipation() {
     }
     let cfg = cfg.check().unwrap();
     let road = |x: f64| (0.02 * (x * 2.0).sin(), 0.04 * (x * 2.0).cos());
-    let mut model = ForwardModel::new(&bike, &cfg, road, NoRider, Coast);
+    let mut model = ForwardModel::new(&bike, &cfg, FnGround(road), NoRider, Coast);
     let mut y0 = model.resting_state(8.0);
     y0[1] -= 0.03; // lift 3 cm (z down)
     y0[7] = 0.5; // pitch rate
@@ -181,4 +181,53 @@ fn speed_controller_tracks_a_braking_ramp() {
         let slip_r = (y[10] * bike.config().rear_radius - v) / v;
         assert!(slip_r.abs() < 0.1, "t {t}: rear slip {slip_r}");
     }
+}
+
+/// One second at 10 m/s on an ISO 8608 class-C road synthesised by `road` (the road crate's
+/// `Profile` is a `Ground`): the run finishes, and the mean normal force over the run equals
+/// the weight up to the change of vertical momentum (|dp_z| / T, a few N) and sampling:
+/// tolerance 3 % of the weight.
+#[test]
+fn class_c_road_mean_load_is_the_weight() {
+    use road::iso8608::{IsoClass, Psd};
+    use road::synthesis::{SynthesisSpec, synthesize_fft};
+    let bike = BikeConfig::default().check().unwrap();
+    let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
+    let spec = SynthesisSpec::new(Psd::iso_class(IsoClass::C), 40.0, 0.02).unwrap();
+    let mut profile = synthesize_fft(&spec, 11, 0).unwrap();
+    // start the road under the rear wheel at x = -5 m so both wheels stay on it
+    profile = road::profile::Profile::uniform(-5.0, 0.02, profile.z().to_vec()).unwrap();
+    let mut model = ForwardModel::new(&bike, &cfg, profile, NoRider, Coast);
+    let y0 = model.resting_state(10.0);
+    let ode = Dopri5::new(Settings::new(1e-6, 1e-8)).unwrap();
+    let mut ys = Vec::new();
+    {
+        let mut obs = |_t: f64, y: &[f64; N_STATE]| ys.push(*y);
+        let sol = ode
+            .integrate(
+                &mut model,
+                (0.0, 1.0),
+                &y0,
+                Grid::Uniform {
+                    start: 0.0,
+                    dt: 1.0 / 1600.0,
+                },
+                &mut obs,
+            )
+            .unwrap();
+        assert_eq!(sol.status, Status::Finished);
+    }
+    let mean: f64 = ys
+        .iter()
+        .map(|y| {
+            let c = model.contact_forces(0.0, y);
+            c.normal[0] + c.normal[1]
+        })
+        .sum::<f64>()
+        / ys.len() as f64;
+    let w = bike.mass() * bike.config().gravity;
+    assert!(
+        (mean / w - 1.0).abs() < 0.03,
+        "mean load {mean} vs weight {w}"
+    );
 }
