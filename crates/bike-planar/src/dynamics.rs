@@ -188,6 +188,37 @@ impl Bike {
         v
     }
 
+    /// One pass over the bodies: $(M, \sum_i m_i J_i^T\dot J_i\dot q, A_w)$ - what the
+    /// forward model needs per evaluation.
+    pub fn inertia_terms(&self, q: &Q, qd: &Q) -> (Matrix5, Q, Q) {
+        let mut m = Matrix5::zeros();
+        let mut v = Q::zeros();
+        let mut a_w = Q::zeros();
+        for b in Body::ALL {
+            let (mass, inertia) = self.body_inertia(b);
+            let k = self.body(b, q, qd);
+            let j = &k.com.jacobian;
+            m += j.transpose() * j * mass;
+            m += k.angular_jacobian * k.angular_jacobian.transpose() * inertia;
+            v += j.transpose() * k.com.bias * mass;
+            a_w += j.row(1).transpose() * mass;
+        }
+        (m, v, a_w)
+    }
+
+    /// Generalised force $A_r f_r$ of the rider forces (rider on chassis) at $q$.
+    pub fn rider_force(&self, q: &Q, rider: &RiderForces) -> Q {
+        let (sn, cs) = q[MU].sin_cos();
+        let mut out = Q::zeros();
+        for (p, f) in [(self.c.footpeg, rider.peg), (self.c.handlebar, rider.bar)] {
+            let fl = rot_t(sn, cs, f);
+            out[XS] += f[0];
+            out[ZS] += f[1];
+            out[MU] += p[1] * fl[0] - p[0] * fl[1];
+        }
+        out
+    }
+
     /// All matrices of eq. 3.1.2 at $(q, \dot q)$ with wheel spin accelerations
     /// `spin_acc` $= [\ddot\theta_r, \ddot\theta_f]$ (forward positive) \[rad/s^2\].
     pub fn equations(&self, q: &Q, qd: &Q, spin_acc: [f64; 2]) -> Equations {
@@ -355,6 +386,23 @@ mod tests {
             let slow = e.b1(&s.qdd, b.config().gravity, fs, &s.rider);
             let fast = b.b1(&s);
             prop_assert!((slow - fast).amax() < 1e-9 * (1.0 + slow.amax()), "{slow} vs {fast}");
+        }
+
+        /// The one-pass forward-model terms equal the matrices of `equations` (same sums,
+        /// reordered: 1e-12 relative).
+        #[test]
+        fn inertia_terms_and_rider_force_match_equations(
+            (q, qd) in state(), fr in proptest::array::uniform4(-1000.0..1000.0f64), ms in 0.0..8.0f64,
+        ) {
+            let b = bike(ms);
+            let e = b.equations(&q, &qd, [0.0; 2]);
+            let (m, v, aw) = b.inertia_terms(&q, &qd);
+            prop_assert!((m - e.m).amax() < 1e-12 * (1.0 + e.m.amax()));
+            prop_assert!((v - e.m_v).amax() < 1e-12 * (1.0 + e.m_v.amax()));
+            prop_assert!((aw - e.a_w).amax() < 1e-12 * (1.0 + e.a_w.amax()));
+            let r = RiderForces { peg: [fr[0], fr[1]], bar: [fr[2], fr[3]] };
+            let q_r = e.a_r * nalgebra::Vector4::from(r.to_array());
+            prop_assert!((b.rider_force(&q, &r) - q_r).amax() < 1e-9);
         }
 
         /// Every generalised force matrix by virtual work: A^T-column . delta q equals the

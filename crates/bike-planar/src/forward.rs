@@ -489,14 +489,14 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
         let c = b.config();
         let st = State::from_array(y);
         let (q, qd) = (st.q, st.qd);
-        let e = b.equations(&q, &qd, [0.0; 2]);
+        let (m5, coriolis, a_w) = b.inertia_terms(&q, &qd);
         let fs = self.suspension_forces(&q, &qd);
         let fr = self.rider.forces(t, &st);
         let ctl = self.controller.controls(t, &st);
-        let mut rhs = e.a_w * c.gravity
-            + e.a_s * Vector2::from(fs)
-            + e.a_r * nalgebra::Vector4::from(fr.to_array())
-            - e.m_v;
+        // A_s f_s = [0, 0, 0, -S_f, -T_r]
+        let mut rhs = a_w * c.gravity + b.rider_force(&q, &fr) - coriolis;
+        rhs[ZF] -= fs[0];
+        rhs[AR] -= fs[1];
         let mut rhs_spin = [
             ctl.drive - ctl.brake_rear * (st.spin[0] / self.cfg.brake_smoothing).tanh(),
             -ctl.brake_front * (st.spin[1] / self.cfg.brake_smoothing).tanh(),
@@ -531,7 +531,10 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
             let fn_axle = Vector2::new(-n * slope, -n);
             rhs += ax.jacobian.transpose() * fn_axle;
             // longitudinal force at the material point R below the axle
-            let jw = b.body(body, &q, &z).angular_jacobian;
+            let jw = match body {
+                Body::RearWheel => Q::new(0.0, 0.0, 1.0, 0.0, -1.0),
+                _ => Q::new(0.0, 0.0, 1.0, 0.0, 0.0),
+            };
             let omega = jw.dot(&qd) - st.spin[1 - k]; // absolute rate about +y
             let vc = Vector2::new(va[0] + omega * radius, va[1]);
             let norm = (1.0 + slope * slope).sqrt();
@@ -553,7 +556,7 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
         }
         // assemble the 7x7 system
         let mut m7 = SMatrix::<f64, 7, 7>::zeros();
-        m7.fixed_view_mut::<5, 5>(0, 0).copy_from(&e.m);
+        m7.fixed_view_mut::<5, 5>(0, 0).copy_from(&m5);
         let cpl = b.spin_coupling();
         m7.fixed_view_mut::<5, 2>(0, 5).copy_from(&cpl);
         m7.fixed_view_mut::<2, 5>(5, 0).copy_from(&cpl.transpose());

@@ -231,3 +231,63 @@ fn class_c_road_mean_load_is_the_weight() {
         "mean load {mean} vs weight {w}"
     );
 }
+
+/// The rider sign convention in the forward model (thesis-notes erratum 9): a rider that
+/// only stands on the pegs pushes the chassis with L_z = +m_r g; after settling the tyres
+/// carry bike and rider, N_f + N_r = (m + m_r) g (bound 1e-6 as above), and the rear takes
+/// more than without the rider (the pegs are behind the chassis centre of mass).
+#[test]
+fn standing_rider_load_reaches_the_ground() {
+    let bike = BikeConfig::default().check().unwrap();
+    let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
+    let (mr, g) = (bike.config().rider_mass, bike.config().gravity);
+    let rider = move |_t: f64, _s: &State| RiderForces {
+        peg: [0.0, mr * g],
+        bar: [0.0, 0.0],
+    };
+    let ode = Dopri5::new(Settings::new(1e-8, 1e-10)).unwrap();
+    let settle = |normal: &mut [f64; 2], with_rider: bool| {
+        let sol;
+        let c = if with_rider {
+            let mut model = ForwardModel::new(&bike, &cfg, Flat, rider, Coast);
+            let y0 = model.resting_state(0.0);
+            sol = ode
+                .integrate(
+                    &mut model,
+                    (0.0, 5.0),
+                    &y0,
+                    Grid::None,
+                    &mut core_math::ode::NoOutput,
+                )
+                .unwrap();
+            model.contact_forces(sol.t, &sol.y)
+        } else {
+            let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+            let y0 = model.resting_state(0.0);
+            sol = ode
+                .integrate(
+                    &mut model,
+                    (0.0, 5.0),
+                    &y0,
+                    Grid::None,
+                    &mut core_math::ode::NoOutput,
+                )
+                .unwrap();
+            model.contact_forces(sol.t, &sol.y)
+        };
+        assert_eq!(sol.status, Status::Finished);
+        *normal = c.normal;
+    };
+    let (mut with, mut without) = ([0.0; 2], [0.0; 2]);
+    settle(&mut with, true);
+    settle(&mut without, false);
+    let w = (bike.mass() + mr) * g;
+    assert!(
+        ((with[0] + with[1]) / w - 1.0).abs() < 1e-6,
+        "{with:?} vs {w}"
+    );
+    assert!(
+        with[1] - without[1] > with[0] - without[0],
+        "{with:?} {without:?}"
+    );
+}
