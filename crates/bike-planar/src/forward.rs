@@ -310,6 +310,10 @@ pub struct ForwardConfig {
     pub rear_tyre: TyreConfig,
     /// Brake smoothing rate $\omega_0$ \[rad/s\].
     pub brake_smoothing: f64,
+    /// Airborne pitch aid (thesis 5.2.1), acting only when both tyres are off the ground.
+    pub pitch_aid: Option<Aid>,
+    /// Airborne vertical aid (thesis 5.2.1), acting only when both tyres are off the ground.
+    pub vertical_aid: Option<Aid>,
 }
 
 impl ForwardConfig {
@@ -327,6 +331,8 @@ impl ForwardConfig {
             front_tyre: TyreConfig::default(),
             rear_tyre: TyreConfig::default(),
             brake_smoothing: 0.5,
+            pitch_aid: None,
+            vertical_aid: None,
         }
     }
 
@@ -367,6 +373,9 @@ impl ForwardConfig {
                 }
             }
         }
+        for aid in [&self.pitch_aid, &self.vertical_aid].into_iter().flatten() {
+            aid.check()?;
+        }
         if !(self.brake_smoothing.is_finite() && self.brake_smoothing > 0.0) {
             return Err(Error::Parameter {
                 name: "brake_smoothing",
@@ -375,6 +384,81 @@ impl ForwardConfig {
             });
         }
         Ok(self)
+    }
+}
+
+/// An airborne aid of thesis 5.2.1: a saturated proportional-derivative action
+/// $u = \mathrm{clamp}(-k (x - x^*) - c \dot x, \pm u_{max})$ on the chassis, applied only
+/// while both tyres are off the ground (deflection < 0). The pitch aid acts on $\mu$ as a
+/// torque about +y \[N m\] (thesis: 1 Hz, damping ratio 0.5, +-5000 N m); the vertical aid on
+/// $z_s$ as a force at the chassis centre of mass, z down \[N\] (thesis: 1 Hz, 0.3, 30 % of
+/// the rider's weight).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Aid {
+    /// Stiffness $k$ \[N m/rad or N/m\].
+    pub stiffness: f64,
+    /// Damping $c$ \[N m s/rad or N s/m\].
+    pub damping: f64,
+    /// Saturation $u_{max}$ \[N m or N\].
+    pub limit: f64,
+    /// Reference $x^*$ \[rad or m\].
+    pub reference: f64,
+}
+
+impl Aid {
+    /// Gains from a natural frequency `f_n` \[Hz\] and damping ratio `zeta` for the inertia
+    /// `inertia` \[kg m^2 or kg\]: $k = I\omega_n^2$, $c = 2\zeta I\omega_n$.
+    pub fn from_frequency(inertia: f64, f_n: f64, zeta: f64, limit: f64, reference: f64) -> Self {
+        let w = 2.0 * std::f64::consts::PI * f_n;
+        Self {
+            stiffness: inertia * w * w,
+            damping: 2.0 * zeta * inertia * w,
+            limit,
+            reference,
+        }
+    }
+
+    /// The thesis pitch aid: 1 Hz, 0.5, +-5000 N m, for the pitch inertia `inertia`
+    /// \[kg m^2\] (e.g. $M_{33}$ of the bike, plus the rider's share), about pitch 0.
+    pub fn thesis_pitch(inertia: f64) -> Self {
+        Self::from_frequency(inertia, 1.0, 0.5, 5000.0, 0.0)
+    }
+
+    /// The thesis vertical aid: 1 Hz, 0.3, limited to 30 % of the rider's weight, for the
+    /// mass `mass` \[kg\], rider weight `rider_weight` \[N\], about `reference` \[m\].
+    pub fn thesis_vertical(mass: f64, rider_weight: f64, reference: f64) -> Self {
+        Self::from_frequency(mass, 1.0, 0.3, 0.3 * rider_weight, reference)
+    }
+
+    /// Validates: gains and limit finite and >= 0, reference finite.
+    pub fn check(&self) -> Result<()> {
+        for (name, v) in [
+            ("aid.stiffness", self.stiffness),
+            ("aid.damping", self.damping),
+            ("aid.limit", self.limit),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::Parameter {
+                    name,
+                    value: v,
+                    reason: "must be finite and >= 0",
+                });
+            }
+        }
+        if !self.reference.is_finite() {
+            return Err(Error::Parameter {
+                name: "aid.reference",
+                value: self.reference,
+                reason: "must be finite",
+            });
+        }
+        Ok(())
+    }
+
+    /// The action at position `x` and rate `xd`.
+    pub fn action(&self, x: f64, xd: f64) -> f64 {
+        (-self.stiffness * (x - self.reference) - self.damping * xd).clamp(-self.limit, self.limit)
     }
 }
 
@@ -387,6 +471,8 @@ pub struct ContactForces {
     pub longitudinal: [f64; 2],
     /// Tyre deflections $[\delta_f, \delta_r]$ \[m\] (negative: airborne).
     pub deflection: [f64; 2],
+    /// Airborne aids applied $[T_\mu, F_z]$ \[N m, N\] (0 unless both tyres are off).
+    pub aids: [f64; 2],
 }
 
 /// The forward model as an ODE system ([`core_math::ode::System`]).
@@ -553,6 +639,16 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
             contact.normal[k] = n;
             contact.longitudinal[k] = fx;
             contact.deflection[k] = delta;
+        }
+        if contact.deflection[0] < 0.0 && contact.deflection[1] < 0.0 {
+            if let Some(a) = &self.cfg.pitch_aid {
+                contact.aids[0] = a.action(q[MU], qd[MU]);
+                rhs[MU] += contact.aids[0];
+            }
+            if let Some(a) = &self.cfg.vertical_aid {
+                contact.aids[1] = a.action(q[1], qd[1]);
+                rhs[1] += contact.aids[1];
+            }
         }
         // assemble the 7x7 system
         let mut m7 = SMatrix::<f64, 7, 7>::zeros();

@@ -291,3 +291,90 @@ fn standing_rider_load_reaches_the_ground() {
         "{with:?} {without:?}"
     );
 }
+
+/// Airborne aids (thesis 5.2.1): zero while a tyre touches, the saturated PD law when both
+/// are off the ground; in a 2 m drop with 0.2 rad initial pitch the pitch aid brings the
+/// pitch down faster than free flight (where pitch is nearly constant).
+#[test]
+fn airborne_aids_act_only_in_flight() {
+    let bike = BikeConfig::default().check().unwrap();
+    let i_pitch = bike.mass_matrix(&bike_planar::kinematics::Q::zeros())[(2, 2)];
+    let mut cfg = ForwardConfig::from_bike(&bike);
+    cfg.pitch_aid = Some(Aid::thesis_pitch(i_pitch));
+    cfg.vertical_aid = Some(Aid::thesis_vertical(bike.mass(), 75.0 * 9.81, 0.0));
+    let cfg = cfg.check().unwrap();
+    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+    let ground = model.resting_state(0.0);
+    assert_eq!(model.contact_forces(0.0, &ground).aids, [0.0, 0.0]);
+    let mut fly = ground;
+    fly[1] -= 2.0;
+    fly[2] = 0.2;
+    let c = model.contact_forces(0.0, &fly);
+    let pitch = cfg.pitch_aid.unwrap();
+    let vert = cfg.vertical_aid.unwrap();
+    assert_eq!(c.aids[0], pitch.action(0.2, 0.0));
+    assert_eq!(
+        c.aids[1],
+        (-vert.stiffness * fly[1]).clamp(-vert.limit, vert.limit)
+    );
+    assert_eq!(c.aids[1], 0.3 * (75.0 * 9.81)); // saturated: 2 m up needs a large push down
+    // 1 rad and 20 rad/s (k ~ 1.6e3 N m/rad, c ~ 250 N m s/rad) saturate at 5000 N m
+    let mut big = fly;
+    big[2] = 1.0;
+    big[7] = 20.0;
+    assert_eq!(model.contact_forces(0.0, &big).aids[0], -5000.0);
+    // integrate 0.4 s of flight (fall of ~0.8 m, no landing) with and without the aid
+    let ode = Dopri5::new(Settings::new(1e-8, 1e-10)).unwrap();
+    let sol = ode
+        .integrate(
+            &mut model,
+            (0.0, 0.4),
+            &fly,
+            Grid::None,
+            &mut core_math::ode::NoOutput,
+        )
+        .unwrap();
+    let free_cfg = ForwardConfig::from_bike(&bike).check().unwrap();
+    let mut free = ForwardModel::new(&bike, &free_cfg, Flat, NoRider, Coast);
+    let sol_free = ode
+        .integrate(
+            &mut free,
+            (0.0, 0.4),
+            &fly,
+            Grid::None,
+            &mut core_math::ode::NoOutput,
+        )
+        .unwrap();
+    assert!(
+        sol.y[2].abs() < 0.5 * sol_free.y[2].abs(),
+        "aided {} free {}",
+        sol.y[2],
+        sol_free.y[2]
+    );
+}
+
+/// Aid validation rules.
+#[test]
+fn aid_rules_reject() {
+    let a = Aid::thesis_pitch(30.0);
+    assert!(Aid { limit: -1.0, ..a }.check().is_err());
+    assert!(
+        Aid {
+            damping: f64::NAN,
+            ..a
+        }
+        .check()
+        .is_err()
+    );
+    assert!(
+        Aid {
+            reference: f64::INFINITY,
+            ..a
+        }
+        .check()
+        .is_err()
+    );
+    assert!(a.check().is_ok());
+    // 1 Hz: k = I (2 pi)^2
+    assert!((a.stiffness - 30.0 * (2.0 * std::f64::consts::PI).powi(2)).abs() < 1e-9);
+}
