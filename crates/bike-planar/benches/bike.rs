@@ -100,7 +100,8 @@ fn bench_forward(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("class_c_1s", |b| {
         b.iter(|| {
-            let mut model = ForwardModel::new(&bike, &cfg, &profile, NoRider, Coast);
+            let mut model =
+                ForwardModel::new(&bike, &cfg, &profile, NoRider, Coast).expect("model");
             let y0 = model.resting_state(10.0);
             ode.integrate(&mut model, (0.0, 1.0), &y0, Grid::None, &mut NoOutput)
                 .expect("run")

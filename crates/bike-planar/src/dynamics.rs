@@ -260,6 +260,20 @@ impl Bike {
         }
     }
 
+    /// [`Bike::b1`] after checking that every input of the sample is finite; the error
+    /// names the offending field (`q`, `qd`, `qdd`, `spin_acc`, `suspension`, `rider`) and
+    /// index.
+    pub fn b1_checked(&self, s: &Sample) -> crate::Result<Q> {
+        use core_math::error::check_finite;
+        check_finite("b1 sample q", s.q.as_slice())?;
+        check_finite("b1 sample qd", s.qd.as_slice())?;
+        check_finite("b1 sample qdd", s.qdd.as_slice())?;
+        check_finite("b1 sample spin_acc", &s.spin_acc)?;
+        check_finite("b1 sample suspension", &s.suspension)?;
+        check_finite("b1 sample rider", &s.rider.to_array())?;
+        Ok(self.b1(s))
+    }
+
     /// Known-terms vector $b_1$ of eq. 3.1.3 for one sample, allocation-free, without
     /// forming the matrices (see the module docs). Inputs are not validated (hot path): a
     /// non-finite input gives a non-finite output.
@@ -332,6 +346,22 @@ mod tests {
             proptest::array::uniform5(-3.0..3.0f64),
         )
             .prop_map(|(q, v)| (Q::from(q), Q::from(v)))
+    }
+
+    #[test]
+    fn b1_checked_names_the_bad_input() {
+        let b = bike(0.0);
+        let mut s = Sample::default();
+        assert_eq!(b.b1_checked(&s).unwrap(), b.b1(&s));
+        s.rider.bar[1] = f64::NAN;
+        let e = b.b1_checked(&s).unwrap_err();
+        assert!(
+            e.to_string().contains("rider") && e.to_string().contains("index 3"),
+            "{e}"
+        );
+        let mut s = Sample::default();
+        s.qdd[2] = f64::INFINITY;
+        assert!(b.b1_checked(&s).unwrap_err().to_string().contains("qdd"));
     }
 
     proptest! {

@@ -35,7 +35,7 @@
 //! use bike_planar::{params::BikeConfig, forward::*};
 //! let bike = BikeConfig::default().check().unwrap();
 //! let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
-//! let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+//! let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast).unwrap();
 //! let y0 = model.resting_state(10.0);
 //! let n = model.contact_forces(0.0, &y0).normal;
 //! assert!(n[0] > 0.0 && n[1] > 0.0);
@@ -504,14 +504,34 @@ fn tyre_potential(k: f64, a: f64, d: f64) -> f64 {
 
 impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
     /// A model of `bike` with the forward configuration `cfg` (checked), on `ground`.
-    pub fn new(bike: &'a Bike, cfg: &'a ForwardConfig, ground: G, rider: R, controller: C) -> Self {
-        Self {
+    ///
+    /// Errors: a wheel spin inertia of zero (the spin equations would be singular).
+    pub fn new(
+        bike: &'a Bike,
+        cfg: &'a ForwardConfig,
+        ground: G,
+        rider: R,
+        controller: C,
+    ) -> Result<Self> {
+        for (name, v) in [
+            ("rear_wheel_inertia", bike.config().rear_wheel_inertia),
+            ("front_wheel_inertia", bike.config().front_wheel_inertia),
+        ] {
+            if v <= 0.0 {
+                return Err(Error::Parameter {
+                    name,
+                    value: v,
+                    reason: "the forward model needs a spin inertia > 0",
+                });
+            }
+        }
+        Ok(Self {
             bike,
             cfg,
             ground,
             rider,
             controller,
-        }
+        })
     }
 
     /// Suspension forces $[S_f, T_r]$ at $(q, \dot q)$ \[N, N m\].
@@ -772,6 +792,19 @@ mod tests {
                 ..
             })
         ));
-        assert!(base.check().is_ok());
+        assert!(base.clone().check().is_ok());
+        let no_spin = crate::params::BikeConfig {
+            front_wheel_inertia: 0.0,
+            ..crate::params::BikeConfig::default()
+        }
+        .check()
+        .unwrap();
+        assert!(matches!(
+            ForwardModel::new(&no_spin, &base, Flat, NoRider, Coast),
+            Err(Error::Parameter {
+                name: "front_wheel_inertia",
+                ..
+            })
+        ));
     }
 }

@@ -25,7 +25,7 @@ fn energy_is_conserved_without_dissipation() {
     }
     let cfg = cfg.check().unwrap();
     let road = |x: f64| (0.02 * (x * 2.0).sin(), 0.04 * (x * 2.0).cos());
-    let mut model = ForwardModel::new(&bike, &cfg, FnGround(road), NoRider, Coast);
+    let mut model = ForwardModel::new(&bike, &cfg, FnGround(road), NoRider, Coast).unwrap();
     let mut y0 = model.resting_state(8.0);
     y0[1] -= 0.03; // lift 3 cm (z down)
     y0[7] = 0.5; // pitch rate
@@ -80,7 +80,7 @@ fn energy_is_conserved_without_dissipation() {
 fn settles_to_static_equilibrium() {
     let bike = BikeConfig::default().check().unwrap();
     let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
-    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast).unwrap();
     let y0 = model.resting_state(0.0);
     let ode = Dopri5::new(Settings::new(1e-8, 1e-10)).unwrap();
     let sol = ode
@@ -150,7 +150,7 @@ fn speed_controller_tracks_a_braking_ramp() {
         max_drive: 500.0,
         max_brake: 1500.0,
     };
-    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, ctl);
+    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, ctl).unwrap();
     let y0 = model.resting_state(10.0);
     let ode = Dopri5::new(Settings::new(1e-6, 1e-8)).unwrap();
     let mut samples = Vec::new();
@@ -197,7 +197,7 @@ fn class_c_road_mean_load_is_the_weight() {
     let mut profile = synthesize_fft(&spec, 11, 0).unwrap();
     // start the road under the rear wheel at x = -5 m so both wheels stay on it
     profile = road::profile::Profile::uniform(-5.0, 0.02, profile.z().to_vec()).unwrap();
-    let mut model = ForwardModel::new(&bike, &cfg, profile, NoRider, Coast);
+    let mut model = ForwardModel::new(&bike, &cfg, profile, NoRider, Coast).unwrap();
     let y0 = model.resting_state(10.0);
     let ode = Dopri5::new(Settings::new(1e-6, 1e-8)).unwrap();
     let mut ys = Vec::new();
@@ -249,7 +249,7 @@ fn standing_rider_load_reaches_the_ground() {
     let settle = |normal: &mut [f64; 2], with_rider: bool| {
         let sol;
         let c = if with_rider {
-            let mut model = ForwardModel::new(&bike, &cfg, Flat, rider, Coast);
+            let mut model = ForwardModel::new(&bike, &cfg, Flat, rider, Coast).unwrap();
             let y0 = model.resting_state(0.0);
             sol = ode
                 .integrate(
@@ -262,7 +262,7 @@ fn standing_rider_load_reaches_the_ground() {
                 .unwrap();
             model.contact_forces(sol.t, &sol.y)
         } else {
-            let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+            let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast).unwrap();
             let y0 = model.resting_state(0.0);
             sol = ode
                 .integrate(
@@ -303,7 +303,7 @@ fn airborne_aids_act_only_in_flight() {
     cfg.pitch_aid = Some(Aid::thesis_pitch(i_pitch));
     cfg.vertical_aid = Some(Aid::thesis_vertical(bike.mass(), 75.0 * 9.81, 0.0));
     let cfg = cfg.check().unwrap();
-    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast);
+    let mut model = ForwardModel::new(&bike, &cfg, Flat, NoRider, Coast).unwrap();
     let ground = model.resting_state(0.0);
     assert_eq!(model.contact_forces(0.0, &ground).aids, [0.0, 0.0]);
     let mut fly = ground;
@@ -335,7 +335,7 @@ fn airborne_aids_act_only_in_flight() {
         )
         .unwrap();
     let free_cfg = ForwardConfig::from_bike(&bike).check().unwrap();
-    let mut free = ForwardModel::new(&bike, &free_cfg, Flat, NoRider, Coast);
+    let mut free = ForwardModel::new(&bike, &free_cfg, Flat, NoRider, Coast).unwrap();
     let sol_free = ode
         .integrate(
             &mut free,
