@@ -13,7 +13,11 @@
 //! and forwards by simulation. The closed forms printed in App. B are a cross-check (see
 //! `docs/models/bike-planar.md` for the printed terms that disagree). Parameters: the
 //! virtual experiment of Table 3.2.2 ([`params`]); suspension elements: spring curves, the
-//! continuous quadri-linear damper of 5.2.2 and the rear linkage ([`suspension`]).
+//! continuous quadri-linear damper of 5.2.2 and the rear linkage ([`suspension`]); the
+//! forward model with wheel spins, unilateral tyres on a road, slip with a friction limit,
+//! drive and brake torques, speed tracking and the airborne aids of 5.2.1 ([`forward`]).
+//! Rider models plug in through [`forward::Rider`] (forces of the rider on the chassis,
+//! [`dynamics::RiderForces`]).
 //!
 //! Frames (App. B, thesis-notes erratum 10): x forward, z **down**, pitch $\mu$ about y with
 //! positive $\mu$ nose-up ($z_3 = (\sin\mu, \cos\mu)$).
