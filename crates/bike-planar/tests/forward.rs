@@ -3,38 +3,28 @@
 
 use bike_planar::forward::*;
 use bike_planar::params::BikeConfig;
-use bike_planar::suspension::QuadriLinearDamper;
+use bike_planar::suspension::{QuadriLinearDamper, Spring};
 use core_math::ode::{Dopri5, Grid, Settings, Status};
 
-/// Dampers, tyre damping and slip off: the mechanical energy (kinetic incl. wheel spins,
-/// gravity, springs, tyres) is conserved. The bike is dropped 3 cm onto a sinusoidal road
-/// at 8 m/s with a pitch rate, so both tyres unload and reload. Dopri5 at rtol 1e-10:
-/// relative drift over 2 s bound 1e-6 of the energy exchanged (the largest excursion).
-#[test]
-fn energy_is_conserved_without_dissipation() {
-    let bike = BikeConfig::default().check().unwrap();
-    let mut cfg = ForwardConfig::from_bike(&bike);
-    cfg.front_damper = QuadriLinearDamper::linear(0.0);
-    cfg.rear = RearSuspension::Torsional {
-        spring: bike_planar::suspension::Spring::linear(bike.config().rear_torsional_stiffness),
-        damper: QuadriLinearDamper::linear(0.0),
-    };
+/// Runs the undamped, slip-free model from a 3 cm drop at 8 m/s with a pitch rate on a
+/// sinusoidal road for 2 s; returns (largest energy deviation, initial energy, largest
+/// change of forward kinetic energy, largest tyre lift-off).
+fn energy_run(bike: &bike_planar::params::Bike, mut cfg: ForwardConfig) -> (f64, f64, f64, f64) {
     for t in [&mut cfg.front_tyre, &mut cfg.rear_tyre] {
         t.damping = 0.0;
         t.friction = 0.0;
     }
     let cfg = cfg.check().unwrap();
     let road = |x: f64| (0.02 * (x * 2.0).sin(), 0.04 * (x * 2.0).cos());
-    let mut model = ForwardModel::new(&bike, &cfg, FnGround(road), NoRider, Coast).unwrap();
+    let mut model = ForwardModel::new(bike, &cfg, FnGround(road), NoRider, Coast).unwrap();
     let mut y0 = model.resting_state(8.0);
     y0[1] -= 0.03; // lift 3 cm (z down)
     y0[7] = 0.5; // pitch rate
     let e0 = model.energy(&y0);
     let ode = Dopri5::new(Settings::new(1e-10, 1e-12)).unwrap();
-    let mut energies = Vec::new();
-    let mut max_unload = 0.0f64;
+    let mut states = Vec::new();
     {
-        let mut obs = |_t: f64, y: &[f64; N_STATE]| energies.push(*y);
+        let mut obs = |_t: f64, y: &[f64; N_STATE]| states.push(*y);
         let sol = ode
             .integrate(
                 &mut model,
@@ -49,12 +39,10 @@ fn energy_is_conserved_without_dissipation() {
             .unwrap();
         assert_eq!(sol.status, Status::Finished);
     }
-    let mut max_dev = 0.0f64;
-    let mut max_swing = 0.0f64;
-    let ke0 = 0.5 * (bike.mass()) * 64.0;
-    for y in &energies {
-        let e = model.energy(y);
-        max_dev = max_dev.max((e - e0).abs());
+    let (mut max_dev, mut max_swing, mut max_unload) = (0.0f64, 0.0f64, 0.0f64);
+    let ke0 = 0.5 * bike.mass() * 64.0;
+    for y in &states {
+        max_dev = max_dev.max((model.energy(y) - e0).abs());
         let c = model.contact_forces(0.0, y);
         max_unload = max_unload.max(-c.deflection[0].min(c.deflection[1]));
         max_swing = max_swing.max((0.5 * bike.mass() * y[5] * y[5] - ke0).abs());
@@ -62,14 +50,68 @@ fn energy_is_conserved_without_dissipation() {
     eprintln!(
         "energy: drift {max_dev:e} J, e0 {e0} J, swing {max_swing} J, max unload {max_unload} m"
     );
+    (max_dev, e0, max_swing, max_unload)
+}
+
+/// Dampers, tyre damping and slip off: the mechanical energy (kinetic incl. wheel spins,
+/// gravity, springs, tyres) is conserved while both tyres unload and reload. Dopri5 at
+/// rtol 1e-10: drift over 2 s bound 1e-6 of the larger of the energy and the energy
+/// exchanged. Linear springs, torsional rear (Table 3.2.2).
+#[test]
+fn energy_is_conserved_without_dissipation() {
+    let bike = BikeConfig::default().check().unwrap();
+    let mut cfg = ForwardConfig::from_bike(&bike);
+    cfg.front_damper = QuadriLinearDamper::linear(0.0);
+    cfg.rear = RearSuspension::Torsional {
+        spring: Spring::linear(bike.config().rear_torsional_stiffness),
+        damper: QuadriLinearDamper::linear(0.0),
+    };
+    let (dev, e0, swing, unload) = energy_run(&bike, cfg);
     assert!(
-        max_unload > 0.0,
+        unload > 0.0,
         "a wheel should leave the ground at least once"
     );
-    assert!(max_swing > 1.0, "the run exchanges energy: {max_swing}");
+    assert!(swing > 1.0, "the run exchanges energy: {swing}");
     assert!(
-        max_dev < 1e-6 * e0.abs().max(max_swing),
-        "drift {max_dev} J of {e0} J (swing {max_swing})"
+        dev < 1e-6 * e0.abs().max(swing),
+        "drift {dev} J of {e0} J (swing {swing})"
+    );
+}
+
+/// The same with progressive springs (eq. 5.2.1, exponent 3, engaging early) and the rear
+/// shock through a rising-rate linkage s = 0.2 a + 0.1 a^2: conservation checks that the
+/// linkage torque is the virtual-work image of the shock force (the spring energies are
+/// Simpson integrals on 64 panels, error far below the bound).
+#[test]
+fn energy_is_conserved_with_progressive_springs_and_linkage() {
+    use bike_planar::suspension::{Linkage, SpringCurve};
+    use core_math::linalg::Polynomial;
+    let bike = BikeConfig::default().check().unwrap();
+    let progressive = |rate: f64, stroke: f64, start: f64| Spring {
+        curve: SpringCurve::Progressive {
+            rate,
+            max_force: 1.5 * rate * stroke,
+            stroke,
+            progressive_start: start,
+            exponent: 3.0,
+        },
+        gain: 1.0,
+        top_out_rate: 0.0,
+    };
+    let mut cfg = ForwardConfig::from_bike(&bike);
+    cfg.front_spring = progressive(9800.0, 0.3, 0.05);
+    cfg.front_damper = QuadriLinearDamper::linear(0.0);
+    cfg.rear = RearSuspension::Linkage {
+        linkage: Linkage::new(Polynomial::new(vec![0.0, 0.2, 0.1]).unwrap()),
+        spring: progressive(120_000.0, 0.12, 0.01),
+        damper: QuadriLinearDamper::linear(0.0),
+    };
+    let (dev, e0, swing, unload) = energy_run(&bike, cfg);
+    assert!(unload > 0.0);
+    assert!(swing > 1.0);
+    assert!(
+        dev < 1e-6 * e0.abs().max(swing),
+        "drift {dev} J of {e0} J (swing {swing})"
     );
 }
 
