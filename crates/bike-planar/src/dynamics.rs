@@ -46,7 +46,7 @@
 
 use nalgebra::{SMatrix, Vector2};
 
-use crate::kinematics::{AR, Body, MU, Matrix5, Point, Q, XS, ZF, ZS, rot, rot_t};
+use crate::kinematics::{AR, Body, MU, Matrix5, Point, PointKinematics, Q, XS, ZF, ZS, rot, rot_t};
 use crate::params::Bike;
 
 /// Forces of the rider on the chassis, ground axes (x forward, z down) \[N\].
@@ -86,6 +86,21 @@ pub struct Sample {
     pub suspension: [f64; 2],
     /// Rider forces on the chassis.
     pub rider: RiderForces,
+}
+
+/// The inertial terms and axle kinematics of [`Bike::inertia_terms`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InertiaTerms {
+    /// Mass matrix $M(q)$.
+    pub m: Matrix5,
+    /// $\sum_i m_i J_i^T \dot J_i \dot q$ \[N, N m\].
+    pub coriolis: Q,
+    /// Gravity projection $A_w$ \[kg, kg m\].
+    pub a_w: Q,
+    /// Rear axle kinematics.
+    pub rear_axle: PointKinematics,
+    /// Front axle kinematics.
+    pub front_axle: PointKinematics,
 }
 
 /// The matrices and vectors of eq. 3.1.2 at one state.
@@ -188,22 +203,59 @@ impl Bike {
         v
     }
 
-    /// One pass over the bodies: $(M, \sum_i m_i J_i^T\dot J_i\dot q, A_w)$ - what the
-    /// forward model needs per evaluation.
-    pub fn inertia_terms(&self, q: &Q, qd: &Q) -> (Matrix5, Q, Q) {
+    /// One pass over the bodies: $M$, $\sum_i m_i J_i^T\dot J_i\dot q$, $A_w$ and the axle
+    /// kinematics - what the forward model needs per evaluation (one $\sin/\cos$ of $\mu$
+    /// and of $\beta$).
+    pub fn inertia_terms(&self, q: &Q, qd: &Q) -> InertiaTerms {
+        let c = &self.c;
+        let (s, co) = q[MU].sin_cos();
+        let (sb, cb) = (c.swingarm_angle0 - q[AR]).sin_cos();
+        let rear = self.kin_local_sc(
+            s,
+            co,
+            &self.swingarm_local_sc(c.swingarm_length, sb, cb),
+            q,
+            qd,
+        );
+        let front = self.kin_local_sc(s, co, &self.front_axle_local(q[ZF]), q, qd);
         let mut m = Matrix5::zeros();
         let mut v = Q::zeros();
         let mut a_w = Q::zeros();
-        for b in Body::ALL {
-            let (mass, inertia) = self.body_inertia(b);
-            let k = self.body(b, q, qd);
-            let j = &k.com.jacobian;
+        let mut add = |k: &PointKinematics, mass: f64| {
+            let j = &k.jacobian;
             m += j.transpose() * j * mass;
-            m += k.angular_jacobian * k.angular_jacobian.transpose() * inertia;
-            v += j.transpose() * k.com.bias * mass;
+            v += j.transpose() * k.bias * mass;
             a_w += j.row(1).transpose() * mass;
+        };
+        add(&rear, c.rear_wheel_mass);
+        add(&front, c.front_wheel_mass);
+        if c.swingarm_mass != 0.0 {
+            let arm = self.kin_local_sc(
+                s,
+                co,
+                &self.swingarm_local_sc(c.swingarm_com, sb, cb),
+                q,
+                qd,
+            );
+            add(&arm, c.swingarm_mass);
         }
-        (m, v, a_w)
+        // chassis centre of mass: J = [e_x, e_z, 0, 0, 0], no bias
+        m[(XS, XS)] += c.chassis_mass;
+        m[(ZS, ZS)] += c.chassis_mass;
+        a_w[ZS] += c.chassis_mass;
+        // rotational inertia
+        let i_rear = c.rear_wheel_inertia + c.swingarm_inertia;
+        m[(MU, MU)] += i_rear + c.chassis_inertia + c.front_wheel_inertia;
+        m[(MU, AR)] -= i_rear;
+        m[(AR, MU)] -= i_rear;
+        m[(AR, AR)] += i_rear;
+        InertiaTerms {
+            m,
+            coriolis: v,
+            a_w,
+            rear_axle: rear,
+            front_axle: front,
+        }
     }
 
     /// Generalised force $A_r f_r$ of the rider forces (rider on chassis) at $q$.
@@ -426,8 +478,11 @@ mod tests {
         ) {
             let b = bike(ms);
             let e = b.equations(&q, &qd, [0.0; 2]);
-            let (m, v, aw) = b.inertia_terms(&q, &qd);
+            let t = b.inertia_terms(&q, &qd);
+            let (m, v, aw) = (t.m, t.coriolis, t.a_w);
             prop_assert!((m - e.m).amax() < 1e-12 * (1.0 + e.m.amax()));
+            prop_assert_eq!(t.rear_axle, b.point(Point::RearAxle, &q, &qd));
+            prop_assert_eq!(t.front_axle, b.point(Point::FrontAxle, &q, &qd));
             prop_assert!((v - e.m_v).amax() < 1e-12 * (1.0 + e.m_v.amax()));
             prop_assert!((aw - e.a_w).amax() < 1e-12 * (1.0 + e.a_w.amax()));
             let r = RiderForces { peg: [fr[0], fr[1]], bar: [fr[2], fr[3]] };

@@ -595,7 +595,8 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
         let c = b.config();
         let st = State::from_array(y);
         let (q, qd) = (st.q, st.qd);
-        let (m5, coriolis, a_w) = b.inertia_terms(&q, &qd);
+        let it = b.inertia_terms(&q, &qd);
+        let (m5, coriolis, a_w) = (it.m, it.coriolis, it.a_w);
         let fs = self.suspension_forces(&q, &qd);
         let fr = self.rider.forces(t, &st);
         let ctl = self.controller.controls(t, &st);

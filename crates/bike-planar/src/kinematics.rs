@@ -193,6 +193,12 @@ impl Bike {
     #[inline]
     pub(crate) fn swingarm_local(&self, l: f64, alpha_r: f64) -> Local {
         let (sb, cb) = (self.c.swingarm_angle0 - alpha_r).sin_cos();
+        self.swingarm_local_sc(l, sb, cb)
+    }
+
+    /// As `swingarm_local` with $(\sin\beta, \cos\beta)$ given.
+    #[inline]
+    pub(crate) fn swingarm_local_sc(&self, l: f64, sb: f64, cb: f64) -> Local {
         Local {
             p: [self.pivot[0] - l * cb, self.pivot[1] + l * sb],
             dzf: [0.0; 2],
@@ -243,6 +249,12 @@ impl Bike {
     /// with its own dependence on $z_f$, $\alpha_r$).
     fn kin_local(&self, l: &Local, q: &Q, qd: &Q) -> PointKinematics {
         let (s, c) = q[MU].sin_cos();
+        self.kin_local_sc(s, c, l, q, qd)
+    }
+
+    /// As `kin_local` with $(\sin\mu, \cos\mu)$ given.
+    #[inline]
+    pub(crate) fn kin_local_sc(&self, s: f64, c: f64, l: &Local, q: &Q, qd: &Q) -> PointKinematics {
         let rp = rot(s, c, l.p);
         let position = Vector2::new(
             self.c.com_from_rear + q[XS] + rp[0],
