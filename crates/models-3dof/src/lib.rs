@@ -19,6 +19,7 @@ pub mod model;
 pub mod params;
 pub mod quarter_car;
 pub mod simulate;
+pub mod study;
 
 /// Errors of `models-3dof`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
