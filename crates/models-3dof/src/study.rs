@@ -14,7 +14,7 @@
 //! **Roads.** Each road excitation synthesises its own profile once, with
 //! `road::synthesis::synthesize_fft` (the sum of sinusoids of eq. A.2.5 by inverse FFT, the
 //! thesis' App. A.2): $G_d(n_0)$ the geometric mean of the class (Table 2.2.4, as in the
-//! thesis' 5.2.1.1), waviness 2, the ISO 8608 band $[0.011, 2.83]$ cycles/m, step
+//! thesis' 5.2.1.1), waviness 2, the ISO 8608 band $\[0.011, 2.83\]$ cycles/m, step
 //! $\Delta n = 1/L$ with $L$ = speed x duration (200 m for the strong road), on a 0.02 m grid,
 //! phases from `core_math::rng` with seed 2016 and the excitation's own stream (0 for the
 //! weak road, 1 for the strong). The thesis gives neither band nor seed; these are this
@@ -24,7 +24,7 @@
 //! on the grid): no sinusoid is summed per right-hand-side call.
 //!
 //! **Impulse trimming** (2.3: "trimming the signals at the time at which the chassis
-//! amplitude oscillation is smaller than 1 mm"): the window is $[0, t^*]$ with $t^*$ the last
+//! amplitude oscillation is smaller than 1 mm"): the window is $\[0, t^*\]$ with $t^*$ the last
 //! output sample at which $|z_c - z_{c,eq}| > 1$ mm, $z_{c,eq}$ the static-equilibrium
 //! chassis displacement (known exactly, so the criterion does not depend on how well the run
 //! has settled by its end). Afterwards the chassis stays within 1 mm of rest. When the band
@@ -33,7 +33,7 @@
 //!
 //! # Indices (thesis 2.1, eq. 2.1.1-2.1.13)
 //!
-//! With $a = \ddot z_c$ the chassis acceleration [m/s^2] (positive down), $a_w$ the same
+//! With $a = \ddot z_c$ the chassis acceleration \[m/s^2\] (positive down), $a_w$ the same
 //! weighted by ISO 2631-1 $W_k$ at the output rate (`metrics::weighting`, filtered from
 //! $t = 0$ from rest, then windowed), and $N = f_t / f_{t,n}$ the tyre force over its static
 //! value $f_{t,n} = (m_r + m_c + m_w) g$ (the normalisation of the thesis' Fig. 2.3.3):
@@ -41,7 +41,7 @@
 //! - comfort: Vliet, $\mathrm{rms}(a_w)$, $\mathrm{rms4}(a_w)$, $\mathrm{rms}(a)$,
 //!   $\mathrm{rms4}(a)$, and $\max|a|$;
 //! - road holding: $\mathrm{rms}(N)$, $\mathrm{rms4}(N)$, $\mathrm{rms8}(N)$, $\max|N|$ and
-//!   the flying time $\mathrm{flyt}(N)$ [s] (eq. 2.1.11), a sample counting as airborne when
+//!   the flying time $\mathrm{flyt}(N)$ \[s\] (eq. 2.1.11), a sample counting as airborne when
 //!   $N \le N_c$ with $N_c = 0.01$ (1 % of the static load, 9 N): the model's saturated
 //!   contact never gives exactly 0, and 1 % is a tyre compression of 0.06 mm.
 //!
@@ -116,7 +116,7 @@ pub struct ExcitationSettings {
     pub name: String,
     /// `road` or `landing`.
     pub kind: ExcitationKind,
-    /// Road: travel speed [m/s]; landing: vertical speed of all bodies [m/s]. > 0.
+    /// Road: travel speed \[m/s\]; landing: vertical speed of all bodies \[m/s\]. > 0.
     pub speed_m_s: f64,
     /// ISO 8608 class of a road (required for `road`, not allowed for `landing`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -160,11 +160,11 @@ pub struct RoadSettings {
     /// Which $G_d(n_0)$ of the class band: `lower`, `geometric_mean` (default, as the
     /// thesis, 5.2.1.1) or `upper`.
     pub bound: ClassBound,
-    /// Waviness $w$ [-] (default 2, ISO 8608).
+    /// Waviness $w$ \[-\] (default 2, ISO 8608).
     pub waviness: f64,
-    /// Spatial band of the synthesis [cycles/m] (default the ISO 8608 band [0.011, 2.83]).
+    /// Spatial band of the synthesis \[cycles/m\] (default the ISO 8608 band \[0.011, 2.83\]).
     pub band_cycles_m: (f64, f64),
-    /// Grid spacing [m] (default 0.02 m: 17 samples per shortest wavelength, 0.35 m).
+    /// Grid spacing \[m\] (default 0.02 m: 17 samples per shortest wavelength, 0.35 m).
     pub spacing_m: f64,
     /// Seed of the random phases (default 2016).
     pub seed: u64,
@@ -187,11 +187,11 @@ impl Default for RoadSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RatioSweep {
-    /// First damping ratio [-] (default 0.05), >= 0.
+    /// First damping ratio \[-\] (default 0.05), >= 0.
     pub start: f64,
-    /// Last damping ratio [-] (default 1.0), >= start.
+    /// Last damping ratio \[-\] (default 1.0), >= start.
     pub stop: f64,
-    /// Step [-] (default 0.05), > 0.
+    /// Step \[-\] (default 0.05), > 0.
     pub step: f64,
 }
 
@@ -229,9 +229,9 @@ impl RiderVariant {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContinuousWindow {
-    /// Duration of a road run [s] (default 5).
+    /// Duration of a road run \[s\] (default 5).
     pub duration_s: f64,
-    /// Initial part dropped before the indices [s] (default 1), < duration.
+    /// Initial part dropped before the indices \[s\] (default 1), < duration.
     pub discard_s: f64,
 }
 
@@ -248,9 +248,9 @@ impl Default for ContinuousWindow {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImpulseWindow {
-    /// Duration of a landing run [s] (default 10).
+    /// Duration of a landing run \[s\] (default 10).
     pub duration_s: f64,
-    /// Settling band of the chassis about its static equilibrium [m] (default 0.001): the
+    /// Settling band of the chassis about its static equilibrium \[m\] (default 0.001): the
     /// window ends at the last sample outside it.
     pub settle_band_m: f64,
 }
@@ -284,13 +284,13 @@ pub struct StudySettings {
     pub continuous: ContinuousWindow,
     /// Window of the landing runs.
     pub impulse: ImpulseWindow,
-    /// Output sample rate [Hz] (default 1600, the thesis' sensor rate), >= 200 (W_k).
+    /// Output sample rate \[Hz\] (default 1600, the thesis' sensor rate), >= 200 (W_k).
     pub output_rate_hz: f64,
     /// Relative tolerance of the integrator (default 1e-6, as the scipy reference).
     pub rtol: f64,
-    /// Absolute tolerance of the integrator [m, m/s] (default 1e-8).
+    /// Absolute tolerance of the integrator \[m, m/s\] (default 1e-8).
     pub atol: f64,
-    /// Contact threshold of the flying time on N = f_t / f_t,n [-] (default 0.01).
+    /// Contact threshold of the flying time on N = f_t / f_t,n \[-\] (default 0.01).
     pub contact_threshold: f64,
     /// Weight a_1 of the transmissibility at omega_n in V_s (default 1).
     pub vliet_a1: f64,
@@ -530,27 +530,27 @@ impl StudySettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum IndexKey {
-    /// Vliet: $V_s$ (road) or $V_t$ (landing) [-].
+    /// Vliet: $V_s$ (road) or $V_t$ (landing) \[-\].
     Vliet,
-    /// $\mathrm{rms}(a_w)$ [m/s^2].
+    /// $\mathrm{rms}(a_w)$ \[m/s^2\].
     RmsAw,
-    /// $\mathrm{rms4}(a_w)$ [m/s^2].
+    /// $\mathrm{rms4}(a_w)$ \[m/s^2\].
     Rms4Aw,
-    /// $\mathrm{rms}(a)$ [m/s^2].
+    /// $\mathrm{rms}(a)$ \[m/s^2\].
     RmsA,
-    /// $\mathrm{rms4}(a)$ [m/s^2].
+    /// $\mathrm{rms4}(a)$ \[m/s^2\].
     Rms4A,
-    /// $\mathrm{rms}(N)$ [-].
+    /// $\mathrm{rms}(N)$ \[-\].
     RmsN,
-    /// $\mathrm{rms4}(N)$ [-].
+    /// $\mathrm{rms4}(N)$ \[-\].
     Rms4N,
-    /// $\mathrm{rms8}(N)$ [-].
+    /// $\mathrm{rms8}(N)$ \[-\].
     Rms8N,
-    /// Flying time [s].
+    /// Flying time \[s\].
     FlytN,
-    /// $\max|a|$ [m/s^2].
+    /// $\max|a|$ \[m/s^2\].
     MaxA,
-    /// $\max|N|$ [-].
+    /// $\max|N|$ \[-\].
     MaxN,
 }
 
@@ -609,35 +609,35 @@ pub struct IndexRow {
     pub excitation: String,
     /// Rider variant.
     pub rider: RiderVariant,
-    /// Suspension damping ratio zeta (eq. 2.2.16) [-].
+    /// Suspension damping ratio zeta (eq. 2.2.16) \[-\].
     pub damping_ratio: f64,
-    /// Suspension damping c_s [Ns/m].
+    /// Suspension damping c_s \[Ns/m\].
     pub c_s_ns_m: f64,
-    /// Vliet index, V_s (road) or V_t (landing) [-].
+    /// Vliet index, V_s (road) or V_t (landing) \[-\].
     pub vliet: f64,
-    /// rms of the W_k-weighted chassis acceleration [m/s^2].
+    /// rms of the W_k-weighted chassis acceleration \[m/s^2\].
     pub rms_aw: f64,
-    /// rms4 of the weighted chassis acceleration [m/s^2].
+    /// rms4 of the weighted chassis acceleration \[m/s^2\].
     pub rms4_aw: f64,
-    /// rms of the chassis acceleration [m/s^2].
+    /// rms of the chassis acceleration \[m/s^2\].
     pub rms_a: f64,
-    /// rms4 of the chassis acceleration [m/s^2].
+    /// rms4 of the chassis acceleration \[m/s^2\].
     pub rms4_a: f64,
-    /// rms of the normalised tyre force N [-].
+    /// rms of the normalised tyre force N \[-\].
     pub rms_n: f64,
-    /// rms4 of N [-].
+    /// rms4 of N \[-\].
     pub rms4_n: f64,
-    /// rms8 of N [-].
+    /// rms8 of N \[-\].
     pub rms8_n: f64,
-    /// Flying time, N <= contact threshold [s].
+    /// Flying time, N <= contact threshold \[s\].
     pub flyt_n: f64,
-    /// Peak |a| [m/s^2].
+    /// Peak |a| \[m/s^2\].
     pub max_a: f64,
-    /// Peak |N| [-].
+    /// Peak |N| \[-\].
     pub max_n: f64,
-    /// Start of the analysed window [s].
+    /// Start of the analysed window \[s\].
     pub window_start_s: f64,
-    /// End of the analysed window (its last sample) [s].
+    /// End of the analysed window (its last sample) \[s\].
     pub window_end_s: f64,
     /// Landing runs: the chassis settled within the band before the run ended (always
     /// true for roads).
@@ -670,13 +670,13 @@ impl IndexRow {
 /// The signals of one run over its analysed window.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct WindowSignals {
-    /// Sample times [s] (from the start of the run).
+    /// Sample times \[s\] (from the start of the run).
     pub t: Vec<f64>,
-    /// Chassis acceleration, positive down [m/s^2].
+    /// Chassis acceleration, positive down \[m/s^2\].
     pub a: Vec<f64>,
-    /// W_k-weighted chassis acceleration [m/s^2].
+    /// W_k-weighted chassis acceleration \[m/s^2\].
     pub a_w: Vec<f64>,
-    /// Tyre force over its static value, N = f_t / f_t,n [-].
+    /// Tyre force over its static value, N = f_t / f_t,n \[-\].
     pub n: Vec<f64>,
 }
 
@@ -694,7 +694,7 @@ pub struct RunResult {
 pub struct Minimum {
     /// Which index.
     pub key: IndexKey,
-    /// The damping ratio that minimises it (the smallest one on ties) [-].
+    /// The damping ratio that minimises it (the smallest one on ties) \[-\].
     pub damping_ratio: f64,
     /// The index there (units of the index).
     pub value: f64,
@@ -727,7 +727,7 @@ pub struct MinimumTrace {
     pub excitation: String,
     /// Rider variant.
     pub rider: RiderVariant,
-    /// The damping ratio [-].
+    /// The damping ratio \[-\].
     pub damping_ratio: f64,
     /// The indices minimal at this ratio.
     pub minimises: Vec<IndexKey>,
@@ -766,9 +766,9 @@ impl StudyResult {
     }
 }
 
-/// Chassis displacement transmissibility $|z_c / z_0|$ [-] of the model linearised in its
+/// Chassis displacement transmissibility $|z_c / z_0|$ \[-\] of the model linearised in its
 /// working range (tyre in contact, no bottoming or top-out) at angular frequency `omega`
-/// [rad/s], for a sinusoidal road $z_g = z_0 e^{\mathrm{j}\omega t}$ acting through the
+/// \[rad/s\], for a sinusoidal road $z_g = z_0 e^{\mathrm{j}\omega t}$ acting through the
 /// tyre spring and damper. With `p.rigid_rider` the rider mass is part of the chassis.
 pub fn chassis_transmissibility(p: &ThreeDofParams, omega: f64) -> f64 {
     let j = Complex::new(0.0, omega);
@@ -1028,7 +1028,7 @@ mod tests {
     }
 
     /// With a rigid tyre (k_t = 1e13 N/m, c_t = 0) and a rigid rider the model is the
-    /// single-degree-of-freedom base-excited oscillator of Vliet [33]:
+    /// single-degree-of-freedom base-excited oscillator of Vliet \[33\]:
     /// |T| = sqrt(1 + (2 zeta r)^2) / sqrt((1 - r^2)^2 + (2 zeta r)^2). The wheel mass
     /// adds a compliance of order m_w omega^2 / k_t < 1e-8 at 8 omega_n: 1e-7 relative.
     #[test]
