@@ -736,7 +736,7 @@ pub struct MinimumTrace {
 }
 
 /// The whole study.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StudyResult {
     /// Every run, ordered by excitation, then rider variant, then ascending ratio.
     pub rows: Vec<IndexRow>,
