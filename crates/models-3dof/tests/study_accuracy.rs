@@ -8,8 +8,9 @@ use models_3dof::study::{IndexKey, RiderVariant, StudySettings, run_one};
 /// <= 1.2e-6, the landings <= 3.4e-5 and the strong road <= 8.5e-5, the worst always a
 /// peak (max|a| or max N), whose sample moves with the trajectory's O(rtol) error times the
 /// sharpness of an impact or re-contact (tyre switch width y0 = 0.1 mm). The bound is ten
-/// times the worst and far below the index changes between neighbouring ratios of the sweep
-/// (~1e-2), so the argmins cannot move with the tolerance.
+/// times the worst. Most indices change by ~1e-2 between neighbouring ratios of the sweep;
+/// at a flat minimum (rms(N) on the weak road, 0.45 vs 0.50) the change is 1.7-1.9e-5, still
+/// above the weak road's 1.2e-6.
 #[test]
 fn indices_converged_at_study_tolerance() {
     let base = StudySettings::default();
