@@ -1057,6 +1057,30 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        /// The SDOF limit above for any damping ratio in [0.01, 2] and frequency ratio in
+        /// [0.1, 10]. Bound 1e-6: the tyre compliance shifts omega_n by k_s / (2 k_t) ~ 1e-9
+        /// relative, which near resonance the peak amplifies by up to ~1/zeta = 100, and
+        /// m_w omega^2 / k_t < 3e-8 at r = 10.
+        #[test]
+        fn transmissibility_sdof_limit_any_zeta(zeta in 0.01f64..2.0, r in 0.1f64..10.0) {
+            let p = ThreeDofConfig {
+                k_t: 1e13,
+                c_t: 0.0,
+                rigid_rider: true,
+                damping_ratio: Some(zeta),
+                ..Default::default()
+            }
+            .check()
+            .unwrap();
+            let wn = (p.k_s / (p.m_c + p.m_r)).sqrt();
+            let num = 1.0 + (2.0 * zeta * r).powi(2);
+            let den = (1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2);
+            let t = chassis_transmissibility(&p, r * wn);
+            proptest::prop_assert!((t / (num / den).sqrt() - 1.0).abs() < 1e-6);
+        }
+    }
+
     #[test]
     fn sweep_values() {
         let v = RatioSweep::default().values().unwrap();
