@@ -68,7 +68,7 @@ impl ChassisSeries {
     pub fn at(&self, t: f64) -> ChassisMotion {
         let n = self.samples.len();
         let x = (t - self.t0) / self.dt;
-        if !(x > 0.0) {
+        if x.is_nan() || x <= 0.0 {
             return self.samples[0];
         }
         let k = x.floor();
