@@ -84,6 +84,12 @@ fn static_equilibrium_rider_a_nominal_posture() {
     }
     // The leg carries the weight in compression, the arm hangs on the bar (tension).
     let e = a.eval(&y, &m);
+    let (l0l, l0a) = a.free_lengths();
+    println!(
+        "nominal posture: leg {:.3} m (free {l0l:.4}), f_l {:.1} N, f_lt {:.1} N, hip torque \
+         {:.1} N m; arm {:.3} m (free {l0a:.4}), f_a {:.1} N; forces {:?}",
+        e.leg_length, e.f_leg, e.f_leg_perp, e.hip_torque, e.arm_length, e.f_arm, e.forces
+    );
     assert!(e.f_leg > 0.0 && e.f_arm < 0.0, "{e:?}");
 }
 
