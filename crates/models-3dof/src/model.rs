@@ -28,7 +28,7 @@ use core_math::saturation::saturation;
 
 use crate::params::ThreeDofParams;
 
-/// All force components at one instant [N] (compression positive).
+/// All force components at one instant \[N\] (compression positive).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Forces {
     /// Rider force f_r (eq. 2.2.12).
@@ -57,7 +57,7 @@ fn element(k: f64, c: f64, n: f64, x: f64, v: f64, x_max: f64, y0: f64) -> (f64,
 }
 
 /// The rider, suspension and tyre forces of the full model for state `y` and road input
-/// `z_g` [m], `v_g` [m/s] (both positive downward).
+/// `z_g` \[m\], `v_g` [m/s] (both positive downward).
 #[inline]
 pub fn forces(p: &ThreeDofParams, y: &[f64; 6], z_g: f64, v_g: f64) -> Forces {
     let [z_r, z_c, z_w, v_r, v_c, v_w] = *y;
@@ -199,7 +199,7 @@ pub fn static_equilibrium_rigid(p: &ThreeDofParams) -> [f64; 4] {
     [y[1], y[2], 0.0, 0.0]
 }
 
-/// Mechanical energy [J] of the full model with dampers, top-out and bottoming ignored
+/// Mechanical energy \[J\] of the full model with dampers, top-out and bottoming ignored
 /// (valid while no element leaves its working range): kinetic + elastic - gravity work
 /// (z positive down, so the potential of gravity is -m g z). Conserved when all dampings
 /// are zero and no switching occurs.

@@ -14,11 +14,11 @@ pub const G: f64 = 9.81;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ThreeDofConfig {
-    /// Rider mass on the front end, m_r [kg].
+    /// Rider mass on the front end, m_r \[kg\].
     pub m_r: f64,
-    /// Chassis mass on the front end, m_c [kg].
+    /// Chassis mass on the front end, m_c \[kg\].
     pub m_c: f64,
-    /// Wheel (unsprung) mass, m_w [kg].
+    /// Wheel (unsprung) mass, m_w \[kg\].
     pub m_w: f64,
     /// Rider stiffness, k_r [N/m].
     pub k_r: f64,
@@ -37,13 +37,13 @@ pub struct ThreeDofConfig {
     pub damping_ratio: Option<f64>,
     /// Bottoming and top-out stiffness factor n (n^b = n^e = n, App. A.3) [-].
     pub n: f64,
-    /// Maximum rider compression z_rM [m].
+    /// Maximum rider compression z_rM \[m\].
     pub z_rm: f64,
-    /// Maximum suspension compression (stroke) z_sM [m].
+    /// Maximum suspension compression (stroke) z_sM \[m\].
     pub z_sm: f64,
-    /// Maximum tyre compression z_tM [m].
+    /// Maximum tyre compression z_tM \[m\].
     pub z_tm: f64,
-    /// Saturation width y_0 [m] (App. A.1; 98 % of the switch within 10 y_0).
+    /// Saturation width y_0 \[m\] (App. A.1; 98 % of the switch within 10 y_0).
     pub y0: f64,
     /// Gravity [m/s^2].
     pub g: f64,
@@ -80,11 +80,11 @@ impl Default for ThreeDofConfig {
 /// Checked parameters of the 3-DOF model. Build with [`ThreeDofConfig::check`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThreeDofParams {
-    /// Rider mass [kg].
+    /// Rider mass \[kg\].
     pub m_r: f64,
-    /// Chassis mass [kg].
+    /// Chassis mass \[kg\].
     pub m_c: f64,
-    /// Wheel mass [kg].
+    /// Wheel mass \[kg\].
     pub m_w: f64,
     /// Rider stiffness [N/m].
     pub k_r: f64,
@@ -100,13 +100,13 @@ pub struct ThreeDofParams {
     pub c_t: f64,
     /// Bottoming / top-out factor [-].
     pub n: f64,
-    /// Maximum rider compression [m].
+    /// Maximum rider compression \[m\].
     pub z_rm: f64,
-    /// Maximum suspension compression [m].
+    /// Maximum suspension compression \[m\].
     pub z_sm: f64,
-    /// Maximum tyre compression [m].
+    /// Maximum tyre compression \[m\].
     pub z_tm: f64,
-    /// Saturation width [m].
+    /// Saturation width \[m\].
     pub y0: f64,
     /// Gravity [m/s^2].
     pub g: f64,
@@ -187,7 +187,7 @@ impl ThreeDofConfig {
     }
 }
 
-/// Critical damping 2 sqrt(k m) [Ns/m] of a single mass m [kg] on a spring k [N/m]: the
+/// Critical damping 2 sqrt(k m) [Ns/m] of a single mass m \[kg\] on a spring k [N/m]: the
 /// denominator of eq. 2.2.16 with m = m_c + m_r.
 pub fn critical_damping(k: f64, m: f64) -> f64 {
     2.0 * (k * m).sqrt()

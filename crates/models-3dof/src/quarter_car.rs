@@ -29,9 +29,9 @@ use crate::Error;
 /// The single-wheel-station parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QuarterCar {
-    /// Sprung (chassis) mass m_c [kg].
+    /// Sprung (chassis) mass m_c \[kg\].
     pub m_c: f64,
-    /// Unsprung (wheel) mass m_w [kg].
+    /// Unsprung (wheel) mass m_w \[kg\].
     pub m_w: f64,
     /// Tyre stiffness k_t [N/m].
     pub k_t: f64,
@@ -289,19 +289,19 @@ pub fn minimise_j(qc: &QuarterCar, q1: f64, q2: f64, fix_k: bool) -> Result<Mini
 pub struct CouplingIndices {
     /// Dynamic index rho = I / (a b m) (eq. 5.1.25) [-].
     pub dynamic_index: f64,
-    /// Coupling mass m_cp = m (1 - rho) [kg].
+    /// Coupling mass m_cp = m (1 - rho) \[kg\].
     pub coupling_mass: f64,
     /// Stiffness ratio eta = k_sf a / (k_sr b) (eq. 5.1.27) [-].
     pub stiffness_ratio: f64,
-    /// Proportional-damping betas c_sf/k_sf and c_sr/k_sr (eq. 5.1.26) [s]; equal when the
+    /// Proportional-damping betas c_sf/k_sf and c_sr/k_sr (eq. 5.1.26) \[s\]; equal when the
     /// damping is proportional.
     pub beta_front: f64,
-    /// Rear beta [s].
+    /// Rear beta \[s\].
     pub beta_rear: f64,
 }
 
-/// Coupling indices for chassis mass `m` [kg], pitch inertia `i` [kg m^2], distances `a`, `b`
-/// [m] of the centre of mass from the front and rear ends, and the suspension rates.
+/// Coupling indices for chassis mass `m` \[kg\], pitch inertia `i` [kg m^2], distances `a`, `b`
+/// \[m\] of the centre of mass from the front and rear ends, and the suspension rates.
 pub fn coupling_indices(
     m: f64,
     i: f64,

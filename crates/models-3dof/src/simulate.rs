@@ -12,7 +12,7 @@ use crate::Error;
 use crate::model::{self, Forces};
 use crate::params::ThreeDofParams;
 
-/// The ground under the tyre: displacement z_g [m] and velocity [m/s] at time t [s], both
+/// The ground under the tyre: displacement z_g \[m\] and velocity [m/s] at time t \[s\], both
 /// positive *downward* (a road height h gives z_g = -h).
 pub trait Excitation {
     /// (z_g, dz_g/dt) at time `t`.
@@ -30,7 +30,7 @@ impl Excitation for FlatGround {
     }
 }
 
-/// A road given as heights `h_k` [m] (upward positive) at spacing `dx` [m] from chainage 0,
+/// A road given as heights `h_k` \[m\] (upward positive) at spacing `dx` \[m\] from chainage 0,
 /// traversed at constant `speed` [m/s]. Between samples the height is a cubic Hermite
 /// interpolant with central-difference slopes (C1), so the ground velocity seen by the tyre
 /// damper is continuous - a piecewise-linear road would make it jump at every sample and
@@ -77,7 +77,7 @@ impl SampledRoad {
         })
     }
 
-    /// Height [m] and slope dh/dx [-] at chainage `x` [m].
+    /// Height \[m\] and slope dh/dx [-] at chainage `x` \[m\].
     #[inline]
     pub fn height(&self, x: f64) -> (f64, f64) {
         let n = self.heights.len();
@@ -105,7 +105,7 @@ impl SampledRoad {
         (h, dh_ds / self.dx)
     }
 
-    /// Length of the road [m].
+    /// Length of the road \[m\].
     pub fn length(&self) -> f64 {
         (self.heights.len() - 1) as f64 * self.dx
     }
@@ -134,9 +134,9 @@ pub enum Start {
 /// Integration and output settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimSettings {
-    /// Duration [s].
+    /// Duration \[s\].
     pub t_end: f64,
-    /// Output sample rate [Hz].
+    /// Output sample rate \[Hz\].
     pub output_rate: f64,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
@@ -156,12 +156,12 @@ impl Default for SimSettings {
     }
 }
 
-/// Sampled output of a run. Displacements [m], velocities [m/s], accelerations [m/s^2] are
-/// positive downward; forces [N] positive in compression. With a rigid rider the rider
+/// Sampled output of a run. Displacements \[m\], velocities [m/s], accelerations [m/s^2] are
+/// positive downward; forces \[N\] positive in compression. With a rigid rider the rider
 /// columns repeat the chassis.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trace {
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub t: Vec<f64>,
     /// Displacements of rider, chassis, wheel.
     pub z: [Vec<f64>; 3],

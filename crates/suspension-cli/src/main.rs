@@ -52,9 +52,9 @@ struct Cli {
 enum Command {
     /// Run every experiment of the given configs (the built-in quickstart when none is given).
     Run {
-        /// Config files (TOML, one or more [[experiment]] tables each).
+        /// Config files (TOML, one or more `[[experiment]]` tables each).
         configs: Vec<PathBuf>,
-        /// Output folder; each experiment writes into DIR/<name>/.
+        /// Output folder; each experiment writes into `DIR/<name>/`.
         #[arg(long, short, default_value = "out")]
         out: PathBuf,
         /// Worker threads (default: all cores). Results do not depend on it.

@@ -8,6 +8,7 @@ use crate::RunContext;
 use crate::config::Loaded;
 use crate::error::CliError;
 
+pub mod index_study;
 pub mod optimise;
 pub mod quarter_car;
 pub mod road;
@@ -25,6 +26,8 @@ pub enum Kind {
     Telemetry,
     /// Multi-objective optimisation with NSGA-II (test problems; chapter 5 later).
     Optimise,
+    /// The index study of thesis chapter 2 (2.2.2-2.3) on the 3-DOF model.
+    IndexStudy,
 }
 
 impl Kind {
@@ -35,6 +38,7 @@ impl Kind {
             Kind::Road => "road",
             Kind::Telemetry => "telemetry",
             Kind::Optimise => "optimise",
+            Kind::IndexStudy => "index-study",
         }
     }
 }
@@ -64,6 +68,13 @@ pub struct ExperimentConfig {
     /// Settings of `kind = "optimise"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimise: Option<optimise::Settings>,
+    /// Settings of `kind = "index-study"`.
+    #[serde(
+        default,
+        rename = "index-study",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub index_study: Option<index_study::Settings>,
 }
 
 impl ExperimentConfig {
@@ -81,6 +92,9 @@ impl ExperimentConfig {
         }
         if self.optimise.is_some() {
             s.push(("optimise", Kind::Optimise));
+        }
+        if self.index_study.is_some() {
+            s.push(("index-study", Kind::IndexStudy));
         }
         s
     }
@@ -104,9 +118,15 @@ impl ExperimentConfig {
             Kind::Road => self.road.clone().unwrap_or_default().check(),
             Kind::Telemetry => self.telemetry.clone().unwrap_or_default().check(),
             Kind::Optimise => self.optimise.clone().unwrap_or_default().check(),
+            Kind::IndexStudy => index_study::check(&self.index_study.clone().unwrap_or_default()),
         };
         if let Err((key, message)) = found {
-            errors.push(l.invalid(&format!("{}.{key}", self.kind.as_str()), message));
+            let key = if key.is_empty() {
+                self.kind.as_str().to_string()
+            } else {
+                format!("{}.{key}", self.kind.as_str())
+            };
+            errors.push(l.invalid(&key, message));
         }
         errors
     }
@@ -128,6 +148,9 @@ impl ExperimentConfig {
             Kind::Optimise => {
                 r.optimise.get_or_insert_with(Default::default);
             }
+            Kind::IndexStudy => {
+                r.index_study.get_or_insert_with(Default::default);
+            }
         }
         r
     }
@@ -142,6 +165,7 @@ pub fn run_experiment(l: &Loaded, ctx: &RunContext<'_>) -> Result<(), CliError> 
         Kind::Road => road::run(cfg.road.as_ref().expect("resolved"), ctx),
         Kind::Telemetry => telemetry::run(cfg.telemetry.as_ref().expect("resolved"), ctx),
         Kind::Optimise => optimise::run(cfg.optimise.as_ref().expect("resolved"), ctx),
+        Kind::IndexStudy => index_study::run(cfg.index_study.as_ref().expect("resolved"), ctx),
     }
     .map_err(|m| CliError::run(name, m))?;
     if let serde_json::Value::Object(map) = &mut summary {

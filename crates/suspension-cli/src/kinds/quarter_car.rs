@@ -16,9 +16,9 @@ use crate::plot::{Plot, Series};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Settings {
-    /// Sprung mass m_c [kg].
+    /// Sprung mass m_c \[kg\].
     pub m_c: f64,
-    /// Unsprung mass m_w [kg].
+    /// Unsprung mass m_w \[kg\].
     pub m_w: f64,
     /// Tyre stiffness k_t [N/m].
     pub k_t: f64,
@@ -32,13 +32,13 @@ pub struct Settings {
     pub q2: f64,
     /// Damping sweep for the table and plot: lowest, highest c_s [Ns/m] and number of points.
     pub sweep_c_s: (f64, f64, usize),
-    /// Coupling example (5.1.3): chassis mass [kg].
+    /// Coupling example (5.1.3): chassis mass \[kg\].
     pub coupling_mass_kg: f64,
     /// Coupling example: pitch inertia [kg m^2].
     pub coupling_inertia_kg_m2: f64,
-    /// Coupling example: distance of the centre of mass from the front end a [m].
+    /// Coupling example: distance of the centre of mass from the front end a \[m\].
     pub coupling_a_m: f64,
-    /// Coupling example: distance from the rear end b [m].
+    /// Coupling example: distance from the rear end b \[m\].
     pub coupling_b_m: f64,
     /// Front and rear suspension stiffness [N/m] for the stiffness ratio and betas.
     pub coupling_k_front_rear: (f64, f64),

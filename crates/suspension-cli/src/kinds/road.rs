@@ -54,9 +54,9 @@ pub struct Settings {
     pub gd_n0_m3: Option<f64>,
     /// Waviness w of a synthetic road [-].
     pub waviness: f64,
-    /// Length of a synthetic road [m].
+    /// Length of a synthetic road \[m\].
     pub length_m: f64,
-    /// Sample spacing of a synthetic road [m].
+    /// Sample spacing of a synthetic road \[m\].
     pub spacing_m: f64,
     /// Spatial band of the synthesis [cycles/m].
     pub band: (f64, f64),
@@ -67,21 +67,21 @@ pub struct Settings {
     /// Measured profile file (relative to the config's folder).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub file: Option<PathBuf>,
-    /// Lateral position of the OpenCRG section [m] (0 = reference line).
+    /// Lateral position of the OpenCRG section \[m\] (0 = reference line).
     pub track_m: f64,
     /// CSV x column (0-based).
     pub x_column: usize,
     /// CSV z column (0-based).
     pub z_column: usize,
-    /// Chainage range [m] of a measured profile to analyse (`[from, to]`); whole when unset.
+    /// Chainage range \[m\] of a measured profile to analyse (`[from, to]`); whole when unset.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub range_m: Option<(f64, f64)>,
-    /// Resample a measured profile to this spacing [m] (needed for non-uniform CSV).
+    /// Resample a measured profile to this spacing \[m\] (needed for non-uniform CSV).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub resample_m: Option<f64>,
     /// Band of the class fit [cycles/m].
     pub fit_band: (f64, f64),
-    /// Welch segment length [samples]; default the largest power of two <= length/8.
+    /// Welch segment length \[samples\]; default the largest power of two <= length/8.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub segment_len: Option<usize>,
     /// Detrending of each Welch segment: `none`, `mean`, `linear`.

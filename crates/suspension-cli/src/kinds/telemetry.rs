@@ -44,9 +44,9 @@ pub enum Format {
 pub struct SuspensionChannel {
     /// Name used in outputs (`front`, `rear`, ...).
     pub name: String,
-    /// Log channel holding the travel [m], compression positive.
+    /// Log channel holding the travel \[m\], compression positive.
     pub travel_channel: String,
-    /// Stroke [m]: range of the travel histogram and bottom-out threshold.
+    /// Stroke \[m\]: range of the travel histogram and bottom-out threshold.
     pub stroke_m: f64,
 }
 
@@ -67,7 +67,7 @@ pub struct Settings {
     /// Suspensions to analyse; default for SST: `fork_travel` and `shock_travel` with the
     /// setup's strokes.
     pub suspensions: Vec<SuspensionChannel>,
-    /// Differentiator pass and stop band edges [Hz] for the velocity.
+    /// Differentiator pass and stop band edges \[Hz\] for the velocity.
     pub velocity_band_hz: (f64, f64),
     /// Number of travel histogram bins over [0, stroke].
     pub travel_bins: usize,
@@ -75,13 +75,13 @@ pub struct Settings {
     pub velocity_histogram: (f64, f64, usize),
     /// Low/high-speed split [m/s] in compression and (magnitude) in rebound.
     pub speed_split_m_s: (f64, f64),
-    /// A bottom-out starts within this distance of full stroke [m] ...
+    /// A bottom-out starts within this distance of full stroke \[m\] ...
     pub bottom_out_margin_m: f64,
-    /// ... and ends this far below the threshold [m] (hysteresis).
+    /// ... and ends this far below the threshold \[m\] (hysteresis).
     pub bottom_out_hysteresis_m: f64,
-    /// Airborne while every suspension's travel is at most this [m] ...
+    /// Airborne while every suspension's travel is at most this \[m\] ...
     pub airtime_travel_m: f64,
-    /// ... for at least this long [s].
+    /// ... for at least this long \[s\].
     pub airtime_min_s: f64,
 }
 
