@@ -267,6 +267,50 @@ pub fn simulate<E: Excitation>(
             reason: "must be finite and > 0",
         });
     }
+    if p.rigid_rider {
+        let y0 = match start {
+            Start::Equilibrium => model::static_equilibrium_rigid(p),
+            Start::Landing { speed } => [0.0, 0.0, speed, speed],
+        };
+        // Rider columns repeat the chassis: state [z_c, z_w, v_c, v_w].
+        integrate(settings, excitation, y0, |y, zg, vg, dy| {
+            let f = model::rhs_rigid(p, y, zg, vg, dy);
+            let bodies = (
+                [y[0], y[0], y[1]],
+                [y[2], y[2], y[3]],
+                [dy[2], dy[2], dy[3]],
+            );
+            (f, bodies)
+        })
+    } else {
+        let y0 = match start {
+            Start::Equilibrium => model::static_equilibrium(p),
+            Start::Landing { speed } => [0.0, 0.0, 0.0, speed, speed, speed],
+        };
+        integrate(settings, excitation, y0, |y, zg, vg, dy| {
+            let f = model::rhs(p, y, zg, vg, dy);
+            let bodies = (
+                [y[0], y[1], y[2]],
+                [y[3], y[4], y[5]],
+                [dy[3], dy[4], dy[5]],
+            );
+            (f, bodies)
+        })
+    }
+}
+
+/// Displacements, velocities and accelerations of rider, chassis and wheel.
+type Bodies = ([f64; 3], [f64; 3], [f64; 3]);
+
+/// Integrates a model variant with `N` states whose right-hand side `rhs(y, z_g, v_g, dy)`
+/// also returns the forces and the three bodies' motion, sampling the trace on the
+/// output grid.
+fn integrate<E: Excitation, const N: usize>(
+    settings: &SimSettings,
+    excitation: &E,
+    y0: [f64; N],
+    rhs: impl Fn(&[f64; N], f64, f64, &mut [f64; N]) -> (Forces, Bodies),
+) -> Result<Run, Error> {
     let n_out = (settings.t_end * settings.output_rate).floor() as usize + 1;
     let mut trace = Trace::with_capacity(n_out);
     let grid = Grid::Uniform {
@@ -274,72 +318,26 @@ pub fn simulate<E: Excitation>(
         dt: 1.0 / settings.output_rate,
     };
     // The output rate bounds the step: no excitation feature shorter than a sample is lost.
-    let h_max = 1.0 / settings.output_rate;
-    if p.rigid_rider {
-        let y0 = match start {
-            Start::Equilibrium => model::static_equilibrium_rigid(p),
-            Start::Landing { speed } => [0.0, 0.0, speed, speed],
-        };
-        let solver = Dopri5::new(Settings {
-            h_max,
-            ..Settings::new(settings.rtol, settings.atol)
-        })?;
-        let mut sys = |t: f64, y: &[f64; 4], dy: &mut [f64; 4]| {
-            let (zg, vg) = excitation.ground(t);
-            model::rhs_rigid(p, y, zg, vg, dy);
-        };
-        let mut obs = |t: f64, y: &[f64; 4]| {
-            let (zg, vg) = excitation.ground(t);
-            let mut dy = [0.0; 4];
-            let f = model::rhs_rigid(p, y, zg, vg, &mut dy);
-            trace.push(
-                t,
-                [y[0], y[0], y[1]],
-                [y[2], y[2], y[3]],
-                [dy[2], dy[2], dy[3]],
-                &f,
-                zg,
-            );
-        };
-        let sol = solver.integrate(&mut sys, (0.0, settings.t_end), &y0, grid, &mut obs)?;
-        Ok(Run {
-            trace,
-            status: sol.status,
-            stats: sol.stats,
-        })
-    } else {
-        let y0 = match start {
-            Start::Equilibrium => model::static_equilibrium(p),
-            Start::Landing { speed } => [0.0, 0.0, 0.0, speed, speed, speed],
-        };
-        let solver = Dopri5::new(Settings {
-            h_max,
-            ..Settings::new(settings.rtol, settings.atol)
-        })?;
-        let mut sys = |t: f64, y: &[f64; 6], dy: &mut [f64; 6]| {
-            let (zg, vg) = excitation.ground(t);
-            model::rhs(p, y, zg, vg, dy);
-        };
-        let mut obs = |t: f64, y: &[f64; 6]| {
-            let (zg, vg) = excitation.ground(t);
-            let mut dy = [0.0; 6];
-            let f = model::rhs(p, y, zg, vg, &mut dy);
-            trace.push(
-                t,
-                [y[0], y[1], y[2]],
-                [y[3], y[4], y[5]],
-                [dy[3], dy[4], dy[5]],
-                &f,
-                zg,
-            );
-        };
-        let sol = solver.integrate(&mut sys, (0.0, settings.t_end), &y0, grid, &mut obs)?;
-        Ok(Run {
-            trace,
-            status: sol.status,
-            stats: sol.stats,
-        })
-    }
+    let solver = Dopri5::new(Settings {
+        h_max: 1.0 / settings.output_rate,
+        ..Settings::new(settings.rtol, settings.atol)
+    })?;
+    let mut sys = |t: f64, y: &[f64; N], dy: &mut [f64; N]| {
+        let (zg, vg) = excitation.ground(t);
+        rhs(y, zg, vg, dy);
+    };
+    let mut obs = |t: f64, y: &[f64; N]| {
+        let (zg, vg) = excitation.ground(t);
+        let mut dy = [0.0; N];
+        let (f, (z, v, a)) = rhs(y, zg, vg, &mut dy);
+        trace.push(t, z, v, a, &f, zg);
+    };
+    let sol = solver.integrate(&mut sys, (0.0, settings.t_end), &y0, grid, &mut obs)?;
+    Ok(Run {
+        trace,
+        status: sol.status,
+        stats: sol.stats,
+    })
 }
 
 #[cfg(test)]
