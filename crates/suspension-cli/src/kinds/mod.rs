@@ -14,6 +14,16 @@ pub mod quarter_car;
 pub mod road;
 pub mod telemetry;
 
+/// `Err((key, "v must be finite and > 0"))` unless `v` is: the shared rule of the kinds'
+/// `check` functions.
+pub(crate) fn finite_pos(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((key.into(), format!("{v} must be finite and > 0")))
+    }
+}
+
 /// The kind of an experiment (`kind = "..."` in the config).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -7,6 +7,7 @@ use models_3dof::quarter_car::{self as qc, QuarterCar};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use super::finite_pos;
 use crate::RunContext;
 use crate::output::{Table, json_number};
 use crate::plot::{Plot, Series};
@@ -82,9 +83,7 @@ impl Settings {
             ("coupling_b_m", self.coupling_b_m),
         ];
         for (k, v) in pos {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((k.into(), format!("{v} must be finite and > 0")));
-            }
+            finite_pos(k, v)?;
         }
         for (k, v) in [("q1", self.q1), ("q2", self.q2)] {
             if !(v.is_finite() && v >= 0.0) {

@@ -11,6 +11,7 @@ use road::synthesis::{SynthesisSpec, synthesize_fft, synthesize_sines};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use super::finite_pos;
 use crate::RunContext;
 use crate::output::{Table, json_number};
 use crate::plot::{Plot, Series};
@@ -118,14 +119,6 @@ impl Default for Settings {
             fixed_waviness: None,
             max_profile_points: 20_000,
         }
-    }
-}
-
-fn finite_pos(k: &str, v: f64) -> Result<(), (String, String)> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err((k.into(), format!("{v} must be finite and > 0")))
     }
 }
 
@@ -285,19 +278,14 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
         )
         .map_err(|e| e.to_string())?;
     let fitted = |f: f64| fit.gd_n0 * (f / N0).powf(-fit.waviness);
-    let bands: Vec<(IsoClass, f64, f64)> = [fit.class]
-        .iter()
-        .map(|c| {
-            let lo = c
-                .gd_n0(ClassBound::Lower)
-                .unwrap_or(c.geometric_mean() / 2.0);
-            let hi = c
-                .gd_n0(ClassBound::Upper)
-                .unwrap_or(c.geometric_mean() * 2.0);
-            (*c, lo, hi)
-        })
-        .collect();
-    let (cls, lo, hi) = bands[0];
+    // The fitted class's band; the open ends of A and H are drawn one class wide.
+    let cls = fit.class;
+    let lo = cls
+        .gd_n0(ClassBound::Lower)
+        .unwrap_or(cls.geometric_mean() / 2.0);
+    let hi = cls
+        .gd_n0(ClassBound::Upper)
+        .unwrap_or(cls.geometric_mean() * 2.0);
     let iso = |g: f64, f: f64| g * (f / N0).powf(-2.0);
     let freqs: Vec<f64> = spectrum.frequencies.iter().skip(1).copied().collect();
     let psd: Vec<f64> = spectrum.psd.iter().skip(1).copied().collect();

@@ -246,6 +246,8 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
     .map_err(|e| format!("velocity differentiator at {fs} Hz: {e}"))?;
     let bands =
         SpeedBands::new(s.speed_split_m_s.0, s.speed_split_m_s.1).map_err(|e| e.to_string())?;
+    let airtime =
+        AirtimeParams::new(s.airtime_travel_m, s.airtime_min_s).map_err(|e| e.to_string())?;
     let (vlo, vhi, vn) = s.velocity_histogram;
     let vbins = Bins::uniform(vlo, vhi, vn).map_err(|e| e.to_string())?;
 
@@ -343,12 +345,7 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
         vel_plot = vel_plot.with(Series::line(&sus.name, vh_points(&vbins, &vfrac)));
         trav_plot = trav_plot.with(Series::line(&sus.name, vh_points(&tbins, &tfrac)));
         // This suspension topped out (its wheel off the ground, or unloaded) long enough.
-        let own_air = detect_airtime(
-            &[travel],
-            fs,
-            &AirtimeParams::new(s.airtime_travel_m, s.airtime_min_s).map_err(|e| e.to_string())?,
-        )
-        .map_err(|e| e.to_string())?;
+        let own_air = detect_airtime(&[travel], fs, &airtime).map_err(|e| e.to_string())?;
         let own_airtime_s: f64 = own_air.iter().map(|a| a.duration_s).sum();
         let max_travel = travel.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         let mean_travel = travel.iter().sum::<f64>() / n;
@@ -375,12 +372,7 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
             }),
         );
     }
-    let airtimes = detect_airtime(
-        &travels,
-        fs,
-        &AirtimeParams::new(s.airtime_travel_m, s.airtime_min_s).map_err(|e| e.to_string())?,
-    )
-    .map_err(|e| e.to_string())?;
+    let airtimes = detect_airtime(&travels, fs, &airtime).map_err(|e| e.to_string())?;
     let airtime_s: f64 = airtimes.iter().map(|a| a.duration_s).sum();
     ctx.dir
         .write_csv(
