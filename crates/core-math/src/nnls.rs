@@ -64,6 +64,23 @@
 //! On the estimator's $10 \times 5$ problems (condition numbers up to about $10^5$, median
 //! 170) this is two to three times faster than the QR path with the same accuracy.
 //!
+//! **Warm fast path.** When warm-started, [`nnls_fixed_warm`] first tries the common case
+//! of a sensor stream, that the passive set $P = \{i : x_{0,i} > 0\}$ is still optimal,
+//! without any branch on $P$: $G_{PP}$ is factored as $L D L^T$ inside the full
+//! $N \times N$ matrix whose rows and columns off $P$ are those of the identity (fixed trip
+//! counts, no square roots; branching loops over $|P|$ cost more here than the arithmetic
+//! they save), and the solution is one refinement step from the warm start,
+//! $x = x_0 + G_{PP}^{-1} A_P^T (b - A x_0)$ (with $x_0$ zeroed off $P$). That step is exact
+//! in exact arithmetic; its rounding error is of order $\kappa^2 \varepsilon
+//! \lVert x - x_0\rVert$, below the $\kappa\varepsilon\lVert x\rVert$ of a QR solution when
+//! $\kappa\lVert x - x_0\rVert \le \lVert x\rVert$, with $\kappa^2$ estimated by the largest
+//! $G_{jj} / d_j$ (the inverse squared sine of the angle between $a_j$ and the passive
+//! columns before it, a lower bound of $\kappa^2$ of the column-scaled $A_P$). Otherwise
+//! a second step follows from a freshly computed residual. If a squared pivot is below
+//! $10^{-10}$ of its diagonal entry, $x_P \not> 0$ or $w_Z >$ tol, the full iteration runs from $x_0$.
+//! The answer is the same as the iteration's (it would stop after the same single
+//! passive-set solve), to rounding.
+//!
 //! **Tolerance.** The dual is compared column by column, $w_j \le \text{tol}\,\lVert a_j
 //! \rVert_2$, with by default
 //!
@@ -307,6 +324,20 @@ fn solve_fixed<const M: usize, const N: usize>(
         wtol[j] = tol * norm;
     }
 
+    if let Some(x0) = x0
+        && max_iter >= 1
+        && let Some((x, r, dual)) = warm_unchanged(a, b, &g, &wtol, x0, M.min(N))
+    {
+        return Ok(NnlsSolution {
+            x,
+            rnorm: norm2(&r),
+            dual,
+            iterations: 1,
+            status: NnlsStatus::Converged,
+            tol,
+        });
+    }
+
     let mut x = [0.0; N];
     let mut f = GramFactor {
         l: [[0.0; N]; N],
@@ -318,8 +349,18 @@ fn solve_fixed<const M: usize, const N: usize>(
         match gram_lawson_hanson(&g, &atb, &wtol, x0, M.min(N), max_iter, &mut x, &mut f) {
             Some((iterations, status)) => {
                 let (mut r, mut dual) = residual_and_dual(a, b, &x);
-                if status == NnlsStatus::Converged {
-                    refine(a, &g, &f, &mut x, &mut r, &mut dual);
+                if status == NnlsStatus::Converged && f.k > 0 {
+                    let mut passive = [false; N];
+                    for c in 0..f.k {
+                        passive[f.p[c]] = true;
+                    }
+                    let mut y = f.forward(&dual);
+                    f.backward(&mut y);
+                    let mut d = [0.0; N];
+                    for c in 0..f.k {
+                        d[f.p[c]] = y[c];
+                    }
+                    refine(a, &g, &passive, &d, &mut x, &mut r, &mut dual);
                 }
                 (iterations, status, r, dual)
             }
@@ -619,34 +660,196 @@ fn gram_lawson_hanson<const N: usize>(
 /// and `dual` are $b - A x$ and $A^T r$; they are updated with the step $d$ as
 /// $r - A_P d$ and $w - G_{:P} d$ (the error of the latter, $O(\varepsilon\lVert G\rVert
 /// \lVert d\rVert)$, is negligible since $d$ itself is a rounding-size correction).
+/// `d` is the step $G_{PP}^{-1} w_P$ indexed by variable, exactly zero off $P$.
 #[inline(always)]
 fn refine<const M: usize, const N: usize>(
     a: &[[f64; N]; M],
     g: &[[f64; N]; N],
-    f: &GramFactor<N>,
+    passive: &[bool; N],
+    d: &[f64; N],
     x: &mut [f64; N],
     r: &mut [f64; M],
     dual: &mut [f64; N],
 ) {
-    if f.k == 0 {
+    let mut keep = true;
+    for j in 0..N {
+        keep &= !passive[j] || x[j] + d[j] > 0.0;
+    }
+    if !keep {
         return;
     }
-    let mut d = f.forward(dual);
-    f.backward(&mut d);
-    for c in 0..f.k {
-        if !(x[f.p[c]] + d[c] > 0.0) {
-            return;
+    // d is zero off P, so the full loops (fixed trip counts, no branches) change only the
+    // passive entries.
+    for j in 0..N {
+        x[j] += d[j];
+    }
+    for (ri, row) in r.iter_mut().zip(a) {
+        for j in 0..N {
+            *ri -= row[j] * d[j];
         }
     }
-    for c in 0..f.k {
-        let j = f.p[c];
-        x[j] += d[c];
-        for (ri, row) in r.iter_mut().zip(a) {
-            *ri -= row[j] * d[c];
-        }
+    for j in 0..N {
         for (wi, gj) in dual.iter_mut().zip(&g[j]) {
-            *wi -= gj * d[c];
+            *wi -= gj * d[j];
         }
+    }
+}
+
+/// The warm start's common case, that the passive set $P = \{i : x_{0,i} > 0\}$ is still
+/// optimal, solved in one pass without branches on $P$ (module docs, "Warm fast path").
+/// $G_{PP}$ is factored as $L D L^T$ inside the full $N \times N$ matrix whose rows and
+/// columns outside $P$ are replaced by those of the identity, and
+/// $x = x_0 + G_{PP}^{-1} A_P^T (b - A x_0)$, plus a second step when
+/// $\kappa \lVert x - x_0\rVert > \lVert x\rVert$. If every pivot passes
+/// [`GRAM_PIVOT_MIN`], $x_P > 0$ and $w_Z \le$ `wtol`$_Z$, then $x$ satisfies the KKT
+/// conditions (the stopping test of [`gram_lawson_hanson`], which would reach the same
+/// point in the same single iteration). Otherwise `None`: the caller runs the full
+/// iteration from $x_0$. Returns $x$, $r = b - A x$ and $w = A^T r$.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn warm_unchanged<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    b: &[f64; M],
+    g: &[[f64; N]; N],
+    wtol: &[f64; N],
+    x0: &[f64; N],
+    max_rank: usize,
+) -> Option<([f64; N], [f64; M], [f64; N])> {
+    let mut passive = [false; N];
+    let mut mask = [0.0; N];
+    let mut count = 0;
+    for j in 0..N {
+        passive[j] = x0[j] > 0.0;
+        mask[j] = f64::from(u8::from(passive[j]));
+        count += usize::from(passive[j]);
+    }
+    if count == 0 || count > max_rank {
+        return None;
+    }
+    // L (unit lower, strictly lower part stored), ld[i][q] = l[i][q] d[q], dinv = 1/d.
+    let mut l = [[0.0; N]; N];
+    let mut ld = [[0.0; N]; N];
+    let mut piv = [0.0; N];
+    let mut ok = true;
+    for i in 0..N {
+        for c in 0..i {
+            let mut s = mask[i] * mask[c] * g[i][c];
+            for q in 0..c {
+                s -= ld[i][q] * l[c][q];
+            }
+            ld[i][c] = s;
+            // A division by the pivot rather than a product with its reciprocal: the
+            // reciprocal is then off the serial chain pivot -> l -> next pivot.
+            l[i][c] = s / piv[c];
+        }
+        let mut d = mask[i] * g[i][i] + (1.0 - mask[i]);
+        for q in 0..i {
+            d -= ld[i][q] * l[i][q];
+        }
+        ok &= !passive[i] || d > GRAM_PIVOT_MIN * g[i][i];
+        piv[i] = d;
+    }
+    let dinv: [f64; N] = std::array::from_fn(|i| 1.0 / piv[i]);
+    if !ok {
+        return None;
+    }
+    let fac = MaskedLdl { mask, l, dinv };
+    // The solution as one refinement step from the warm start (x0 on P, zero elsewhere).
+    let mut x = [0.0; N];
+    for j in 0..N {
+        x[j] = mask[j] * x0[j];
+    }
+    let (mut r, dual0) = residual_and_dual(a, b, &x);
+    let d = fac.solve(&dual0);
+    let mut dd = 0.0;
+    let mut xx = 0.0;
+    let mut kappa2 = 0.0f64;
+    for j in 0..N {
+        x[j] += d[j];
+        dd += d[j] * d[j];
+        xx += x[j] * x[j];
+        // G_jj / d_j: the squared condition estimate of the passive columns.
+        kappa2 = kappa2.max(mask[j] * g[j][j] * dinv[j]);
+    }
+    sub_columns(a, &d, &mut r);
+    let mut dual = transpose_times(a, &r);
+    let mut kkt = true;
+    for j in 0..N {
+        kkt &= if passive[j] {
+            x[j] > 0.0
+        } else {
+            !(dual[j] > wtol[j])
+        };
+    }
+    if !kkt {
+        return None;
+    }
+    // The step's own error is of order kappa^2 eps |d|, below the kappa eps |x| of a QR
+    // solution when kappa |d| <= |x|; otherwise one more step, from a residual computed
+    // afresh (the updated one carries the rounding eps |A| |x0| of the first).
+    if kappa2 * dd > xx {
+        (r, dual) = residual_and_dual(a, b, &x);
+        let d = fac.solve(&dual);
+        refine(a, g, &passive, &d, &mut x, &mut r, &mut dual);
+    }
+    Some((x, r, dual))
+}
+
+/// $r \leftarrow r - A d$.
+#[inline(always)]
+fn sub_columns<const M: usize, const N: usize>(a: &[[f64; N]; M], d: &[f64; N], r: &mut [f64; M]) {
+    for j in 0..N {
+        for i in 0..M {
+            r[i] -= a[i][j] * d[j];
+        }
+    }
+}
+
+/// $A^T r$.
+#[inline(always)]
+fn transpose_times<const M: usize, const N: usize>(a: &[[f64; N]; M], r: &[f64; M]) -> [f64; N] {
+    let mut w = [0.0; N];
+    for i in 0..M {
+        for j in 0..N {
+            w[j] += a[i][j] * r[i];
+        }
+    }
+    w
+}
+
+/// The masked $L D L^T$ factor of [`warm_unchanged`].
+struct MaskedLdl<const N: usize> {
+    /// 1 on the passive set, 0 elsewhere.
+    mask: [f64; N],
+    /// Unit lower triangle (strictly lower part), natural order.
+    l: [[f64; N]; N],
+    /// $1 / d_i$.
+    dinv: [f64; N],
+}
+
+impl<const N: usize> MaskedLdl<N> {
+    /// $G_{PP}^{-1} v_P$, zero off $P$.
+    #[inline(always)]
+    fn solve(&self, v: &[f64; N]) -> [f64; N] {
+        let mut y = [0.0; N];
+        for i in 0..N {
+            let mut s = self.mask[i] * v[i];
+            for c in 0..i {
+                s -= self.l[i][c] * y[c];
+            }
+            y[i] = s;
+        }
+        for i in 0..N {
+            y[i] *= self.dinv[i];
+        }
+        for i in (0..N).rev() {
+            let mut s = y[i];
+            for c in i + 1..N {
+                s -= self.l[c][i] * y[c];
+            }
+            y[i] = s;
+        }
+        y
     }
 }
 
@@ -1252,6 +1455,36 @@ mod tests {
         let g = nnls(&row_major(&a), 10, 5, &b, &OPTS).unwrap();
         assert!(max_error(&f.x, &xt) < 5e-11, "{:?}", f.x);
         assert!(max_error(&g.x, &xt) < 5e-11, "{:?}", g.x);
+    }
+
+    /// The warm fast path (passive set unchanged) on the kappa = 8.7e3 problem above: its
+    /// one step from x0 has an error of order kappa^2 eps |x - x0|, so a warm start close
+    /// to the solution needs no second step and a distant one takes it; either way the
+    /// result has QR accuracy (the bound of the test above), in one iteration.
+    #[test]
+    fn warm_fast_path_has_qr_accuracy_near_and_far() {
+        let (a, b, xt) = nearly_parallel([1e-1, 1e-2, 1e-3, 3e-4]);
+        let near: [f64; 5] = std::array::from_fn(|j| xt[j] * (1.0 + 1e-6 * j as f64));
+        let far = [1.0; 5];
+        let huge = [1e4, 1e-3, 1e4, 1e-3, 1e4];
+        for x0 in [xt, near, far, huge] {
+            let s = nnls_fixed_warm(&a, &b, &x0, &OPTS).unwrap();
+            assert_eq!((s.status, s.iterations), (NnlsStatus::Converged, 1));
+            assert!(max_error(&s.x, &xt) < 5e-11, "x0 {x0:?}: {:?}", s.x);
+            // The reported residual and dual are those of the returned x.
+            let r: [f64; 10] =
+                std::array::from_fn(|i| b[i] - (0..5).map(|j| a[i][j] * s.x[j]).sum::<f64>());
+            assert!(
+                (s.rnorm - norm2(&r)).abs() < 1e-12,
+                "{} {}",
+                s.rnorm,
+                norm2(&r)
+            );
+            for j in 0..5 {
+                let w: f64 = (0..10).map(|i| a[i][j] * r[i]).sum();
+                assert!((s.dual[j] - w).abs() < 1e-12, "{j}: {} {w}", s.dual[j]);
+            }
+        }
     }
 
     /// kappa(A) = 8.6e5: the last column's squared Cholesky pivot (~1e-11 of its diagonal)
