@@ -483,6 +483,7 @@ mod tests {
             prop_assert!((m - e.m).amax() < 1e-12 * (1.0 + e.m.amax()));
             prop_assert_eq!(t.rear_axle, b.point(Point::RearAxle, &q, &qd));
             prop_assert_eq!(t.front_axle, b.point(Point::FrontAxle, &q, &qd));
+            prop_assert_eq!(b.axles(&q, &qd), [t.rear_axle, t.front_axle]);
             prop_assert!((v - e.m_v).amax() < 1e-12 * (1.0 + e.m_v.amax()));
             prop_assert!((aw - e.a_w).amax() < 1e-12 * (1.0 + e.a_w.amax()));
             let r = RiderForces { peg: [fr[0], fr[1]], bar: [fr[2], fr[3]] };

@@ -301,6 +301,23 @@ impl Bike {
         k
     }
 
+    /// [`Point::RearAxle`] and [`Point::FrontAxle`] together (one $\sin/\cos$ of $\mu$ and
+    /// of the swingarm angle for both; the same values as two [`Bike::point`] calls).
+    pub fn axles(&self, q: &Q, qd: &Q) -> [PointKinematics; 2] {
+        let (s, c) = q[MU].sin_cos();
+        let (sb, cb) = (self.c.swingarm_angle0 - q[AR]).sin_cos();
+        [
+            self.kin_local_sc(
+                s,
+                c,
+                &self.swingarm_local_sc(self.c.swingarm_length, sb, cb),
+                q,
+                qd,
+            ),
+            self.kin_local_sc(s, c, &self.front_axle_local(q[ZF]), q, qd),
+        ]
+    }
+
     /// Kinematics of `body`: centre of mass, angle, angular Jacobian.
     pub fn body(&self, body: Body, q: &Q, qd: &Q) -> BodyKinematics {
         let mu = q[MU];

@@ -249,6 +249,12 @@ impl Bike {
         &self.c
     }
 
+    /// $(\sin\epsilon, \cos\epsilon)$ of the caster angle: the fork axis (axle towards the
+    /// steering head) in the chassis frame.
+    pub fn caster_sin_cos(&self) -> (f64, f64) {
+        (self.fork_axis[0], self.fork_axis[1])
+    }
+
     /// Total mass of the four bodies (rider excluded) \[kg\].
     pub fn mass(&self) -> f64 {
         self.c.rear_wheel_mass

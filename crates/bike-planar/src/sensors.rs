@@ -399,6 +399,17 @@ impl Sensors {
         }
     }
 
+    /// The shock strut in the chassis frame at swingarm angle `alpha_r` \[rad\]: the vector
+    /// from the upper to the lower mount \[m\] and its derivative in $\alpha_r$ \[m/rad\].
+    /// Its velocity relative to the upper mount, in the chassis frame, is
+    /// $d'\dot\alpha_r + \dot\mu\,(d_z, -d_x)$; lengths and angles of the strut need no
+    /// trigonometry of $\mu$.
+    pub fn strut_local(&self, alpha_r: f64) -> ([f64; 2], [f64; 2]) {
+        let lo = self.shock_lower_local(alpha_r);
+        let up = self.layout.shock_upper;
+        ([lo.p[0] - up[0], lo.p[1] - up[1]], lo.dar)
+    }
+
     /// Shock length between the mounts at swingarm angle `alpha_r` \[rad\] \[m\].
     pub fn shock_length(&self, alpha_r: f64) -> f64 {
         let lo = self.shock_lower_local(alpha_r).p;

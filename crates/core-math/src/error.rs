@@ -47,7 +47,13 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Returns an error naming the first non-finite entry of `values`.
+#[inline]
 pub fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
+    // A branch-free scan (it vectorises, and is inlined for the short arrays of the hot
+    // paths); the position is looked up only when it fails.
+    if values.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(Error::NonFinite {
             what,

@@ -308,7 +308,10 @@ impl SensorData {
                 s.unit()
             ))
         })?;
-        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        // a branch-free scan first (it vectorises); the position only when it fails
+        if !x.iter().fold(true, |ok, v| ok & v.is_finite())
+            && let Some(i) = x.iter().position(|v| !v.is_finite())
+        {
             return Err(Error::Input(format!(
                 "sensor {}: sample {i} is {} (repair gaps first or fix the log)",
                 s.name(),
@@ -489,16 +492,14 @@ impl Geometry {
 
     /// $\dot x_s$ from the seat point's horizontal speed: $v_3 = \dot x_s + \dot\mu\, o_z$.
     #[inline]
-    fn forward_speed(&self, v3: f64, mu: f64, mud: f64) -> f64 {
-        let (s, c) = mu.sin_cos();
+    fn forward_speed(&self, v3: f64, (s, c): (f64, f64), mud: f64) -> f64 {
         let oz = -self.seat[0] * s + self.seat[1] * c;
         v3 - mud * oz
     }
 
     /// Redundant set: $\ddot z_s$ from the seat accelerometer.
     #[inline]
-    fn zdd_seat(&self, a1: f64, g: f64, mu: f64, mud: f64, mudd: f64, xdd: f64) -> f64 {
-        let (s, c) = mu.sin_cos();
+    fn zdd_seat(&self, a1: f64, g: f64, (s, c): (f64, f64), mud: f64, mudd: f64, xdd: f64) -> f64 {
         let p = self.seat;
         let acz3 = a1 + g * c + p[0] * mudd + p[1] * mud * mud;
         (acz3 - xdd * s) / c
@@ -510,25 +511,32 @@ impl Geometry {
         a7 - a8 - mud * mud * (self.fork_len - zf)
     }
 
-    /// Redundant set: $\ddot l_9 = a_{10} - a_{11} - v_\perp^2 / L$ (rotating strut).
+    /// Redundant set: $\ddot l_9 = a_{10} - a_{11} - v_\perp^2 / L$ (rotating strut), at
+    /// swingarm angle `ar` with rates `ard` and `mud`. The strut's length and velocity are
+    /// invariant under the chassis rotation, so they are taken in the chassis frame
+    /// ([`Sensors::strut_local`]) without the trigonometry of $\mu$.
     #[inline]
-    fn sdd_pair(&self, a10: f64, a11: f64, q: &Q, qd: &Q) -> f64 {
-        let z = Q::zeros();
-        let up = self.sensors.chassis_point(self.up, q, qd, &z);
-        let lo = self.sensors.shock_lower_point(q, qd, &z);
-        let d = lo.position - up.position;
-        let v = lo.velocity - up.velocity;
-        let l = d.norm();
-        let along = v.dot(&d) / l;
-        a10 - a11 - (v.norm_squared() - along * along) / l
+    fn sdd_pair(&self, a10: f64, a11: f64, ar: f64, ard: f64, mud: f64) -> f64 {
+        let (d, dd) = self.sensors.strut_local(ar);
+        let v = [dd[0] * ard + mud * d[1], dd[1] * ard - mud * d[0]];
+        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        let along = (v[0] * d[0] + v[1] * d[1]) / l;
+        a10 - a11 - (v[0] * v[0] + v[1] * v[1] - along * along) / l
     }
 
     /// Minimal set: $\ddot z_s$ and $\ddot\mu$ from the chassis accelerometers $a_7$ (fork
     /// axis at the steering head) and $a_{10}$ (shock axis at the upper mount), exact for a
     /// rigid chassis given $\ddot x_s$ and $\dot\mu$.
     #[inline]
-    fn chassis_pair(&self, a7: f64, a10: f64, g: f64, mu: f64, mud: f64, xdd: f64) -> (f64, f64) {
-        let (s, c) = mu.sin_cos();
+    fn chassis_pair(
+        &self,
+        a7: f64,
+        a10: f64,
+        g: f64,
+        (s, c): (f64, f64),
+        mud: f64,
+        xdd: f64,
+    ) -> (f64, f64) {
         let row = |p: [f64; 2], e: [f64; 2], reading: f64| {
             let kin = reading + g * (-s * e[0] + c * e[1]);
             let rhs = kin - xdd * (e[0] * c + e[1] * s) + mud * mud * (p[0] * e[0] + p[1] * e[1]);
@@ -544,8 +552,7 @@ impl Geometry {
 
     /// $g\,\hat z\cdot e_s$ in ground axes at pitch $\mu$ (static shock axis).
     #[inline]
-    fn gravity_along_shock(&self, g: f64, mu: f64) -> f64 {
-        let (s, c) = mu.sin_cos();
+    fn gravity_along_shock(&self, g: f64, (s, c): (f64, f64)) -> f64 {
         g * (-s * self.es0[0] + c * self.es0[1])
     }
 }
@@ -783,56 +790,80 @@ impl Preprocessor {
             None => lp(Sensor::V3)?,
         };
         let mu = lp(Sensor::Gamma2)?;
+        // sin and cos of the pitch, once per sample for every geometric relation below
+        let sc: Vec<(f64, f64)> = mu.iter().map(|m| m.sin_cos()).collect();
         let fwd = mc && self.cfg.zero_mean_forward_acceleration;
-        let (mut xdd, mut zdd, mut mudd, mud, zf, zfd, zfdd, s, sd, sdd, spin);
+        let (mut xdd, mut zdd, mut mudd, mud, zf, zfd, zfdd, sd, sdd, spin, alpha);
         match self.cfg.set {
             SensorSet::Redundant => {
-                let a4 = lp(Sensor::A4)?;
-                let a5 = lp(Sensor::A5)?;
-                let mut m0: Vec<f64> = (0..n).map(|i| geo.mudd_pair(a4[i], a5[i], 0.0)).collect();
-                let mud0 = integ(&mut m0)?;
-                mudd = (0..n)
-                    .map(|i| geo.mudd_pair(a4[i], a5[i], mud0[i]))
-                    .collect::<Vec<_>>();
-                mud = integ(&mut mudd)?;
-                let xd: Vec<f64> = (0..n)
-                    .map(|i| geo.forward_speed(v3[i], mu[i], mud[i]))
-                    .collect();
-                xdd = dt_of(&xd)?;
+                // Each stage in its own block, so that its temporaries (0.7 MB per channel
+                // of a 55 s lap) are freed before the next stage allocates: the process
+                // then touches less fresh memory (page faults were a third of the time).
+                (mudd, mud) = {
+                    let a4 = lp(Sensor::A4)?;
+                    let a5 = lp(Sensor::A5)?;
+                    let mut m0: Vec<f64> =
+                        (0..n).map(|i| geo.mudd_pair(a4[i], a5[i], 0.0)).collect();
+                    let mud0 = integ(&mut m0)?;
+                    drop(m0);
+                    let mut mudd = (0..n)
+                        .map(|i| geo.mudd_pair(a4[i], a5[i], mud0[i]))
+                        .collect::<Vec<_>>();
+                    drop((a4, a5, mud0));
+                    let mud = integ(&mut mudd)?;
+                    (mudd, mud)
+                };
+                xdd = {
+                    let xd: Vec<f64> = (0..n)
+                        .map(|i| geo.forward_speed(v3[i], sc[i], mud[i]))
+                        .collect();
+                    dt_of(&xd)?
+                };
                 if fwd {
                     zero_mean(&mut xdd);
                 }
-                let a1 = lp(Sensor::A1)?;
-                zdd = (0..n)
-                    .map(|i| geo.zdd_seat(a1[i], g, mu[i], mud[i], mudd[i], xdd[i]))
-                    .collect::<Vec<_>>();
+                zdd = {
+                    let a1 = lp(Sensor::A1)?;
+                    (0..n)
+                        .map(|i| geo.zdd_seat(a1[i], g, sc[i], mud[i], mudd[i], xdd[i]))
+                        .collect::<Vec<_>>()
+                };
                 zf = lp(Sensor::L6)?;
                 let mut v = dt_of(&zf)?;
                 if mc {
                     zero_mean(&mut v);
                 }
                 zfd = v;
-                let a7 = lp(Sensor::A7)?;
-                let a8 = lp(Sensor::A8)?;
-                let mut a = (0..n)
-                    .map(|i| geo.zfdd_pair(a7[i], a8[i], mud[i], zf[i]))
-                    .collect::<Vec<_>>();
+                let mut a = {
+                    let a7 = lp(Sensor::A7)?;
+                    let a8 = lp(Sensor::A8)?;
+                    (0..n)
+                        .map(|i| geo.zfdd_pair(a7[i], a8[i], mud[i], zf[i]))
+                        .collect::<Vec<_>>()
+                };
                 if mc {
                     zero_mean(&mut a);
                 }
                 zfdd = a;
-                s = lp(Sensor::L9)?;
-                sd = dt_of(&s)?;
-                let a10 = lp(Sensor::A10)?;
-                let a11 = lp(Sensor::A11)?;
-                sdd = (0..n)
-                    .map(|i| {
-                        let [ar, dar, _] = self.alpha_of_s.eval_derivatives::<3>(s[i]);
-                        let q = Q::new(0.0, 0.0, mu[i], zf[i], ar);
-                        let qd = Q::new(0.0, 0.0, mud[i], zfd[i], dar * sd[i]);
-                        geo.sdd_pair(a10[i], a11[i], &q, &qd)
-                    })
-                    .collect::<Vec<_>>();
+                (alpha, sd) = {
+                    let s = lp(Sensor::L9)?;
+                    let sd = dt_of(&s)?;
+                    let alpha = s
+                        .iter()
+                        .map(|&x| self.alpha_of_s.eval_derivatives::<3>(x))
+                        .collect::<Vec<_>>();
+                    (alpha, sd)
+                };
+                sdd = {
+                    let a10 = lp(Sensor::A10)?;
+                    let a11 = lp(Sensor::A11)?;
+                    (0..n)
+                        .map(|i| {
+                            let [ar, dar, _] = alpha[i];
+                            geo.sdd_pair(a10[i], a11[i], ar, dar * sd[i], mud[i])
+                        })
+                        .collect::<Vec<_>>()
+                };
                 spin = (dt_of(&lp(Sensor::W13)?)?, dt_of(&lp(Sensor::W12)?)?);
             }
             SensorSet::Minimal => {
@@ -841,11 +872,11 @@ impl Preprocessor {
                 let xdd0 = dt_of(&v3)?;
                 // pass 1: pitch rate without the centripetal and speed corrections
                 let mut m0: Vec<f64> = (0..n)
-                    .map(|i| geo.chassis_pair(a7[i], a10[i], g, mu[i], 0.0, xdd0[i]).1)
+                    .map(|i| geo.chassis_pair(a7[i], a10[i], g, sc[i], 0.0, xdd0[i]).1)
                     .collect();
                 let mud0 = integ(&mut m0)?;
                 let xd: Vec<f64> = (0..n)
-                    .map(|i| geo.forward_speed(v3[i], mu[i], mud0[i]))
+                    .map(|i| geo.forward_speed(v3[i], sc[i], mud0[i]))
                     .collect();
                 xdd = dt_of(&xd)?;
                 if fwd {
@@ -854,7 +885,7 @@ impl Preprocessor {
                 let mut zz = Vec::with_capacity(n);
                 let mut mm = Vec::with_capacity(n);
                 for i in 0..n {
-                    let (z, m) = geo.chassis_pair(a7[i], a10[i], g, mu[i], mud0[i], xdd[i]);
+                    let (z, m) = geo.chassis_pair(a7[i], a10[i], g, sc[i], mud0[i], xdd[i]);
                     zz.push(z);
                     mm.push(m);
                 }
@@ -871,7 +902,7 @@ impl Preprocessor {
                 zfdd = a;
                 shift_mean(&mut z, self.cfg.static_compression[0]);
                 let mut b: Vec<f64> = (0..n)
-                    .map(|i| -(a11[i] + geo.gravity_along_shock(g, mu[i])))
+                    .map(|i| -(a11[i] + geo.gravity_along_shock(g, sc[i])))
                     .collect();
                 let sv = integ(&mut b)?;
                 let mut sx = self.integrator.filter(&sv)?;
@@ -886,7 +917,10 @@ impl Preprocessor {
                 }
                 zfd = v;
                 zf = z;
-                s = sx;
+                alpha = sx
+                    .iter()
+                    .map(|&x| self.alpha_of_s.eval_derivatives::<3>(x))
+                    .collect::<Vec<_>>();
                 sd = sv;
                 sdd = b;
                 spin = (
@@ -908,8 +942,8 @@ impl Preprocessor {
         let mut x = 0.0;
         let mut motion = Vec::with_capacity(n);
         for i in 0..n {
-            let [ar, dar, ddar] = self.alpha_of_s.eval_derivatives::<3>(s[i]);
-            let v = self.geo.forward_speed(v3[i], mu[i], mud[i]);
+            let [ar, dar, ddar] = alpha[i];
+            let v = self.geo.forward_speed(v3[i], sc[i], mud[i]);
             motion.push(Motion {
                 q: Q::new(x, 0.0, mu[i], zf[i], ar),
                 qd: Q::new(v, zd[i], mud[i], zfd[i], dar * sd[i]),
@@ -1195,7 +1229,7 @@ impl Streamer {
                     f[Sensor::A7 as usize],
                     f[Sensor::A10 as usize],
                     g,
-                    mu_a,
+                    mu_a.sin_cos(),
                     0.0,
                     0.0,
                 )
@@ -1204,7 +1238,7 @@ impl Streamer {
         };
         let c0 = centre(0, mudd_a, mc);
         let mud_a = centre(1, self.int[0].process(c0)?, mc);
-        let xd_a = geo.forward_speed(f[Sensor::V3 as usize], mu_a, mud_a);
+        let xd_a = geo.forward_speed(f[Sensor::V3 as usize], mu_a.sin_cos(), mud_a);
         // stage B (delay D_l + D_d)
         let xdd = centre(2, self.d[0].process(xd_a)?, fwd);
         let mut y = [0.0; 13];
@@ -1213,6 +1247,7 @@ impl Streamer {
         }
         let mud_prev = self.delay[13].push(mud_a);
         let mu = y[Sensor::Gamma2 as usize];
+        let sc_mu = mu.sin_cos();
         let (zdd, mudd, zf, zfd, zfdd, s, sd, sdd, spin);
         match set {
             SensorSet::Redundant => {
@@ -1222,7 +1257,7 @@ impl Streamer {
                     mc,
                 );
                 let a1 = y[Sensor::A1 as usize];
-                zdd = centre(4, geo.zdd_seat(a1, g, mu, mud_prev, mudd, xdd), mc);
+                zdd = centre(4, geo.zdd_seat(a1, g, sc_mu, mud_prev, mudd, xdd), mc);
                 zf = y[Sensor::L6 as usize];
                 zfd = centre(5, self.d[1].process(f[Sensor::L6 as usize])?, mc);
                 zfdd = centre(
@@ -1233,9 +1268,13 @@ impl Streamer {
                 s = y[Sensor::L9 as usize];
                 sd = self.d[2].process(f[Sensor::L9 as usize])?;
                 let [ar, dar, _] = self.pre.alpha_of_s.eval_derivatives::<3>(s);
-                let q = Q::new(0.0, 0.0, mu, zf, ar);
-                let qd = Q::new(0.0, 0.0, mud_prev, zfd, dar * sd);
-                sdd = geo.sdd_pair(y[Sensor::A10 as usize], y[Sensor::A11 as usize], &q, &qd);
+                sdd = geo.sdd_pair(
+                    y[Sensor::A10 as usize],
+                    y[Sensor::A11 as usize],
+                    ar,
+                    dar * sd,
+                    mud_prev,
+                );
                 spin = [
                     centre(7, self.d[4].process(f[Sensor::W13 as usize])?, fwd),
                     centre(8, self.d[3].process(f[Sensor::W12 as usize])?, fwd),
@@ -1246,7 +1285,7 @@ impl Streamer {
                     y[Sensor::A7 as usize],
                     y[Sensor::A10 as usize],
                     g,
-                    mu,
+                    sc_mu,
                     mud_prev,
                     xdd,
                 );
@@ -1259,7 +1298,7 @@ impl Streamer {
                 );
                 sdd = centre(
                     9,
-                    -(y[Sensor::A11 as usize] + geo.gravity_along_shock(g, mu)),
+                    -(y[Sensor::A11 as usize] + geo.gravity_along_shock(g, sc_mu)),
                     mc,
                 );
                 let v = self.int[3].process(zfdd)?;
@@ -1282,7 +1321,7 @@ impl Streamer {
         let zd = centre(13, self.int[2].process(zdd)?, mc);
         let mud = centre(14, self.int[1].process(mudd)?, mc);
         let [ar, dar, ddar] = self.pre.alpha_of_s.eval_derivatives::<3>(s);
-        let v = geo.forward_speed(y[Sensor::V3 as usize], mu, mud);
+        let v = geo.forward_speed(y[Sensor::V3 as usize], sc_mu, mud);
         let m = Motion {
             q: Q::new(self.x, 0.0, mu, zf, ar),
             qd: Q::new(v, zd, mud, zfd, dar * sd),
@@ -1298,6 +1337,47 @@ impl Streamer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The strut term of $\ddot l_9$ taken in the chassis frame equals the one from the
+    /// mounts' ground-frame positions and velocities (`Sensors::chassis_point`,
+    /// `shock_lower_point`) at any pitch: the strut's length and velocity are invariant
+    /// under the chassis rotation. Bound: 1e-12 of the term's scale (rounding).
+    #[test]
+    fn strut_term_is_invariant_under_the_chassis_rotation() {
+        let bike = bike_planar::params::BikeConfig::default().check().unwrap();
+        let pre = Preprocessor::new(&PreprocessConfig::default(), &bike).unwrap();
+        let geo = &pre.geo;
+        let z = Q::zeros();
+        for k in 0..50 {
+            let t = k as f64 * 0.37;
+            let q = Q::new(
+                0.3 * t,
+                0.1 * t.sin(),
+                0.4 * (1.3 * t).sin(),
+                0.1,
+                0.2 * t.cos(),
+            );
+            let qd = Q::new(
+                10.0,
+                0.5 * t.cos(),
+                2.0 * (0.7 * t).cos(),
+                1.5,
+                -3.0 * t.sin(),
+            );
+            let up = geo.sensors.chassis_point(geo.up, &q, &qd, &z);
+            let lo = geo.sensors.shock_lower_point(&q, &qd, &z);
+            let d = lo.position - up.position;
+            let v = lo.velocity - up.velocity;
+            let l = d.norm();
+            let along = v.dot(&d) / l;
+            let want = 1.0 - 2.0 - (v.norm_squared() - along * along) / l;
+            let got = geo.sdd_pair(1.0, 2.0, q[4], qd[4], qd[2]);
+            assert!(
+                (got - want).abs() < 1e-12 * (1.0 + want.abs()),
+                "{k}: {got} {want}"
+            );
+        }
+    }
 
     /// Gaps up to the bound are interpolated linearly (a straight line is restored
     /// exactly) and reported; a longer gap, one at an end, and a missing or wrong-length

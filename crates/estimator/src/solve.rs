@@ -497,12 +497,11 @@ fn exact_qp(at: &SMatrix<f64, 5, 5>, b1: &Q, bd: &[f64; 5], act: &[f64; 5]) -> (
 pub fn simple_methods(bike: &Bike, s: &Sample, rider_mass: f64) -> [f64; 5] {
     let c = bike.config();
     let g = c.gravity;
-    let acc = |pt: Point| {
-        let k = bike.point(pt, &s.q, &s.qd);
-        (k.jacobian * s.qdd + k.bias)[1]
-    };
-    let nf = s.suspension[0] * c.caster.cos() + c.front_wheel_mass * (g - acc(Point::FrontAxle));
-    let nr = s.suspension[1] / c.swingarm_length + c.rear_wheel_mass * (g - acc(Point::RearAxle));
+    let [rear, front] = bike.axles(&s.q, &s.qd);
+    let acc = |k: &bike_planar::kinematics::PointKinematics| (k.jacobian * s.qdd + k.bias)[1];
+    let cos_caster = bike.caster_sin_cos().1;
+    let nf = s.suspension[0] * cos_caster + c.front_wheel_mass * (g - acc(&front));
+    let nr = s.suspension[1] / c.swingarm_length + c.rear_wheel_mass * (g - acc(&rear));
     let m = bike.mass() + rider_mass;
     let a = s.qdd[0];
     if a < 0.0 {
