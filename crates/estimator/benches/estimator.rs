@@ -104,7 +104,9 @@ fn benches(c: &mut Criterion) {
             }
         })
     });
-    c.bench_function("streaming/1s_1600_samples", |b| {
+    // the default streaming filters (Butterworth 4th order at 20 Hz, central differences,
+    // latency 21.8 ms)
+    c.bench_function("streaming_butterworth/1s_1600_samples", |b| {
         let mut online =
             OnlineEstimator::new(&pre, &bike, &susp, &Default::default(), &cfg).unwrap();
         b.iter(|| {
@@ -113,18 +115,18 @@ fn benches(c: &mut Criterion) {
             }
         })
     });
-    // the low-latency streaming filters (Butterworth 4th order at 20 Hz, central differences)
-    let pre_bw = Preprocessor::new(
+    // the batch's linear-phase FIRs run causally (latency 196 ms, output equal to the batch)
+    let pre_fir = Preprocessor::new(
         &PreprocessConfig {
-            streaming_filter: estimator::preprocess::StreamingFilter::Butterworth,
+            streaming_filter: estimator::preprocess::StreamingFilter::LinearPhase,
             ..PreprocessConfig::default()
         },
         &bike,
     )
     .unwrap();
-    c.bench_function("streaming_butterworth/1s_1600_samples", |b| {
+    c.bench_function("streaming_linear_phase/1s_1600_samples", |b| {
         let mut online =
-            OnlineEstimator::new(&pre_bw, &bike, &susp, &Default::default(), &cfg).unwrap();
+            OnlineEstimator::new(&pre_fir, &bike, &susp, &Default::default(), &cfg).unwrap();
         b.iter(|| {
             for r in &raw {
                 black_box(online.push(black_box(r)).unwrap());

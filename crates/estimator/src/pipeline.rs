@@ -138,7 +138,7 @@ pub fn estimate_lap(
         sample_rate_hz: kin.sample_rate_hz,
         estimates: Vec::with_capacity(n),
         simple: Vec::with_capacity(n),
-        rider: rider.clone(),
+        rider: Vec::new(),
         suspension: Vec::with_capacity(n),
     };
     let rider_mass = rider_model.mass();
@@ -159,6 +159,7 @@ pub fn estimate_lap(
         out.simple.push(simple_methods(bike, &s, rider_mass));
         out.suspension.push(fs);
     }
+    out.rider = rider;
     Ok(out)
 }
 

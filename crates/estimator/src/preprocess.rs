@@ -359,10 +359,10 @@ pub struct PreprocessConfig {
     pub linkage_degree: usize,
     /// Range of $\alpha_r$ over which the inverse linkage is fitted \[rad\].
     pub alpha_range: [f64; 2],
-    /// Filters of the streaming mode ([`Streamer`]): the batch's linear-phase FIRs run
-    /// causally (default; output equal to the batch, latency 0.196 s at the thesis' edges)
-    /// or a Butterworth lowpass with a central difference (lower latency and cost, output
-    /// not equal to the batch).
+    /// Filters of the streaming mode ([`Streamer`]): a Butterworth lowpass with a central
+    /// difference (default: latency 21.4 ms, the on-board use of thesis 3.4; output not
+    /// equal to the batch) or the batch's linear-phase FIRs run causally (output equal to
+    /// the batch shifted by 0.196 s at the thesis' edges, at a quarter of the speed).
     pub streaming_filter: StreamingFilter,
     /// Corner of the streaming Butterworth lowpass \[Hz\] (with `streaming_filter =
     /// "butterworth"`; -3 dB there).
@@ -378,14 +378,17 @@ pub enum StreamingFilter {
     /// The batch filters (Kaiser FIR lowpass and differentiator) run causally, with delay
     /// lines aligning every path to $D_l + D_d$ samples: the stream equals the batch
     /// output shifted by that latency.
-    #[default]
     LinearPhase,
     /// A Butterworth lowpass of order $N$ at $f_c$ (prewarped bilinear sections,
     /// $Q_k = 1/(2\cos((2k-1)\pi/(2N)))$) on every sensor and the central difference
     /// $\dot x_n \approx (x_n - x_{n-2}) f_s/2$ (delay one sample, gain
     /// $\sin(\omega T)/(\omega T)$: 0.999 at 20 Hz and 1600 Hz) for derivatives. Not
     /// linear-phase: the latency is the lowpass group delay at low frequency,
-    /// $\sum_k 1/(Q_k \omega_c)$, plus one sample (21.8 ms for $N = 4$ at 20 Hz).
+    /// $\sum_k 1/(Q_k \omega_c)$, plus one sample (21.4 ms for $N = 4$ at 20 Hz). The
+    /// default: a streaming estimate is for use while riding, where a fifth of a second of
+    /// delay is too long, and its 18 short recursive filters cost a fraction of the 5,500
+    /// multiply-adds per sample of the FIRs.
+    #[default]
     Butterworth,
 }
 
@@ -405,7 +408,7 @@ impl Default for PreprocessConfig {
             speed_lowpass_hz: None,
             linkage_degree: 4,
             alpha_range: [-0.05, 0.5],
-            streaming_filter: StreamingFilter::LinearPhase,
+            streaming_filter: StreamingFilter::Butterworth,
             streaming_cutoff_hz: 20.0,
             streaming_order: 4,
         }
@@ -1043,9 +1046,10 @@ struct Delay {
 }
 
 impl Delay {
-    fn new(n: usize) -> Self {
+    /// A line whose first `n` outputs are `v`.
+    fn filled(n: usize, v: f64) -> Self {
         Self {
-            buf: vec![0.0; n],
+            buf: vec![v; n],
             pos: 0,
         }
     }
@@ -1056,7 +1060,11 @@ impl Delay {
         }
         let y = self.buf[self.pos];
         self.buf[self.pos] = x;
-        self.pos = (self.pos + 1) % self.buf.len();
+        // a compare, not `%`: an integer division per push costs more than the rest
+        self.pos += 1;
+        if self.pos == self.buf.len() {
+            self.pos = 0;
+        }
         y
     }
 }
@@ -1144,7 +1152,11 @@ impl Streamer {
             pre: p.clone(),
             lp,
             d,
-            delay: (0..14).map(|_| Delay::new(dd)).collect(),
+            // the 13 channels, the stage-A pitch rate, and sin / cos of the pitch (the
+            // latter two start at those of the zero pitch the first line gives out)
+            delay: (0..16)
+                .map(|k| Delay::filled(dd, if k == 15 { 1.0 } else { 0.0 }))
+                .collect(),
             int: (0..7).map(|_| p.integrator.stream()).collect(),
             means: (0..16).map(|_| RunningMean::new(tau)).collect(),
             speed: p.speed_filter.as_ref().map(|f| f.stream()),
@@ -1220,6 +1232,7 @@ impl Streamer {
         };
         // stage A (delay D_l): pitch rate for the speed correction
         let mu_a = f[Sensor::Gamma2 as usize];
+        let sc_a = mu_a.sin_cos();
         let mudd_a = match set {
             SensorSet::Redundant => {
                 geo.mudd_pair(f[Sensor::A4 as usize], f[Sensor::A5 as usize], 0.0)
@@ -1229,7 +1242,7 @@ impl Streamer {
                     f[Sensor::A7 as usize],
                     f[Sensor::A10 as usize],
                     g,
-                    mu_a.sin_cos(),
+                    sc_a,
                     0.0,
                     0.0,
                 )
@@ -1238,7 +1251,7 @@ impl Streamer {
         };
         let c0 = centre(0, mudd_a, mc);
         let mud_a = centre(1, self.int[0].process(c0)?, mc);
-        let xd_a = geo.forward_speed(f[Sensor::V3 as usize], mu_a.sin_cos(), mud_a);
+        let xd_a = geo.forward_speed(f[Sensor::V3 as usize], sc_a, mud_a);
         // stage B (delay D_l + D_d)
         let xdd = centre(2, self.d[0].process(xd_a)?, fwd);
         let mut y = [0.0; 13];
@@ -1247,8 +1260,9 @@ impl Streamer {
         }
         let mud_prev = self.delay[13].push(mud_a);
         let mu = y[Sensor::Gamma2 as usize];
-        let sc_mu = mu.sin_cos();
-        let (zdd, mudd, zf, zfd, zfdd, s, sd, sdd, spin);
+        // sin / cos of the delayed pitch: the stage-A values, delayed with it
+        let sc_mu = (self.delay[14].push(sc_a.0), self.delay[15].push(sc_a.1));
+        let (zdd, mudd, zf, zfd, zfdd, sd, sdd, spin, alpha3);
         match set {
             SensorSet::Redundant => {
                 mudd = centre(
@@ -1265,9 +1279,10 @@ impl Streamer {
                     geo.zfdd_pair(y[Sensor::A7 as usize], y[Sensor::A8 as usize], mud_prev, zf),
                     mc,
                 );
-                s = y[Sensor::L9 as usize];
+                let s = y[Sensor::L9 as usize];
                 sd = self.d[2].process(f[Sensor::L9 as usize])?;
-                let [ar, dar, _] = self.pre.alpha_of_s.eval_derivatives::<3>(s);
+                alpha3 = self.pre.alpha_of_s.eval_derivatives::<3>(s);
+                let [ar, dar, _] = alpha3;
                 sdd = geo.sdd_pair(
                     y[Sensor::A10 as usize],
                     y[Sensor::A11 as usize],
@@ -1314,13 +1329,13 @@ impl Streamer {
                     sc = sc.max(0.0);
                 }
                 zf = zc;
-                s = sc;
+                alpha3 = self.pre.alpha_of_s.eval_derivatives::<3>(sc);
                 spin = [xdd / self.pre.radius[0], xdd / self.pre.radius[1]];
             }
         }
         let zd = centre(13, self.int[2].process(zdd)?, mc);
         let mud = centre(14, self.int[1].process(mudd)?, mc);
-        let [ar, dar, ddar] = self.pre.alpha_of_s.eval_derivatives::<3>(s);
+        let [ar, dar, ddar] = alpha3;
         let v = geo.forward_speed(y[Sensor::V3 as usize], sc_mu, mud);
         let m = Motion {
             q: Q::new(self.x, 0.0, mu, zf, ar),

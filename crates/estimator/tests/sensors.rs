@@ -204,6 +204,7 @@ fn streaming_matches_batch_after_its_latency() {
     let pc = PreprocessConfig {
         mean_correction: false,
         zero_mean_forward_acceleration: false,
+        streaming_filter: estimator::preprocess::StreamingFilter::LinearPhase,
         ..PreprocessConfig::default()
     };
     let pre = Preprocessor::for_rate(&pc, FS, &bike).unwrap();
