@@ -343,10 +343,11 @@ impl Bike {
             qdd: &s.qdd,
         };
         let mut out = [0.0; 5];
-        let rear = self.swingarm_local(c.swingarm_length, s.q[AR]);
+        let (sb, cb) = (c.swingarm_angle0 - s.q[AR]).sin_cos();
+        let rear = self.swingarm_local_sc(c.swingarm_length, sb, cb);
         add_point_mass(&mut out, c.rear_wheel_mass, &rear, &ctx);
         if c.swingarm_mass != 0.0 {
-            let arm = self.swingarm_local(c.swingarm_com, s.q[AR]);
+            let arm = self.swingarm_local_sc(c.swingarm_com, sb, cb);
             add_point_mass(&mut out, c.swingarm_mass, &arm, &ctx);
         }
         // chassis CoM: p = 0

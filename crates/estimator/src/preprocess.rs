@@ -300,14 +300,20 @@ impl SensorData {
         Ok(report)
     }
 
-    fn need(&self, s: Sensor) -> Result<&[f64]> {
-        let x = self.get(s).ok_or_else(|| {
+    /// The channel of `s`, or an error naming it when it is missing.
+    fn present(&self, s: Sensor) -> Result<&[f64]> {
+        self.get(s).ok_or_else(|| {
             Error::Input(format!(
                 "sensor {} ({}) is missing from the data",
                 s.name(),
                 s.unit()
             ))
-        })?;
+        })
+    }
+
+    /// The channel of `s`, checked to be present and finite.
+    fn need(&self, s: Sensor) -> Result<&[f64]> {
+        let x = self.present(s)?;
         // a branch-free scan first (it vectorises); the position only when it fails
         if !x.iter().fold(true, |ok, v| ok & v.is_finite())
             && let Some(i) = x.iter().position(|v| !v.is_finite())
@@ -772,7 +778,8 @@ impl Preprocessor {
         self.check_data(d)?;
         // FFT convolution: the output of Fir::filter_aligned with odd padding, O(n log n)
         let bank = crate::fastfir::FftBank::new(d.len(), &[&self.lowpass, &self.diff])?;
-        let lp = |s: Sensor| -> Result<Vec<f64>> { bank.apply(0, d.need(s)?) };
+        // check_data has scanned every channel of the set for non-finite samples
+        let lp = |s: Sensor| -> Result<Vec<f64>> { bank.apply(0, d.present(s)?) };
         let dt_of = |x: &[f64]| -> Result<Vec<f64>> { bank.apply(1, x) };
         let mc = self.cfg.mean_correction;
         let integ = |x: &mut Vec<f64>| -> Result<Vec<f64>> {
