@@ -225,7 +225,7 @@ pub fn nnls_fixed<const M: usize, const N: usize>(
     b: &[f64; M],
     opts: &NnlsOptions,
 ) -> Result<NnlsSolution<[f64; N]>> {
-    solve_fixed(a, b, None, opts)
+    solve_fixed(&Dense { a, b }, None, opts)
 }
 
 /// As [`nnls_fixed`], warm-started from a previous solution `x0` (typically the previous
@@ -241,7 +241,26 @@ pub fn nnls_fixed_warm<const M: usize, const N: usize>(
     x0: &[f64; N],
     opts: &NnlsOptions,
 ) -> Result<NnlsSolution<[f64; N]>> {
-    solve_fixed(a, b, Some(x0), opts)
+    solve_fixed(&Dense { a, b }, Some(x0), opts)
+}
+
+/// As [`nnls_fixed_warm`] for the stacked problem
+/// $\min \lVert A x - b\rVert_2^2 + \lVert \mathrm{diag}(d)\, x\rVert_2^2$, $x \ge 0$: $A$
+/// (`M x N`) with $N$ diagonal rows $d_j e_j^T$ (right-hand side zero) below it, such as
+/// the estimator's weighted constraint rows $B_c W f_t = 0$ (thesis eq. 3.1.9). The result
+/// is that of [`nnls_fixed_warm`] on the stacked `(M + N) x N` matrix (to rounding); the
+/// diagonal rows cost $N$ operations instead of $N^2$ each, and `rnorm` and `dual` are
+/// those of the stacked problem. `x0 = None` starts cold.
+///
+/// Errors: as [`nnls_fixed_warm`], and a non-finite entry of `d`.
+pub fn nnls_fixed_diag<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    b: &[f64; M],
+    d: &[f64; N],
+    x0: Option<&[f64; N]>,
+    opts: &NnlsOptions,
+) -> Result<NnlsSolution<[f64; N]>> {
+    solve_fixed(&DiagStacked { a, b, d }, x0, opts)
 }
 
 /// Solves $\min \lVert A x - b\rVert_2$, $x \ge 0$ for a general `m x n` matrix given
@@ -269,68 +288,49 @@ pub fn nnls_warm(
     solve_general(a, m, n, b, Some(x0), opts)
 }
 
-fn solve_fixed<const M: usize, const N: usize>(
-    a: &[[f64; N]; M],
-    b: &[f64; M],
+fn solve_fixed<const N: usize, P: FixedProblem<N>>(
+    p: &P,
     x0: Option<&[f64; N]>,
     opts: &NnlsOptions,
 ) -> Result<NnlsSolution<[f64; N]>> {
     if let Some(x0) = x0 {
         check_finite("nnls: warm start x0", x0)?;
     }
-    // Gram matrix G = A^T A (upper triangle, then mirrored), A^T b and |b|^2.
-    let mut g = [[0.0; N]; N];
-    let mut atb = [0.0; N];
-    let mut bb = 0.0;
-    for (row, &bi) in a.iter().zip(b) {
-        bb += bi * bi;
-        for j in 0..N {
-            atb[j] += row[j] * bi;
-            for k in j..N {
-                g[j][k] += row[j] * row[k];
-            }
-        }
-    }
-    // A NaN or infinity in A or b makes a diagonal entry of G, an entry of A^T b or |b|^2
-    // non-finite (0 * inf = NaN); only then are the inputs scanned for the precise report
-    // (finite inputs whose squares overflow pass that scan).
+    // Gram matrix G = A^T A, A^T b and |b|^2.
+    let (g, atb, bb) = p.normal();
+    // A NaN or infinity in the inputs makes a diagonal entry of G, an entry of A^T b or
+    // |b|^2 non-finite (0 * inf = NaN); only then are the inputs scanned for the precise
+    // report (finite inputs whose squares overflow pass that scan).
     let mut finite = bb.is_finite();
     for j in 0..N {
         finite &= g[j][j].is_finite() & atb[j].is_finite();
     }
     if !finite {
-        check_finite("nnls: matrix A", a.as_flattened())?;
-        check_finite("nnls: vector b", b)?;
+        p.check()?;
     }
     let norm_b = if bb > 1e-280 && bb < 1e280 {
         bb.sqrt()
     } else {
-        norm2(b)
+        p.norm_b()
     };
-    let (max_iter, tol) = opts.resolve(M, N, norm_b)?;
-    for j in 0..N {
-        for k in 0..j {
-            g[j][k] = g[k][j];
-        }
-    }
+    let (max_iter, tol) = opts.resolve(p.rows(), N, norm_b)?;
     let mut wtol = [0.0; N];
     for j in 0..N {
         let norm = if g[j][j] > 1e-280 && g[j][j] < 1e280 {
             g[j][j].sqrt()
         } else {
-            let col: [f64; M] = std::array::from_fn(|i| a[i][j]);
-            norm2(&col)
+            p.column_norm(j)
         };
         wtol[j] = tol * norm;
     }
 
     if let Some(x0) = x0
         && max_iter >= 1
-        && let Some((x, r, dual)) = warm_unchanged(a, b, &g, &wtol, x0, M.min(N))
+        && let Some((x, r, dual)) = warm_unchanged(p, &g, &wtol, x0, p.rows().min(N))
     {
         return Ok(NnlsSolution {
             x,
-            rnorm: norm2(&r),
+            rnorm: P::residual_norm(&r),
             dual,
             iterations: 1,
             status: NnlsStatus::Converged,
@@ -345,61 +345,299 @@ fn solve_fixed<const M: usize, const N: usize>(
         p: [0; N],
         k: 0,
     };
-    let (iterations, status, r, dual) =
-        match gram_lawson_hanson(&g, &atb, &wtol, x0, M.min(N), max_iter, &mut x, &mut f) {
-            Some((iterations, status)) => {
-                let (mut r, mut dual) = residual_and_dual(a, b, &x);
-                if status == NnlsStatus::Converged && f.k > 0 {
-                    let mut passive = [false; N];
-                    for c in 0..f.k {
-                        passive[f.p[c]] = true;
-                    }
-                    let mut y = f.forward(&dual);
-                    f.backward(&mut y);
-                    let mut d = [0.0; N];
-                    for c in 0..f.k {
-                        d[f.p[c]] = y[c];
-                    }
-                    refine(a, &g, &passive, &d, &mut x, &mut r, &mut dual);
+    let (iterations, status, r, dual) = match gram_lawson_hanson(
+        &g,
+        &atb,
+        &wtol,
+        x0,
+        p.rows().min(N),
+        max_iter,
+        &mut x,
+        &mut f,
+    ) {
+        Some((iterations, status)) => {
+            let (mut r, mut dual) = p.residual_and_dual(&x);
+            if status == NnlsStatus::Converged && f.k > 0 {
+                let mut passive = [false; N];
+                for c in 0..f.k {
+                    passive[f.p[c]] = true;
                 }
-                (iterations, status, r, dual)
+                let mut y = f.forward(&dual);
+                f.backward(&mut y);
+                let mut d = [0.0; N];
+                for c in 0..f.k {
+                    d[f.p[c]] = y[c];
+                }
+                refine(p, &g, &passive, &d, &mut x, &mut r, &mut dual);
             }
-            None => {
-                // A passive set too ill-conditioned for the normal equations: the QR path.
-                let mut at: [[f64; M]; N] =
-                    std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]));
-                let mut qtb = *b;
-                let mut zz = [0.0; M];
-                let mut w = [0.0; N];
-                let mut index = [0usize; N];
-                let (iterations, status) = lawson_hanson(
-                    Work {
-                        m: M,
-                        n: N,
-                        a: at.as_flattened_mut(),
-                        wtol: &wtol,
-                        b: &mut qtb,
-                        zz: &mut zz,
-                        x: &mut x,
-                        w: &mut w,
-                        index: &mut index,
-                    },
-                    x0.map(|v| &v[..]),
-                    max_iter,
-                );
-                let (r, dual) = residual_and_dual(a, b, &x);
-                (iterations, status, r, dual)
-            }
-        };
+            (iterations, status, r, dual)
+        }
+        None => {
+            // A passive set too ill-conditioned for the normal equations: the QR path.
+            let (iterations, status) = p.solve_qr(&wtol, x0, max_iter, &mut x);
+            let (r, dual) = p.residual_and_dual(&x);
+            (iterations, status, r, dual)
+        }
+    };
 
     Ok(NnlsSolution {
         x,
-        rnorm: norm2(&r),
+        rnorm: P::residual_norm(&r),
         dual,
         iterations,
         status,
         tol,
     })
+}
+
+/// A fixed-size problem as the solver sees it: the normal equations, residuals and duals
+/// at a point, and the QR path for the rare ill-conditioned passive set.
+trait FixedProblem<const N: usize> {
+    /// The residual $b - A x$ (whatever its layout).
+    type Residual: Copy;
+    /// Rows of $A$.
+    fn rows(&self) -> usize;
+    /// $G = A^T A$ (full, symmetric), $A^T b$, $\lVert b\rVert^2$.
+    fn normal(&self) -> ([[f64; N]; N], [f64; N], f64);
+    /// The precise error for a non-finite input.
+    fn check(&self) -> Result<()>;
+    /// $\lVert b\rVert_2$ without overflow.
+    fn norm_b(&self) -> f64;
+    /// $\lVert a_j\rVert_2$ without overflow.
+    fn column_norm(&self, j: usize) -> f64;
+    /// $r = b - A x$ and $A^T r$.
+    fn residual_and_dual(&self, x: &[f64; N]) -> (Self::Residual, [f64; N]);
+    /// $r \leftarrow r - A d$.
+    fn sub_columns(&self, d: &[f64; N], r: &mut Self::Residual);
+    /// $A^T r$.
+    fn transpose_times(&self, r: &Self::Residual) -> [f64; N];
+    /// $\lVert r\rVert_2$.
+    fn residual_norm(r: &Self::Residual) -> f64;
+    /// Lawson-Hanson on the QR factorisation (the general solver's code) into `x`.
+    fn solve_qr(
+        &self,
+        wtol: &[f64; N],
+        x0: Option<&[f64; N]>,
+        max_iter: usize,
+        x: &mut [f64; N],
+    ) -> (usize, NnlsStatus);
+}
+
+/// A dense row-major `M x N` problem.
+struct Dense<'a, const M: usize, const N: usize> {
+    a: &'a [[f64; N]; M],
+    b: &'a [f64; M],
+}
+
+impl<const M: usize, const N: usize> FixedProblem<N> for Dense<'_, M, N> {
+    type Residual = [f64; M];
+
+    fn rows(&self) -> usize {
+        M
+    }
+
+    #[inline(always)]
+    fn normal(&self) -> ([[f64; N]; N], [f64; N], f64) {
+        gram_of(self.a, self.b)
+    }
+
+    fn check(&self) -> Result<()> {
+        check_finite("nnls: matrix A", self.a.as_flattened())?;
+        check_finite("nnls: vector b", self.b)
+    }
+
+    fn norm_b(&self) -> f64 {
+        norm2(self.b)
+    }
+
+    fn column_norm(&self, j: usize) -> f64 {
+        let col: [f64; M] = std::array::from_fn(|i| self.a[i][j]);
+        norm2(&col)
+    }
+
+    #[inline(always)]
+    fn residual_and_dual(&self, x: &[f64; N]) -> ([f64; M], [f64; N]) {
+        residual_and_dual(self.a, self.b, x)
+    }
+
+    #[inline(always)]
+    fn sub_columns(&self, d: &[f64; N], r: &mut [f64; M]) {
+        sub_columns(self.a, d, r);
+    }
+
+    #[inline(always)]
+    fn transpose_times(&self, r: &[f64; M]) -> [f64; N] {
+        transpose_times(self.a, r)
+    }
+
+    fn residual_norm(r: &[f64; M]) -> f64 {
+        norm2(r)
+    }
+
+    fn solve_qr(
+        &self,
+        wtol: &[f64; N],
+        x0: Option<&[f64; N]>,
+        max_iter: usize,
+        x: &mut [f64; N],
+    ) -> (usize, NnlsStatus) {
+        let mut at: [[f64; M]; N] = std::array::from_fn(|j| std::array::from_fn(|i| self.a[i][j]));
+        let mut qtb = *self.b;
+        let mut zz = [0.0; M];
+        let mut w = [0.0; N];
+        let mut index = [0usize; N];
+        lawson_hanson(
+            Work {
+                m: M,
+                n: N,
+                a: at.as_flattened_mut(),
+                wtol,
+                b: &mut qtb,
+                zz: &mut zz,
+                x,
+                w: &mut w,
+                index: &mut index,
+            },
+            x0.map(|v| &v[..]),
+            max_iter,
+        )
+    }
+}
+
+/// $A$ (`M x N`, row-major) stacked on $\mathrm{diag}(d)$, right-hand side $b$ stacked on
+/// zeros: the residual is $(b - A x, -d \circ x)$.
+struct DiagStacked<'a, const M: usize, const N: usize> {
+    a: &'a [[f64; N]; M],
+    b: &'a [f64; M],
+    d: &'a [f64; N],
+}
+
+impl<const M: usize, const N: usize> FixedProblem<N> for DiagStacked<'_, M, N> {
+    type Residual = ([f64; M], [f64; N]);
+
+    fn rows(&self) -> usize {
+        M + N
+    }
+
+    #[inline(always)]
+    fn normal(&self) -> ([[f64; N]; N], [f64; N], f64) {
+        let (mut g, atb, bb) = gram_of(self.a, self.b);
+        for j in 0..N {
+            g[j][j] += self.d[j] * self.d[j];
+        }
+        (g, atb, bb)
+    }
+
+    fn check(&self) -> Result<()> {
+        check_finite("nnls: matrix A", self.a.as_flattened())?;
+        check_finite("nnls: vector b", self.b)?;
+        check_finite("nnls: diagonal rows d", self.d)
+    }
+
+    fn norm_b(&self) -> f64 {
+        norm2(self.b)
+    }
+
+    fn column_norm(&self, j: usize) -> f64 {
+        let col: Vec<f64> = (0..M).map(|i| self.a[i][j]).chain([self.d[j]]).collect();
+        norm2(&col)
+    }
+
+    #[inline(always)]
+    fn residual_and_dual(&self, x: &[f64; N]) -> (Self::Residual, [f64; N]) {
+        let (r, mut w) = residual_and_dual(self.a, self.b, x);
+        let mut rd = [0.0; N];
+        for j in 0..N {
+            rd[j] = -self.d[j] * x[j];
+            w[j] += self.d[j] * rd[j];
+        }
+        ((r, rd), w)
+    }
+
+    #[inline(always)]
+    fn sub_columns(&self, d: &[f64; N], r: &mut Self::Residual) {
+        sub_columns(self.a, d, &mut r.0);
+        for j in 0..N {
+            r.1[j] -= self.d[j] * d[j];
+        }
+    }
+
+    #[inline(always)]
+    fn transpose_times(&self, r: &Self::Residual) -> [f64; N] {
+        let mut w = transpose_times(self.a, &r.0);
+        for j in 0..N {
+            w[j] += self.d[j] * r.1[j];
+        }
+        w
+    }
+
+    fn residual_norm(r: &Self::Residual) -> f64 {
+        let v: Vec<f64> = r.0.iter().chain(&r.1).copied().collect();
+        norm2(&v)
+    }
+
+    fn solve_qr(
+        &self,
+        wtol: &[f64; N],
+        x0: Option<&[f64; N]>,
+        max_iter: usize,
+        x: &mut [f64; N],
+    ) -> (usize, NnlsStatus) {
+        // the rare ill-conditioned case: the stacked matrix, column-major, on the heap
+        let m = M + N;
+        let mut at = vec![0.0; m * N];
+        for j in 0..N {
+            for i in 0..M {
+                at[j * m + i] = self.a[i][j];
+            }
+            at[j * m + M + j] = self.d[j];
+        }
+        let mut qtb: Vec<f64> = self.b.iter().copied().chain([0.0; N]).collect();
+        let mut zz = vec![0.0; m];
+        let mut w = [0.0; N];
+        let mut index = [0usize; N];
+        lawson_hanson(
+            Work {
+                m,
+                n: N,
+                a: &mut at,
+                wtol,
+                b: &mut qtb,
+                zz: &mut zz,
+                x,
+                w: &mut w,
+                index: &mut index,
+            },
+            x0.map(|v| &v[..]),
+            max_iter,
+        )
+    }
+}
+
+/// $G = A^T A$ (upper triangle formed, then mirrored), $A^T b$ and $\lVert b\rVert^2$.
+#[inline(always)]
+fn gram_of<const M: usize, const N: usize>(
+    a: &[[f64; N]; M],
+    b: &[f64; M],
+) -> ([[f64; N]; N], [f64; N], f64) {
+    let mut g = [[0.0; N]; N];
+    let mut atb = [0.0; N];
+    let mut bb = 0.0;
+    for (row, &bi) in a.iter().zip(b) {
+        bb += bi * bi;
+        for j in 0..N {
+            atb[j] += row[j] * bi;
+            for k in j..N {
+                g[j][k] += row[j] * row[k];
+            }
+        }
+    }
+    for j in 0..N {
+        for k in 0..j {
+            g[j][k] = g[k][j];
+        }
+    }
+    (g, atb, bb)
 }
 
 /// $r = b - A x$ and $w = A^T r$ for a fixed-size row-major $A$.
@@ -662,13 +900,13 @@ fn gram_lawson_hanson<const N: usize>(
 /// \lVert d\rVert)$, is negligible since $d$ itself is a rounding-size correction).
 /// `d` is the step $G_{PP}^{-1} w_P$ indexed by variable, exactly zero off $P$.
 #[inline(always)]
-fn refine<const M: usize, const N: usize>(
-    a: &[[f64; N]; M],
+fn refine<const N: usize, P: FixedProblem<N>>(
+    p: &P,
     g: &[[f64; N]; N],
     passive: &[bool; N],
     d: &[f64; N],
     x: &mut [f64; N],
-    r: &mut [f64; M],
+    r: &mut P::Residual,
     dual: &mut [f64; N],
 ) {
     let mut keep = true;
@@ -683,11 +921,7 @@ fn refine<const M: usize, const N: usize>(
     for j in 0..N {
         x[j] += d[j];
     }
-    for (ri, row) in r.iter_mut().zip(a) {
-        for j in 0..N {
-            *ri -= row[j] * d[j];
-        }
-    }
+    p.sub_columns(d, r);
     for j in 0..N {
         for (wi, gj) in dual.iter_mut().zip(&g[j]) {
             *wi -= gj * d[j];
@@ -707,14 +941,13 @@ fn refine<const M: usize, const N: usize>(
 /// iteration from $x_0$. Returns $x$, $r = b - A x$ and $w = A^T r$.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn warm_unchanged<const M: usize, const N: usize>(
-    a: &[[f64; N]; M],
-    b: &[f64; M],
+fn warm_unchanged<const N: usize, P: FixedProblem<N>>(
+    p: &P,
     g: &[[f64; N]; N],
     wtol: &[f64; N],
     x0: &[f64; N],
     max_rank: usize,
-) -> Option<([f64; N], [f64; M], [f64; N])> {
+) -> Option<([f64; N], P::Residual, [f64; N])> {
     let mut passive = [false; N];
     let mut mask = [0.0; N];
     let mut count = 0;
@@ -759,7 +992,7 @@ fn warm_unchanged<const M: usize, const N: usize>(
     for j in 0..N {
         x[j] = mask[j] * x0[j];
     }
-    let (mut r, dual0) = residual_and_dual(a, b, &x);
+    let (mut r, dual0) = p.residual_and_dual(&x);
     let d = fac.solve(&dual0);
     let mut dd = 0.0;
     let mut xx = 0.0;
@@ -771,8 +1004,8 @@ fn warm_unchanged<const M: usize, const N: usize>(
         // G_jj / d_j: the squared condition estimate of the passive columns.
         kappa2 = kappa2.max(mask[j] * g[j][j] * dinv[j]);
     }
-    sub_columns(a, &d, &mut r);
-    let mut dual = transpose_times(a, &r);
+    p.sub_columns(&d, &mut r);
+    let mut dual = p.transpose_times(&r);
     let mut kkt = true;
     for j in 0..N {
         kkt &= if passive[j] {
@@ -788,9 +1021,9 @@ fn warm_unchanged<const M: usize, const N: usize>(
     // solution when kappa |d| <= |x|; otherwise one more step, from a residual computed
     // afresh (the updated one carries the rounding eps |A| |x0| of the first).
     if kappa2 * dd > xx {
-        (r, dual) = residual_and_dual(a, b, &x);
+        (r, dual) = p.residual_and_dual(&x);
         let d = fac.solve(&dual);
-        refine(a, g, &passive, &d, &mut x, &mut r, &mut dual);
+        refine(p, g, &passive, &d, &mut x, &mut r, &mut dual);
     }
     Some((x, r, dual))
 }
@@ -1499,6 +1732,27 @@ mod tests {
         assert_eq!(f.x.to_vec(), g.x);
         assert_eq!((f.rnorm, f.iterations), (g.rnorm, g.iterations));
         assert!(max_error(&f.x, &xt) < 1e-9, "{:?}", f.x);
+    }
+
+    /// The diagonal-row problem on the ill-conditioned case above takes the QR path too
+    /// (stacked on the heap) and gives the general solver's answer on the stacked matrix
+    /// (bit-identical: the same code on the same numbers).
+    #[test]
+    fn diagonal_rows_fall_back_to_qr_on_the_stacked_matrix() {
+        let (a, b, _) = nearly_parallel([1e-2, 1e-3, 1e-4, 3e-6]);
+        let d = [0.0, 1e-9, 0.0, 2e-9, 0.0];
+        let f = nnls_fixed_diag(&a, &b, &d, None, &OPTS).unwrap();
+        let mut stacked = row_major(&a);
+        let mut bs = b.to_vec();
+        for j in 0..5 {
+            let mut row = [0.0; 5];
+            row[j] = d[j];
+            stacked.extend(row);
+            bs.push(0.0);
+        }
+        let g = nnls(&stacked, 15, 5, &bs, &OPTS).unwrap();
+        assert_eq!(f.x.to_vec(), g.x);
+        assert_eq!((f.rnorm, f.iterations), (g.rnorm, g.iterations));
     }
 
     /// Reaching the cap is a status, and x is feasible and no worse than x = 0.

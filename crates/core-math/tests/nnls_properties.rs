@@ -551,3 +551,80 @@ fn warm_start_beyond_default_cap_is_a_status() {
     let scale = residual_scale(&a, m, n, &b, &warm.x).max(residual_scale(&a, m, n, &b, &cold.x));
     assert!(warm.rnorm <= 10.0 * scale && cold.rnorm <= 10.0 * scale);
 }
+
+/// `nnls_fixed_diag` (A with diagonal rows below it, the estimator's layout: 5 dynamic rows,
+/// 5 weighted constraint rows) equals `nnls_fixed` on the stacked 10 x 5 matrix, cold and
+/// warm-started along the same drifting estimator samples as above: the same x within the
+/// least-squares perturbation bound of the stacked problem, the same residual norm to
+/// 1e-12 relative, and its own dual satisfies KKT for the stacked problem.
+#[test]
+fn diagonal_rows_equal_the_stacked_problem() {
+    use core_math::nnls::nnls_fixed_diag;
+    let mut rng = RandomStream::new(2021, stream_id(&[3]));
+    let (mut a, mut b) = estimator_problem(&mut rng);
+    let split = |a: &[[f64; N]; M]| -> ([[f64; N]; 5], [f64; N]) {
+        let top: [[f64; N]; 5] = std::array::from_fn(|i| a[i]);
+        let d: [f64; N] = std::array::from_fn(|j| a[5 + j][j]);
+        (top, d)
+    };
+    let mut prev: Option<[f64; N]> = None;
+    let mut warm_solves = 0;
+    for k in 0..3000 {
+        (a, b) = if k % 150 == 149 {
+            estimator_problem(&mut rng)
+        } else {
+            perturb(&mut rng, &a, &b, 1e-3)
+        };
+        // the generator's constraint rows are diagonal; check that assumption
+        for j in 0..N {
+            for c in 0..N {
+                assert!(c == j || a[5 + j][c] == 0.0);
+            }
+        }
+        let (top, d) = split(&a);
+        let bt: [f64; 5] = std::array::from_fn(|i| b[i]);
+        assert!(b[5..].iter().all(|&v| v == 0.0));
+        let want = nnls_fixed(&a, &b, &OPTS).unwrap();
+        for x0 in [None, prev.as_ref()] {
+            let got = nnls_fixed_diag(&top, &bt, &d, x0, &OPTS).unwrap();
+            assert_eq!(got.status, NnlsStatus::Converged);
+            let tol = x_tolerance(&a, &want.x, want.rnorm);
+            let dx = want
+                .x
+                .iter()
+                .zip(&got.x)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                dx <= tol,
+                "sample {k}: |x_diag - x_dense| = {dx:e} > {tol:e}"
+            );
+            assert!(
+                (got.rnorm - want.rnorm).abs() <= 1e-12 * want.rnorm.max(1e-300) + 1e-12,
+                "sample {k}: rnorm {} vs {}",
+                got.rnorm,
+                want.rnorm
+            );
+            if let Err(e) = check_kkt(&flat(&a), M, N, &b, &got, KKT_C) {
+                panic!("sample {k} (warm {}): {e}", x0.is_some());
+            }
+            warm_solves += usize::from(x0.is_some() && got.iterations == 1);
+        }
+        prev = Some(
+            nnls_fixed_diag(&top, &bt, &d, prev.as_ref(), &OPTS)
+                .unwrap()
+                .x,
+        );
+    }
+    // the drifting samples keep their passive set: the warm path takes one solve
+    assert!(warm_solves > 2500, "{warm_solves}");
+}
+
+/// Non-finite diagonal weights are an error naming them.
+#[test]
+fn diagonal_rows_reject_non_finite_weights() {
+    use core_math::nnls::nnls_fixed_diag;
+    let a = [[1.0, 0.0], [0.0, 1.0]];
+    let e = nnls_fixed_diag(&a, &[1.0, 1.0], &[f64::NAN, 1.0], None, &OPTS).unwrap_err();
+    assert!(e.to_string().contains("diagonal rows d"), "{e}");
+}
