@@ -576,9 +576,9 @@ fn diagonal_rows_equal_the_stacked_problem() {
             perturb(&mut rng, &a, &b, 1e-3)
         };
         // the generator's constraint rows are diagonal; check that assumption
-        for j in 0..N {
-            for c in 0..N {
-                assert!(c == j || a[5 + j][c] == 0.0);
+        for (j, row) in a[5..].iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                assert!(c == j || *v == 0.0);
             }
         }
         let (top, d) = split(&a);
