@@ -9,6 +9,8 @@
 //! - [`solve`]: the per-sample problem, activation weights (Table 3.1.2, eq. 3.3.6),
 //!   equation weights $B_d$, $B_c$, warm-started NNLS, the exact-constraint QP alternative
 //!   and the simple methods of eq. 3.4.1-3.4.5;
+//! - [`contact`]: where the tyre forces are applied (the thesis' point $R$ below the axle
+//!   along $z_3$, or on the common lower tangent of the wheels) and the contact Jacobians;
 //! - [`preprocess`]: from raw sensor channels to $q, \dot q, \ddot q$ and wheel spin
 //!   accelerations for the redundant (13 sensors, Table 3.3.5) and minimal (6 sensors,
 //!   Table 3.3.6) sets, in batch (zero-phase, every delay removed) or streaming (causal,
@@ -40,6 +42,7 @@
 /// `estimator`).
 pub use bike_planar;
 
+pub mod contact;
 mod fastfir;
 pub mod pipeline;
 pub mod preprocess;

@@ -2,7 +2,9 @@
 //! eq. 3.3.6).
 //!
 //! With $b_1 = M\ddot q + m_v - A_w g - A_s f_s - A_r f_r$ (eq. 3.1.3, [`Bike::b1`]) and the
-//! tyre projection $A_t$ ([`Bike::equations`]; here only its contact Jacobians are formed),
+//! tyre projection $A_t$ ([`tyre_projection`]: only the two contact Jacobians are formed;
+//! with the thesis' contact point, [`ContactModel::Z3`], it is [`Bike::equations`]' $A_t$;
+//! [`EstimatorConfig::contact`] selects the model, [`crate::contact`]),
 //! the tyre forces $f_t = [N_f, N_r, B_f, B_r, D_r]$ solve the non-negative least-squares
 //! problem of eq. 3.1.10,
 //!
@@ -55,6 +57,8 @@
 //! for i in 0..5 { assert!((r.forces[i] - f[i]).abs() < 1e-6); }
 //! //! ```
 
+pub use crate::contact::ContactModel;
+use crate::contact::contacts;
 use bike_planar::dynamics::Sample;
 use bike_planar::kinematics::{AR, MU, Point, Q, ZF};
 use bike_planar::params::Bike;
@@ -212,16 +216,22 @@ pub struct EstimatorConfig {
     pub thresholds: Thresholds,
     /// Solver.
     pub method: Method,
+    /// Where the tyre forces are applied ([`ContactModel`], [`crate::contact`]): `z3`
+    /// (thesis 3.1.1, the default) or `ground-line` (the common lower tangent of the
+    /// wheels).
+    pub contact: ContactModel,
 }
 
 impl Default for EstimatorConfig {
-    /// Thesis 3.3.1 end: $B_d = 1$, $B_c = 100$; the weighted NNLS.
+    /// Thesis 3.3.1 end: $B_d = 1$, $B_c = 100$; the weighted NNLS; the thesis' contact
+    /// point ([`ContactModel::Z3`], see [`crate::contact`] for why it stays the default).
     fn default() -> Self {
         Self {
             equation_weights: [1.0; 5],
             constraint_weights: [100.0; 5],
             thresholds: Thresholds::default(),
             method: Method::WeightedNnls,
+            contact: ContactModel::default(),
         }
     }
 }
@@ -309,15 +319,18 @@ pub struct Estimate {
     pub status: Status,
 }
 
-/// The tyre projection $A_t$ (5 x 5) at the coordinates `q`: the columns of
-/// [`Bike::equations`] (`a_t`) from the two contact Jacobians only.
-pub fn tyre_projection(bike: &Bike, q: &Q) -> SMatrix<f64, 5, 5> {
-    let z = Q::zeros();
+/// The tyre projection $A_t$ (5 x 5) at the coordinates `q` with the contact point of
+/// `contact` ([`crate::contact`]): columns $-J_f^T z_3$, $-J_r^T z_3$, $-J_f^T x_3$,
+/// $-J_r^T x_3$, $J_r^T x_3$ with the material-point Jacobians $J_f$, $J_r$ of the two
+/// contacts (the forces on the chassis axes in every model). For [`ContactModel::Z3`] this
+/// is the thesis' $A_t$ (App. B), `Bike::equations().a_t`.
+pub fn tyre_projection(bike: &Bike, q: &Q, contact: ContactModel) -> SMatrix<f64, 5, 5> {
     let (s, c) = q[MU].sin_cos();
     let x3 = Vector2::new(c, -s);
     let z3 = Vector2::new(s, c);
-    let jf = bike.point(Point::FrontContact, q, &z).jacobian.transpose();
-    let jr = bike.point(Point::RearContact, q, &z).jacobian.transpose();
+    let [f, r] = contacts(bike, q, contact);
+    let jf = f.jacobian.transpose();
+    let jr = r.jacobian.transpose();
     let mut a = SMatrix::<f64, 5, 5>::zeros();
     a.set_column(0, &(-(jf * z3)));
     a.set_column(1, &(-(jr * z3)));
@@ -384,7 +397,7 @@ impl<'a> Estimator<'a> {
         aux.check()?;
         core_math::error::check_finite("estimate q", q.as_slice())?;
         core_math::error::check_finite("estimate b1", b1.as_slice())?;
-        let at = tyre_projection(self.bike, q);
+        let at = tyre_projection(self.bike, q, self.cfg.contact);
         let act = aux.activation();
         let bd = &self.cfg.equation_weights;
         let bc = &self.cfg.constraint_weights;
@@ -582,13 +595,13 @@ mod tests {
         assert!(err.contains("w_f"), "{err}");
     }
 
-    /// A_t from the two contact Jacobians equals `Bike::equations` (same expressions:
-    /// bit-identical up to the summation order, 1e-12).
+    /// A_t of the thesis' contact (z3) from the two contact Jacobians equals
+    /// `Bike::equations` (same terms summed in another order, 1e-12).
     #[test]
     fn tyre_projection_equals_equations() {
         let bike = BikeConfig::default().check().unwrap();
         let q = Q::new(0.1, -0.02, 0.05, 0.07, 0.12);
-        let a = tyre_projection(&bike, &q);
+        let a = tyre_projection(&bike, &q, ContactModel::Z3);
         let e = bike.equations(&q, &Q::zeros(), [0.0; 2]).a_t;
         assert!((a - e).amax() < 1e-12, "{a} vs {e}");
     }
@@ -596,15 +609,22 @@ mod tests {
     /// With every constraint inactive (W = 0) and a sample whose exact answer is interior,
     /// NNLS and the QP give the same forces: b1 is built as A_t f for a known f > 0
     /// (1e-9 relative for NNLS; 1e-5 for Clarabel's interior point at its default 1e-8
-    /// gaps on forces of ~1e3 N).
+    /// gaps on forces of ~1e3 N). Both contact models, each with its own A_t.
     #[test]
     fn nnls_and_qp_agree_on_a_known_answer() {
+        for contact in [ContactModel::Z3, ContactModel::GroundLine] {
+            nnls_and_qp_agree_with(contact);
+        }
+    }
+
+    fn nnls_and_qp_agree_with(contact: ContactModel) {
         let bike = BikeConfig::default().check().unwrap();
         let q = Q::new(0.0, 0.01, 0.03, 0.08, 0.09);
         let f = [900.0, 800.0, 150.0, 90.0, 0.0];
         // choose qdd so that b1(q, 0, qdd) = A_t f: solve M qdd = A_t f + A_w g
         let e = bike.equations(&q, &Q::zeros(), [0.0; 2]);
-        let rhs = e.a_t * nalgebra::SVector::<f64, 5>::from(f) + e.a_w * bike.config().gravity;
+        let at = tyre_projection(&bike, &q, contact);
+        let rhs = at * nalgebra::SVector::<f64, 5>::from(f) + e.a_w * bike.config().gravity;
         let qdd = e.m.cholesky().unwrap().solve(&rhs);
         let s = Sample {
             q,
@@ -618,6 +638,7 @@ mod tests {
         };
         let mut cfg = EstimatorConfig {
             constraint_weights: [0.0; 5],
+            contact,
             ..EstimatorConfig::default()
         };
         let mut est = Estimator::new(&bike, cfg).unwrap();

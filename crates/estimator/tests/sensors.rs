@@ -2,8 +2,9 @@
 //! Table 3.2.2 bike, rider B in the loop, level ground, 10 m/s), their virtual sensors of
 //! both sets without and with the typical sensor noise of `bike_planar::sensors`, the
 //! preprocessing of thesis 3.3.1 and the estimator, against the truth $f_t$ resolved on the
-//! chassis axes. Prints the truth table of `docs/validation/estimator.md` (run with
-//! `--nocapture`).
+//! chassis axes, with both contact models of `estimator::contact` (`z3`, the thesis' and
+//! the default; `ground-line`). Prints the truth table and the split's error budget of
+//! `docs/validation/estimator.md` (run with `--nocapture --test-threads=1`).
 
 #![allow(clippy::needless_range_loop)]
 
@@ -12,19 +13,26 @@ use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
 use estimator::pipeline::{RiderModel, estimate_lap};
 use estimator::preprocess::{PreprocessConfig, Preprocessor, Sensor, SensorData, SensorSet};
-use estimator::solve::EstimatorConfig;
+use estimator::solve::{ContactModel, EstimatorConfig};
 
 const FS: f64 = 1600.0;
 
-/// Bound on a single wheel's braking force in a steady phase. The total tangential force is
-/// held to the issue's 10 %; its split between the wheels is poorly determined - both
-/// braking forces act at ground level, so only the fork and swingarm equations tell them
-/// apart, and the contact-point difference of the two models ($R\sin\mu\,N$, ~30 N m
-/// while braking) moves tens of newtons between the wheels. With *exact* kinematics and
-/// forces (tests/truth.rs) the front braking force of test 1 is 390 N against 450 N; thesis
-/// Fig. 3.2.3 reports the same weakness ("the braking distribution is estimated
-/// inconsistently"). Measured here up to 15 %: bound 20 %.
+/// Bound on a single wheel's braking force in a steady phase, asserted for the default
+/// contact model (`z3`). The total tangential force is held to the issue's 10 %; its split
+/// between the wheels is poorly determined - both braking forces act at ground level, so
+/// only the fork and swingarm equations tell them apart (the split direction has the
+/// singular value 0.32 in $A_t$, against 1.1-2.1 for the others) - and
+/// `braking_split_error_budget` shows what moves it: with exact inputs `z3`'s contact
+/// lever (3-9 %), the eq. 3.3.6 weights' leftover rows on $B_f$, $B_r$ (up to 15 %), and
+/// rider B against the passive rider of the experiment (up to 26 %), partly cancelling.
+/// Thesis Fig. 3.2.3 reports the same weakness ("the braking distribution is estimated
+/// inconsistently"). Measured here with `z3` up to 18.8 %: bound 20 %. With `ground-line`
+/// (exact with exact inputs) two rows exceed it (20.7 % and 23.1 %): reported, not
+/// asserted - that model is not the default (`docs/validation/estimator.md`).
 const SPLIT_BOUND: f64 = 0.20;
+
+/// The two contact models of the truth table, in its column order.
+const CONTACTS: [ContactModel; 2] = [ContactModel::Z3, ContactModel::GroundLine];
 
 fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
@@ -40,8 +48,14 @@ fn experiment(test: u8, noise: bool) -> ExperimentResult {
     r
 }
 
-/// Forces estimated from the measured channels of `r` with the sensor set `set`.
-fn estimate(r: &ExperimentResult, set: SensorSet, noise: bool) -> Vec<[f64; 5]> {
+/// Forces estimated from the measured channels of `r` with the sensor set `set` and the
+/// contact model `contact`.
+fn estimate(
+    r: &ExperimentResult,
+    set: SensorSet,
+    noise: bool,
+    contact: ContactModel,
+) -> Vec<[f64; 5]> {
     let n = r.len();
     let pc = PreprocessConfig {
         set,
@@ -57,12 +71,24 @@ fn estimate(r: &ExperimentResult, set: SensorSet, noise: bool) -> Vec<[f64; 5]> 
         ],
         ..PreprocessConfig::default()
     };
-    lap_of(r, &pc).estimates.iter().map(|e| e.forces).collect()
+    let cfg = EstimatorConfig {
+        contact,
+        ..EstimatorConfig::default()
+    };
+    lap_of(r, &pc, &cfg)
+        .estimates
+        .iter()
+        .map(|e| e.forces)
+        .collect()
 }
 
-/// The estimator's lap (rider B, default settings, Table 3.2.2 bike) on the measured
+/// The estimator's lap (rider B, settings `cfg`, Table 3.2.2 bike) on the measured
 /// channels of `r` preprocessed with `pc`.
-fn lap_of(r: &ExperimentResult, pc: &PreprocessConfig) -> estimator::pipeline::LapEstimate {
+fn lap_of(
+    r: &ExperimentResult,
+    pc: &PreprocessConfig,
+    cfg: &EstimatorConfig,
+) -> estimator::pipeline::LapEstimate {
     let bike = BikeConfig::default().check().unwrap();
     let mut d = SensorData::new(FS, r.len());
     for (k, s) in Sensor::ALL.into_iter().enumerate() {
@@ -71,14 +97,7 @@ fn lap_of(r: &ExperimentResult, pc: &PreprocessConfig) -> estimator::pipeline::L
     let pre = Preprocessor::for_rate(pc, FS, &bike).unwrap();
     let kin = pre.run(&d).unwrap();
     let susp = ForwardConfig::from_bike(&bike).check().unwrap();
-    estimate_lap(
-        &bike,
-        &susp,
-        &RiderModel::default(),
-        &EstimatorConfig::default(),
-        &kin,
-    )
-    .unwrap()
+    estimate_lap(&bike, &susp, &RiderModel::default(), cfg, &kin).unwrap()
 }
 
 /// (RMS error / RMS truth, peak error \[N\]) of force `k` over samples a..b against the
@@ -127,10 +146,11 @@ fn steady(n: u8) -> Vec<(usize, f64, f64)> {
     }
 }
 
-/// The truth table: thesis tests 1-4, redundant and minimal sets, without and with noise.
-/// Asserted: the issue's targets on the noise-free redundant set (normal forces within 5 %
-/// RMS error over the test, the total braking or driving force within 10 % in its steady
-/// phase; the single wheels within [`SPLIT_BOUND`]), against the truth band-limited to the
+/// The truth table: thesis tests 1-4, redundant and minimal sets, without and with noise,
+/// both contact models side by side. Asserted for both models: the issue's targets on the
+/// noise-free redundant set (normal forces within 5 % RMS error over the test, the total
+/// braking or driving force within 10 % in its steady phase; the single wheels within
+/// [`SPLIT_BOUND`] for `z3`, see there), against the truth band-limited to the
 /// preprocessing's 20/40 Hz lowpass ([`band_limited`]); the errors against the raw truth
 /// are printed beside them. The noise-free minimal set's normal forces are held to 10 %;
 /// its braking split and the noisy runs are reported only: the minimal set's leaky double
@@ -141,19 +161,19 @@ fn steady(n: u8) -> Vec<(usize, f64, f64)> {
 #[test]
 fn truth_table_through_sensors() {
     println!(
-        "| test | set | noise | force | RMS err / RMS truth (20 Hz band) | peak err [N] | RMS err / RMS truth (raw) | peak err raw [N] |"
+        "| test | set | noise | force | z3: RMS err / RMS truth (20 Hz band) | z3: peak err [N] | ground-line: RMS err / RMS truth (20 Hz band) | ground-line: peak err [N] | z3: RMS err / RMS truth (raw) | ground-line: RMS err / RMS truth (raw) |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let edge = (0.25 * FS) as usize; // filter edge transients at both ends
+    let mut failures = Vec::new();
     for test in 1..=4u8 {
         for noise in [false, true] {
             let r = experiment(test, noise);
+            let raw: Vec<[f64; 5]> = r.truth.iter().map(|t| t.f_t).collect();
+            let bl = band_limited(&r);
             for set in [SensorSet::Redundant, SensorSet::Minimal] {
-                let est = estimate(&r, set, noise);
-                let n = est.len();
-                let raw: Vec<[f64; 5]> = r.truth.iter().map(|t| t.f_t).collect();
-                let bl = band_limited(&r);
-                let mut rows = Vec::new();
+                let est = CONTACTS.map(|c| estimate(&r, set, noise, c));
+                let n = raw.len();
                 let mut windows: Vec<(usize, String, usize, usize, f64)> = (0..2)
                     .map(|k| (k, ["N_f", "N_r"][k].to_string(), edge, n - edge, 0.05))
                     .collect();
@@ -161,27 +181,179 @@ fn truth_table_through_sensors() {
                     let name = ["N_f", "N_r", "B_f", "B_r", "D_r"][k];
                     let (a, b) = ((t0 * FS) as usize, (t1 * FS) as usize);
                     windows.push((k, format!("{name} {t0}-{t1} s"), a, b, SPLIT_BOUND));
+                    // (SPLIT_BOUND only for z3, see its docs)
                     if !windows.iter().any(|w| w.0 == 5 && w.2 == a) {
                         windows.push((5, format!("B_f+B_r+D_r {t0}-{t1} s"), a, b, 0.10));
                     }
                 }
                 for (k, name, a, b, bound) in windows {
-                    let (rel_raw, peak_raw) = err(&est, &raw, k, a, b);
-                    let (rel, peak) = err(&est, &bl, k, a, b);
-                    rows.push((name, rel, peak, rel_raw, peak_raw, bound));
-                }
-                for (name, rel, peak, rel_raw, peak_raw, bound) in rows {
+                    let band = [0, 1].map(|m| err(&est[m], &bl, k, a, b));
+                    let unfiltered = [0, 1].map(|m| err(&est[m], &raw, k, a, b).0);
                     println!(
-                        "| {test} | {set:?} | {} | {name} | {:.1} % | {peak:.0} | {:.1} % | {peak_raw:.0} |",
+                        "| {test} | {set:?} | {} | {name} | {:.1} % | {:.0} | {:.1} % | {:.0} | {:.1} % | {:.1} % |",
                         if noise { "typical" } else { "none" },
-                        100.0 * rel,
-                        100.0 * rel_raw
+                        100.0 * band[0].0,
+                        band[0].1,
+                        100.0 * band[1].0,
+                        band[1].1,
+                        100.0 * unfiltered[0],
+                        100.0 * unfiltered[1],
                     );
-                    if set == SensorSet::Redundant && !noise {
-                        assert!(rel < bound, "test {test} {name}: {rel}");
-                    } else if !noise && !name.contains(' ') {
-                        assert!(rel < 0.10, "test {test} {set:?} {name}: {rel}");
+                    for (m, contact) in CONTACTS.iter().enumerate() {
+                        let rel = band[m].0;
+                        let split = (2..5).contains(&k);
+                        let bound = if set == SensorSet::Redundant && !noise {
+                            if split && *contact != ContactModel::Z3 {
+                                continue;
+                            }
+                            bound
+                        } else if !noise && !name.contains(' ') {
+                            0.10
+                        } else {
+                            continue;
+                        };
+                        if rel.is_nan() || rel >= bound {
+                            failures.push(format!(
+                                "{contact:?} test {test} {set:?} {name}: {rel:.4} >= {bound}"
+                            ));
+                        }
                     }
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Where the error of the braking split comes from, thesis tests 1 and 2 (passive rider in
+/// the loop), noise-free, both contact models: RMS error over RMS truth (raw truth) of the
+/// normal forces over the test and of each wheel's braking force in its steady phase,
+/// adding one difference at a time:
+///
+/// - (a) exact kinematics (the forward model's $q, \dot q, \ddot q$, spin accelerations),
+///   the true suspension and rider forces, the exact auxiliary weights of braking with both
+///   wheels down ($w = 0$: only $D_r = 0$ active);
+/// - (b) as (a) with the weights of eq. 3.3.6 (at $\ddot x_s \approx -2$ m/s^2,
+///   $w_d \approx 0.0015$: rows $B_c W_{33} \approx B_c W_{44} \approx 0.15$ on $B_f$, $B_r$);
+/// - (c) as (b) with rider B (`RiderModel::default`) instead of the true rider forces;
+/// - (d) through the sensors and the preprocessing (the truth table);
+/// - (e) as (d) on the same test with rider B in the loop of the experiment instead of the
+///   passive rider (the estimator's own rider model; the thesis tests ran so before the
+///   passive rider was coupled).
+///
+/// Asserted: (a) with `ground-line` recovers the braking forces to 1 % and the normal forces
+/// to 0.5 % (what is left is the tyre-deflection tilt of the axle line, below 1 N per
+/// force in `tests/truth.rs`, and the 20 ms torque ramps' transients inside the window);
+/// every other entry is reported (`docs/validation/estimator.md`).
+#[test]
+fn braking_split_error_budget() {
+    use bike_planar::dynamics::Sample;
+    use estimator::preprocess::{Kinematics, Motion};
+    use estimator::solve::{AuxWeights, Estimator};
+    let bike = BikeConfig::default().check().unwrap();
+    let susp = ForwardConfig::from_bike(&bike).check().unwrap();
+    let braking = AuxWeights {
+        w_f: 0.0,
+        w_r: 0.0,
+        w_d: 0.0,
+    };
+    println!(
+        "| test | force | contact | (a) exact | (b) + eq. 3.3.6 weights | (c) + rider B | (d) + sensors | (e) rider B in the loop, sensors |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let edge = (0.25 * FS) as usize;
+    for test in [1u8, 2] {
+        let r = experiment(test, false);
+        let n = r.len();
+        let raw: Vec<[f64; 5]> = r.truth.iter().map(|t| t.f_t).collect();
+        let rb = {
+            let mut s = Scenario::thesis_test(test).unwrap();
+            s.duration_s = if test == 1 { 5.0 } else { 3.0 };
+            s.rider = bike_planar::experiment::RiderChoice::B;
+            let rb = s.run().unwrap();
+            assert_eq!(rb.status, RunStatus::Finished);
+            rb
+        };
+        let rb_raw: Vec<[f64; 5]> = rb.truth.iter().map(|t| t.f_t).collect();
+        let kin = Kinematics {
+            sample_rate_hz: FS,
+            motion: r
+                .truth
+                .iter()
+                .map(|t| Motion {
+                    q: t.q,
+                    qd: t.qd,
+                    qdd: t.qdd,
+                    spin_acc: t.eval.spin_acc,
+                })
+                .collect(),
+        };
+        let samples: Vec<Sample> = r
+            .truth
+            .iter()
+            .map(|t| Sample {
+                q: t.q,
+                qd: t.qd,
+                qdd: t.qdd,
+                spin_acc: t.eval.spin_acc,
+                suspension: t.eval.suspension,
+                rider: t.eval.rider,
+            })
+            .collect();
+        let mut windows: Vec<(usize, String, usize, usize)> = (0..2)
+            .map(|k| (k, ["N_f", "N_r"][k].to_string(), edge, n - edge))
+            .collect();
+        for (k, t0, t1) in steady(test) {
+            let name = ["N_f", "N_r", "B_f", "B_r", "D_r"][k];
+            windows.push((
+                k,
+                format!("{name} {t0}-{t1} s"),
+                (t0 * FS) as usize,
+                (t1 * FS) as usize,
+            ));
+        }
+        for contact in CONTACTS {
+            let cfg = EstimatorConfig {
+                contact,
+                ..EstimatorConfig::default()
+            };
+            let mut est = Estimator::new(&bike, cfg).unwrap();
+            let a: Vec<[f64; 5]> = samples
+                .iter()
+                .map(|s| est.estimate(s, braking).unwrap().forces)
+                .collect();
+            est.reset();
+            let b: Vec<[f64; 5]> = samples
+                .iter()
+                .map(|s| est.estimate(s, est.aux_weights(s)).unwrap().forces)
+                .collect();
+            let c: Vec<[f64; 5]> = estimate_lap(&bike, &susp, &RiderModel::default(), &cfg, &kin)
+                .unwrap()
+                .estimates
+                .iter()
+                .map(|e| e.forces)
+                .collect();
+            let d = estimate(&r, SensorSet::Redundant, false, contact);
+            let f = estimate(&rb, SensorSet::Redundant, false, contact);
+            for (k, name, i0, i1) in &windows {
+                let e = [&a, &b, &c, &d].map(|x| err(x, &raw, *k, *i0, *i1).0);
+                let e5 = err(&f, &rb_raw, *k, *i0, *i1).0;
+                println!(
+                    "| {test} | {name} | {} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % |",
+                    if contact == ContactModel::Z3 {
+                        "z3"
+                    } else {
+                        "ground-line"
+                    },
+                    100.0 * e[0],
+                    100.0 * e[1],
+                    100.0 * e[2],
+                    100.0 * e[3],
+                    100.0 * e5
+                );
+                if contact == ContactModel::GroundLine {
+                    let bound = if *k < 2 { 0.005 } else { 0.01 };
+                    assert!(e[0] < bound, "test {test} {name}: {}", e[0]);
                 }
             }
         }
@@ -307,7 +479,7 @@ fn chain_pull_shows_in_the_residuals_of_test_4_not_test_3() {
             zero_mean_forward_acceleration: false,
             ..PreprocessConfig::default()
         };
-        let lap = lap_of(&r, &pc);
+        let lap = lap_of(&r, &pc, &EstimatorConfig::default());
         let (a, b) = ((1.3 * FS) as usize, (2.0 * FS) as usize);
         let mut m = [0.0; 5];
         for e in &lap.estimates[a..b] {

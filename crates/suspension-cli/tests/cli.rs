@@ -415,6 +415,55 @@ fn estimate_kind_reports_missing_channels_and_wrong_units() {
     );
 }
 
+/// `[experiment.estimate.estimator] contact` reaches the estimator: the braking-zone fixture
+/// estimated with `z3` (the default, thesis 3.1.1) and with `ground-line` gives the same
+/// summary for `z3` as without the key and another one for `ground-line` (the contact point
+/// moves the split of the braking force and the normal forces); an unknown model is an error
+/// naming the key, its line and both variants.
+#[test]
+fn estimate_contact_model_is_read_and_checked() {
+    let d = scratch("estimate-contact");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/laps/braking.mcap");
+    let cfg = |name: &str, contact: Option<&str>| {
+        let key = contact
+            .map(|c| format!("[experiment.estimate.estimator]\ncontact = \"{c}\"\n"))
+            .unwrap_or_default();
+        write(
+            &d,
+            &format!("{name}.toml"),
+            &format!(
+                "[[experiment]]\nname = \"{name}\"\nkind = \"estimate\"\n[experiment.estimate]\n\
+                 file = {:?}\n{key}",
+                file.display().to_string()
+            ),
+        )
+    };
+    let mut rms8 = Vec::new();
+    for (name, contact) in [
+        ("default", None),
+        ("z3", Some("z3")),
+        ("ground-line", Some("ground-line")),
+    ] {
+        run(&cfg(name, contact), &d.join("out"), false);
+        let s = read_json(&d.join(format!("out/{name}/summary.json")));
+        rms8.push(s["rms8_normal_n"]["front"].as_f64().unwrap());
+    }
+    assert_eq!(rms8[0], rms8[1], "{rms8:?}");
+    assert!((rms8[2] - rms8[0]).abs() > 1e-3 * rms8[0], "{rms8:?}");
+    let bad = cfg("bad", Some("vertical"));
+    let out = bin().arg("validate").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml:7") && err.contains("experiment.estimate.estimator.contact"),
+        "{err}"
+    );
+    assert!(
+        err.contains("unknown variant `vertical`, expected `z3` or `ground-line`"),
+        "{err}"
+    );
+}
+
 #[test]
 fn virtual_experiment_writes_an_mcap_that_reads_back_with_sensors_and_truth() {
     // a short thesis test 1 (rear braking from t = 1 s) with typical sensor noise: the MCAP
