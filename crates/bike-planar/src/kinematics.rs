@@ -304,7 +304,12 @@ impl Bike {
     /// [`Point::RearAxle`] and [`Point::FrontAxle`] together (one $\sin/\cos$ of $\mu$ and
     /// of the swingarm angle for both; the same values as two [`Bike::point`] calls).
     pub fn axles(&self, q: &Q, qd: &Q) -> [PointKinematics; 2] {
-        let (s, c) = q[MU].sin_cos();
+        self.axles_with(q[MU].sin_cos(), q, qd)
+    }
+
+    /// As [`Bike::axles`] with $(\sin\mu, \cos\mu)$ of `q` given by the caller (who
+    /// needs them too).
+    pub fn axles_with(&self, (s, c): (f64, f64), q: &Q, qd: &Q) -> [PointKinematics; 2] {
         let (sb, cb) = (self.c.swingarm_angle0 - q[AR]).sin_cos();
         [
             self.kin_local_sc(

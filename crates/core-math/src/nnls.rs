@@ -539,8 +539,8 @@ impl<const M: usize, const N: usize> FixedProblem<N> for DiagStacked<'_, M, N> {
     }
 
     fn column_norm(&self, j: usize) -> f64 {
-        let col: Vec<f64> = (0..M).map(|i| self.a[i][j]).chain([self.d[j]]).collect();
-        norm2(&col)
+        let col: [f64; M] = std::array::from_fn(|i| self.a[i][j]);
+        norm2_of(&[&col, &[self.d[j]]])
     }
 
     #[inline(always)]
@@ -572,8 +572,7 @@ impl<const M: usize, const N: usize> FixedProblem<N> for DiagStacked<'_, M, N> {
     }
 
     fn residual_norm(r: &Self::Residual) -> f64 {
-        let v: Vec<f64> = r.0.iter().chain(&r.1).copied().collect();
-        norm2(&v)
+        norm2_of(&[&r.0, &r.1])
     }
 
     fn solve_qr(
@@ -1508,6 +1507,34 @@ fn givens(a: f64, b: f64) -> (f64, f64, f64) {
 /// Euclidean norm: plain sum of squares when it neither overflows nor underflows, a
 /// rescaled sum otherwise.
 #[inline(always)]
+/// $\lVert (v_1, v_2, \dots)\rVert_2$ of the concatenated parts, without allocating.
+fn norm2_of(parts: &[&[f64]]) -> f64 {
+    let mut sq = 0.0;
+    for p in parts {
+        for &x in *p {
+            sq += x * x;
+        }
+    }
+    if sq > 1e-280 && sq < 1e280 {
+        return sq.sqrt();
+    }
+    let scale = parts
+        .iter()
+        .flat_map(|p| p.iter())
+        .fold(0.0f64, |acc, x| acc.max(x.abs()));
+    if scale == 0.0 {
+        return 0.0;
+    }
+    let mut s = 0.0;
+    for p in parts {
+        for &x in *p {
+            let y = x / scale;
+            s += y * y;
+        }
+    }
+    scale * s.sqrt()
+}
+
 fn norm2(v: &[f64]) -> f64 {
     let mut sq = 0.0;
     for &x in v {

@@ -123,15 +123,17 @@ fn normal_of_axles(af: Vector2<f64>, ar: Vector2<f64>, rf: f64, rr: f64) -> Vect
 
 /// The contacts `[front, rear]` of `model` at `q`.
 pub fn contacts(bike: &Bike, q: &Q, model: ContactModel) -> [Contact; 2] {
+    contacts_with(bike, q[MU].sin_cos(), q, model)
+}
+
+/// As [`contacts`] with $(\sin\mu, \cos\mu)$ of `q` given (the tyre projection needs
+/// them too: one evaluation per sample).
+pub fn contacts_with(bike: &Bike, (s, cs): (f64, f64), q: &Q, model: ContactModel) -> [Contact; 2] {
     let z = Q::zeros();
     let c = bike.config();
-    let front = bike.point(Point::FrontAxle, q, &z);
-    let rear = bike.point(Point::RearAxle, q, &z);
+    let [rear, front] = bike.axles_with((s, cs), q, &z);
     let n = match model {
-        ContactModel::Z3 => {
-            let (s, cs) = q[MU].sin_cos();
-            Vector2::new(s, cs)
-        }
+        ContactModel::Z3 => Vector2::new(s, cs),
         ContactModel::GroundLine => {
             normal_of_axles(front.position, rear.position, c.front_radius, c.rear_radius)
         }

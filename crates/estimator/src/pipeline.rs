@@ -109,40 +109,41 @@ pub fn estimate_lap(
     let model = ForwardModel::new(bike, suspension, Flat, NoRider, Coast)?;
     let n = kin.motion.len();
     let thr = cfg.thresholds;
-    let aux: Vec<_> = kin
-        .motion
-        .iter()
-        .map(|m| thr.aux_weights(m.qdd[0], m.q[3], m.q[4]))
-        .collect();
-    let airborne: Vec<bool> = aux.iter().map(|a| a.w_f > 0.5 && a.w_r > 0.5).collect();
-    let rider: Vec<RiderForces> = match rider_model {
-        RiderModel::None => vec![RiderForces::default(); n],
-        RiderModel::B(c) => {
-            let b = c.check()?;
-            kin.motion
-                .iter()
-                .zip(&airborne)
-                .map(|(m, &air)| to_bike(b.forces_from(m.qdd[0], air)))
-                .collect()
+    let aux_of = |m: &Motion| thr.aux_weights(m.qdd[0], m.q[3], m.q[4]);
+    // Rider forces per sample: rider A integrates along the whole lap first (it needs the
+    // wheel contacts of every sample); the others are evaluated in the loop.
+    enum PerSample {
+        None,
+        B(rider::RiderB),
+        Static(rider::RiderB),
+        A(Vec<RiderForces>),
+    }
+    let riders = match rider_model {
+        RiderModel::None => PerSample::None,
+        RiderModel::B(c) => PerSample::B(c.check()?),
+        RiderModel::Static(c) => PerSample::Static(c.check()?),
+        RiderModel::A(c) => {
+            let aux: Vec<_> = kin.motion.iter().map(aux_of).collect();
+            PerSample::A(rider_a_forces(bike, c, kin, &aux)?)
         }
-        RiderModel::Static(c) => {
-            let b = c.check()?;
-            airborne
-                .iter()
-                .map(|&air| to_bike(b.forces_from(0.0, air)))
-                .collect()
-        }
-        RiderModel::A(c) => rider_a_forces(bike, c, kin, &aux)?,
     };
     let mut out = LapEstimate {
         sample_rate_hz: kin.sample_rate_hz,
         estimates: Vec::with_capacity(n),
         simple: Vec::with_capacity(n),
-        rider: Vec::new(),
+        rider: Vec::with_capacity(n),
         suspension: Vec::with_capacity(n),
     };
     let rider_mass = rider_model.mass();
     for (i, m) in kin.motion.iter().enumerate() {
+        let aux = aux_of(m);
+        let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
+        let rider = match &riders {
+            PerSample::None => RiderForces::default(),
+            PerSample::B(b) => to_bike(b.forces_from(m.qdd[0], airborne)),
+            PerSample::Static(b) => to_bike(b.forces_from(0.0, airborne)),
+            PerSample::A(f) => f[i],
+        };
         let fs = model.suspension_forces(&m.q, &m.qd);
         let s = Sample {
             q: m.q,
@@ -150,16 +151,16 @@ pub fn estimate_lap(
             qdd: m.qdd,
             spin_acc: m.spin_acc,
             suspension: fs,
-            rider: rider[i],
+            rider,
         };
         let e = est
-            .estimate(&s, aux[i])
+            .estimate(&s, aux)
             .map_err(|e| Error::Input(format!("sample {i}: {e}")))?;
         out.estimates.push(e);
         out.simple.push(simple_methods(bike, &s, rider_mass));
         out.suspension.push(fs);
+        out.rider.push(rider);
     }
-    out.rider = rider;
     Ok(out)
 }
 

@@ -13,8 +13,10 @@
 //!    A = \begin{bmatrix} A_t \\ W \end{bmatrix},\;
 //!    b = \begin{bmatrix} b_1 \\ 0 \end{bmatrix}, $$
 //!
-//! a 10 x 5 problem solved by [`core_math::nnls::nnls_fixed_warm`] from the previous
-//! sample's solution. $W = \mathrm{diag}(W_{ii})$ holds the activation weights of Table 3.1.2
+//! a 10 x 5 problem whose last five rows are diagonal, solved by
+//! [`core_math::nnls::nnls_fixed_diag`] (the fixed-size Lawson-Hanson solver with the
+//! diagonal rows taken as such; the same answer as on the stacked matrix) warm-started from
+//! the previous sample's solution. $W = \mathrm{diag}(W_{ii})$ holds the activation weights of Table 3.1.2
 //! from the auxiliary weights $w_f, w_r, w_d$ ([`AuxWeights`]):
 //!
 //! | $i$ | $f_{t,i}$ | $W_{ii}$ |
@@ -58,15 +60,15 @@
 //! //! ```
 
 pub use crate::contact::ContactModel;
-use crate::contact::contacts;
+use crate::contact::contacts_with;
 use bike_planar::dynamics::Sample;
-use bike_planar::kinematics::{AR, MU, Point, Q, ZF};
+use bike_planar::kinematics::{AR, MU, Q, ZF};
 use bike_planar::params::Bike;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
 };
-use core_math::nnls::{NnlsOptions, NnlsStatus, nnls_fixed_warm};
+use core_math::nnls::{NnlsOptions, NnlsStatus, nnls_fixed_diag};
 use core_math::saturation::saturation;
 use nalgebra::{SMatrix, Vector2};
 use serde::{Deserialize, Serialize};
@@ -328,7 +330,7 @@ pub fn tyre_projection(bike: &Bike, q: &Q, contact: ContactModel) -> SMatrix<f64
     let (s, c) = q[MU].sin_cos();
     let x3 = Vector2::new(c, -s);
     let z3 = Vector2::new(s, c);
-    let [f, r] = contacts(bike, q, contact);
+    let [f, r] = contacts_with(bike, (s, c), q, contact);
     let jf = f.jacobian.transpose();
     let jr = r.jacobian.transpose();
     let mut a = SMatrix::<f64, 5, 5>::zeros();
@@ -403,16 +405,20 @@ impl<'a> Estimator<'a> {
         let bc = &self.cfg.constraint_weights;
         let (forces, status) = match self.cfg.method {
             Method::WeightedNnls => {
-                let mut a = [[0.0; 5]; 10];
-                let mut b = [0.0; 10];
+                // the 10 x 5 system of eq. 3.1.10: 5 weighted dynamic rows, then the 5
+                // diagonal constraint rows B_c W (core-math's diagonal-row solver)
+                let mut a = [[0.0; 5]; 5];
+                let mut b = [0.0; 5];
+                let mut d = [0.0; 5];
                 for i in 0..5 {
                     for j in 0..5 {
                         a[i][j] = bd[i] * at[(i, j)];
                     }
                     b[i] = bd[i] * b1[i];
-                    a[5 + i][i] = bc[i] * act[i];
+                    d[i] = bc[i] * act[i];
                 }
-                let sol = nnls_fixed_warm(&a, &b, &self.previous, &NnlsOptions::default())?;
+                let sol =
+                    nnls_fixed_diag(&a, &b, &d, Some(&self.previous), &NnlsOptions::default())?;
                 let st = match sol.status {
                     NnlsStatus::Converged => Status::Converged,
                     NnlsStatus::IterationCap => Status::IterationCap,
