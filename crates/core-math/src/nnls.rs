@@ -571,8 +571,24 @@ impl<const M: usize, const N: usize> FixedProblem<N> for DiagStacked<'_, M, N> {
         w
     }
 
+    #[inline(always)]
     fn residual_norm(r: &Self::Residual) -> f64 {
-        norm2_of(&[&r.0, &r.1])
+        // two independent sums (the parts), then the scaled form only if they over- or
+        // underflow
+        let mut s1 = 0.0;
+        for x in &r.0 {
+            s1 += x * x;
+        }
+        let mut s2 = 0.0;
+        for x in &r.1 {
+            s2 += x * x;
+        }
+        let sq = s1 + s2;
+        if sq > 1e-280 && sq < 1e280 {
+            sq.sqrt()
+        } else {
+            norm2_of(&[&r.0, &r.1])
+        }
     }
 
     fn solve_qr(
