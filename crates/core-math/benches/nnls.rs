@@ -4,7 +4,9 @@
 //!   scaled 1..1e3, 5 constraint rows weighted 100, 5 contact forces), 256 seeded problems
 //!   solved in turn: `fixed_cold`, `fixed_warm` (each problem warm-started from the solution
 //!   of the previous sample, i.e. the same problem before a 1e-3 relative perturbation), and
-//!   `general_cold` (the Vec-based QR solver on the same problems, for comparison).
+//!   `general_cold` (the Vec-based QR solver on the same problems, for comparison), and
+//!   `diag_warm`: the same problems as 5 dense rows with the 5 constraint rows given as
+//!   diagonal rows (`nnls_fixed_diag`, the estimator's call), warm-started likewise.
 //! - `nnls_general`: SciPy-like random problems with a planted non-negative solution
 //!   (half zeros, as `test_nnls_tall` / `test_nnls_wide`): 50 x 10 and 100 x 120.
 //!
@@ -15,7 +17,7 @@ mod nnls_support;
 
 use std::hint::black_box;
 
-use core_math::nnls::{NnlsOptions, nnls, nnls_fixed, nnls_fixed_warm};
+use core_math::nnls::{NnlsOptions, nnls, nnls_fixed, nnls_fixed_diag, nnls_fixed_warm};
 use core_math::rng::{RandomStream, stream_id};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nnls_support::{M, N, estimator_problem, perturb};
@@ -67,6 +69,31 @@ fn bench_estimator(c: &mut Criterion) {
                 black_box(&s.a),
                 black_box(&s.b),
                 black_box(&s.x_prev),
+                &opts,
+            )
+        })
+    });
+    let split: Vec<([[f64; N]; 5], [f64; 5], [f64; N])> = samples
+        .iter()
+        .map(|s| {
+            (
+                std::array::from_fn(|i| s.a[i]),
+                std::array::from_fn(|i| s.b[i]),
+                std::array::from_fn(|j| s.a[5 + j][j]),
+            )
+        })
+        .collect();
+    g.bench_function("diag_warm", |bch| {
+        let mut k = 0;
+        bch.iter(|| {
+            let i = k % PROBLEMS;
+            k += 1;
+            let (a, b, d) = &split[i];
+            nnls_fixed_diag(
+                black_box(a),
+                black_box(b),
+                black_box(d),
+                Some(black_box(&samples[i].x_prev)),
                 &opts,
             )
         })
