@@ -73,7 +73,9 @@ fn bench_estimator(c: &mut Criterion) {
             )
         })
     });
-    let split: Vec<([[f64; N]; 5], [f64; 5], [f64; N])> = samples
+    // the dynamic rows, their right-hand side and the diagonal of the constraint rows
+    type Split = ([[f64; N]; 5], [f64; 5], [f64; N]);
+    let split: Vec<Split> = samples
         .iter()
         .map(|s| {
             (
