@@ -6,7 +6,8 @@
 //! uses); rider forces from rider B (thesis 4.3, eq. 4.3.11: $[0, m_r g, -m_r\ddot x_s, 0]$,
 //! zero when both wheels are detached) or rider A (thesis 4.2, integrated along the
 //! measured chassis motion with [`rider::RiderA::simulate`]); the auxiliary weights of
-//! eq. 3.3.6; the solve of [`crate::solve`]; the simple methods of eq. 3.4.1-3.4.5 beside it.
+//! eq. 3.3.6 or of the quarter-car criterion ([`crate::solve::Detachment`], from the
+//! kinematics and the suspension forces, before the rider forces); the solve of [`crate::solve`]; the simple methods of eq. 3.4.1-3.4.5 beside it.
 //!
 //! The lap summary ([`LapSummary`]): rms4 of the chassis vertical acceleration
 //! $\ddot z_s$ (eq. 2.1.12, `metrics::rms_n`), rms8 of each normal force and of their sum,
@@ -108,8 +109,16 @@ pub fn estimate_lap(
     let mut est = Estimator::new(bike, *cfg)?;
     let model = ForwardModel::new(bike, suspension, Flat, NoRider, Coast)?;
     let n = kin.motion.len();
-    let thr = cfg.thresholds;
-    let aux_of = |m: &Motion| thr.aux_weights(m.qdd[0], m.q[3], m.q[4]);
+    // the sample without rider forces: enough for the auxiliary weights (either detachment
+    // criterion reads only the kinematics and the suspension forces)
+    let sample_of = |m: &Motion| Sample {
+        q: m.q,
+        qd: m.qd,
+        qdd: m.qdd,
+        spin_acc: m.spin_acc,
+        suspension: model.suspension_forces(&m.q, &m.qd),
+        rider: RiderForces::default(),
+    };
     // Rider forces per sample: rider A integrates along the whole lap first (it needs the
     // wheel contacts of every sample); the others are evaluated in the loop.
     enum PerSample {
@@ -123,7 +132,11 @@ pub fn estimate_lap(
         RiderModel::B(c) => PerSample::B(c.check()?),
         RiderModel::Static(c) => PerSample::Static(c.check()?),
         RiderModel::A(c) => {
-            let aux: Vec<_> = kin.motion.iter().map(aux_of).collect();
+            let aux: Vec<_> = kin
+                .motion
+                .iter()
+                .map(|m| est.aux_weights(&sample_of(m)))
+                .collect();
             PerSample::A(rider_a_forces(bike, c, kin, &aux)?)
         }
     };
@@ -136,7 +149,8 @@ pub fn estimate_lap(
     };
     let rider_mass = rider_model.mass();
     for (i, m) in kin.motion.iter().enumerate() {
-        let aux = aux_of(m);
+        let mut s = sample_of(m);
+        let aux = est.aux_weights(&s);
         let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
         let rider = match &riders {
             PerSample::None => RiderForces::default(),
@@ -144,15 +158,8 @@ pub fn estimate_lap(
             PerSample::Static(b) => to_bike(b.forces_from(0.0, airborne)),
             PerSample::A(f) => f[i],
         };
-        let fs = model.suspension_forces(&m.q, &m.qd);
-        let s = Sample {
-            q: m.q,
-            qd: m.qd,
-            qdd: m.qdd,
-            spin_acc: m.spin_acc,
-            suspension: fs,
-            rider,
-        };
+        s.rider = rider;
+        let fs = s.suspension;
         let e = est
             .estimate(&s, aux)
             .map_err(|e| Error::Input(format!("sample {i}: {e}")))?;
@@ -405,25 +412,22 @@ impl<'a> OnlineEstimator<'a> {
     pub fn push(&mut self, raw: &[f64; 13]) -> Result<(Motion, Estimate)> {
         let m = self.streamer.push(raw)?;
         let bike = self.est.bike();
-        let aux = self
-            .est
-            .config()
-            .thresholds
-            .aux_weights(m.qdd[0], m.q[3], m.q[4]);
         let fs = ForwardModel::new(bike, self.suspension, Flat, NoRider, Coast)?
             .suspension_forces(&m.q, &m.qd);
-        let r = to_bike(
-            self.rider
-                .forces_from(m.qdd[0], aux.w_f > 0.5 && aux.w_r > 0.5),
-        );
-        let s = Sample {
+        let mut s = Sample {
             q: m.q,
             qd: m.qd,
             qdd: m.qdd,
             spin_acc: m.spin_acc,
             suspension: fs,
-            rider: r,
+            rider: RiderForces::default(),
         };
+        // the auxiliary weights need no rider forces (either detachment criterion)
+        let aux = self.est.aux_weights(&s);
+        s.rider = to_bike(
+            self.rider
+                .forces_from(m.qdd[0], aux.w_f > 0.5 && aux.w_r > 0.5),
+        );
         let e = self.est.estimate(&s, aux)?;
         Ok((m, e))
     }

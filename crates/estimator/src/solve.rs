@@ -106,6 +106,29 @@ pub struct Thresholds {
     pub alpha_r_min: f64,
     /// $\alpha_{r,sat}$: transition width of $w_r$ \[rad\].
     pub alpha_r_sat: f64,
+    /// Which signal detects a detached wheel ([`Detachment`]): `extension` (eq. 3.3.6,
+    /// from `z_f_min`, `z_f_sat`, `alpha_r_min`, `alpha_r_sat`) or `quarter-car` (the
+    /// quarter-car normal force of eq. 3.4.1-3.4.2, from `n_min`, `n_sat`).
+    pub detachment: Detachment,
+    /// $N_{min}$: quarter-car normal force below which a wheel counts as detached \[N\]
+    /// (`detachment = "quarter-car"`).
+    pub n_min: f64,
+    /// $N_{sat}$: transition width of the quarter-car $w_f$, $w_r$ \[N\].
+    pub n_sat: f64,
+}
+
+/// The detachment criterion of the auxiliary weights $w_f$, $w_r$ (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Detachment {
+    /// Eq. 3.3.6: a wheel is detached when its suspension is near full extension,
+    /// $w_f = s(-z_f + z_{f,min}, z_{f,sat})$, $w_r = s(-\alpha_r + \alpha_{r,min},
+    /// \alpha_{r,sat})$.
+    #[default]
+    Extension,
+    /// A wheel is detached when its quarter-car normal force (eq. 3.4.1-3.4.2,
+    /// [`quarter_car_normal_forces`]) is below $N_{min}$: $w = s(N_{min} - N_{qc}, N_{sat})$.
+    QuarterCar,
 }
 
 impl Default for Thresholds {
@@ -121,6 +144,9 @@ impl Default for Thresholds {
             z_f_sat: 0.0015,
             alpha_r_min: 0.01,
             alpha_r_sat: 0.0015,
+            detachment: Detachment::default(),
+            n_min: 100.0,
+            n_sat: 25.0,
         }
     }
 }
@@ -134,6 +160,8 @@ impl Thresholds {
             ("thresholds.z_f_sat", self.z_f_sat, true),
             ("thresholds.alpha_r_min", self.alpha_r_min, false),
             ("thresholds.alpha_r_sat", self.alpha_r_sat, true),
+            ("thresholds.n_min", self.n_min, false),
+            ("thresholds.n_sat", self.n_sat, true),
         ] {
             if !v.is_finite() || (positive && v <= 0.0) {
                 return Err(Error::Parameter {
@@ -158,6 +186,31 @@ impl Thresholds {
             w_d: saturation(x_s_dd, self.x_s_sat),
             w_f: saturation(-z_f + self.z_f_min, self.z_f_sat),
             w_r: saturation(-alpha_r + self.alpha_r_min, self.alpha_r_sat),
+        }
+    }
+
+    /// The auxiliary weights with the quarter-car detachment criterion: $w_d$ as in
+    /// eq. 3.3.6, $w_f = s(N_{min} - N_{f,qc}, N_{sat})$, $w_r = s(N_{min} - N_{r,qc},
+    /// N_{sat})$ from the quarter-car normal forces `n_qc` $= [N_{f,qc}, N_{r,qc}]$ \[N\]
+    /// of eq. 3.4.1-3.4.2 ([`quarter_car_normal_forces`]).
+    #[inline]
+    pub fn aux_weights_quarter_car(&self, x_s_dd: f64, n_qc: [f64; 2]) -> AuxWeights {
+        AuxWeights {
+            w_d: saturation(x_s_dd, self.x_s_sat),
+            w_f: saturation(self.n_min - n_qc[0], self.n_sat),
+            w_r: saturation(self.n_min - n_qc[1], self.n_sat),
+        }
+    }
+
+    /// The auxiliary weights of a sample with the criterion of [`Thresholds::detachment`]
+    /// (the quarter-car one reads the sample's suspension forces and accelerations).
+    #[inline]
+    pub fn aux_weights_of(&self, bike: &Bike, s: &Sample) -> AuxWeights {
+        match self.detachment {
+            Detachment::Extension => self.aux_weights(s.qdd[0], s.q[ZF], s.q[AR]),
+            Detachment::QuarterCar => {
+                self.aux_weights_quarter_car(s.qdd[0], quarter_car_normal_forces(bike, s))
+            }
         }
     }
 }
@@ -376,10 +429,12 @@ impl<'a> Estimator<'a> {
         self.previous = [0.0; 5];
     }
 
-    /// The auxiliary weights of eq. 3.3.6 for a sample (from $\ddot x_s$, $z_f$, $\alpha_r$).
+    /// The auxiliary weights of a sample with the configured detachment criterion
+    /// ([`Thresholds::aux_weights_of`]: eq. 3.3.6 from $\ddot x_s$, $z_f$, $\alpha_r$, or
+    /// the quarter-car normal forces from the suspension forces and axle accelerations).
     #[inline]
     pub fn aux_weights(&self, s: &Sample) -> AuxWeights {
-        self.cfg.thresholds.aux_weights(s.qdd[0], s.q[ZF], s.q[AR])
+        self.cfg.thresholds.aux_weights_of(self.bike, s)
     }
 
     /// Estimates the tyre forces of one sample with the given auxiliary weights.
@@ -514,13 +569,7 @@ fn exact_qp(at: &SMatrix<f64, 5, 5>, b1: &Q, bd: &[f64; 5], act: &[f64; 5]) -> (
 /// $\ddot x_s < 0$, else $D_r = m \ddot x_s$, with $m$ the bike's mass plus `rider_mass`
 /// \[kg\]. Returns $[N_f, N_r, B_f, B_r, D_r]$ \[N\].
 pub fn simple_methods(bike: &Bike, s: &Sample, rider_mass: f64) -> [f64; 5] {
-    let c = bike.config();
-    let g = c.gravity;
-    let [rear, front] = bike.axles(&s.q, &s.qd);
-    let acc = |k: &bike_planar::kinematics::PointKinematics| (k.jacobian * s.qdd + k.bias)[1];
-    let cos_caster = bike.caster_sin_cos().1;
-    let nf = s.suspension[0] * cos_caster + c.front_wheel_mass * (g - acc(&front));
-    let nr = s.suspension[1] / c.swingarm_length + c.rear_wheel_mass * (g - acc(&rear));
+    let [nf, nr] = quarter_car_normal_forces(bike, s);
     let m = bike.mass() + rider_mass;
     let a = s.qdd[0];
     if a < 0.0 {
@@ -528,6 +577,22 @@ pub fn simple_methods(bike: &Bike, s: &Sample, rider_mass: f64) -> [f64; 5] {
     } else {
         [nf, nr, 0.0, 0.0, m * a]
     }
+}
+
+/// The quarter-car normal forces of thesis eq. 3.4.1-3.4.2, $[N_f, N_r]$ \[N\]:
+/// $N_f = S_f\cos\epsilon + m_4 (g - \ddot z_4)$, $N_r = T_r / l_r + m_1 (g - \ddot z_1)$,
+/// from the sample's suspension forces $[S_f, T_r]$ and the axles' vertical accelerations
+/// (downward, ground axes; see [`simple_methods`]). Independent of the rider forces.
+#[inline]
+pub fn quarter_car_normal_forces(bike: &Bike, s: &Sample) -> [f64; 2] {
+    let c = bike.config();
+    let g = c.gravity;
+    let [rear, front] = bike.axles(&s.q, &s.qd);
+    let acc = |k: &bike_planar::kinematics::PointKinematics| (k.jacobian * s.qdd + k.bias)[1];
+    let cos_caster = bike.caster_sin_cos().1;
+    let nf = s.suspension[0] * cos_caster + c.front_wheel_mass * (g - acc(&front));
+    let nr = s.suspension[1] / c.swingarm_length + c.rear_wheel_mass * (g - acc(&rear));
+    [nf, nr]
 }
 
 #[cfg(test)]
@@ -555,6 +620,107 @@ mod tests {
         let a = t.aux_weights(5.0 * t.x_s_sat, t.z_f_min - 5.0 * t.z_f_sat, 0.1);
         assert!((a.w_d - 0.990_2).abs() < 1e-4 && (a.w_f - 0.990_2).abs() < 1e-4);
         assert!(a.w_r < 1e-3);
+    }
+
+    /// The quarter-car criterion: $w = s(N_{min} - N, N_{sat})$ is 1/2 at $N_{min}$,
+    /// $s(\pm y_0) = (1 \pm 1/\sqrt 2)/2$ one width either side, about 1 for an unloaded
+    /// wheel ($N = 0$: $s(4 y_0) = 0.985$ with the defaults), about 0 for a static wheel
+    /// load (900 N: $s(-32 y_0) = 2.4 \cdot 10^{-4}$), monotone in between; $w_d$ as in
+    /// eq. 3.3.6.
+    #[test]
+    fn quarter_car_criterion_known_answers() {
+        let t = Thresholds {
+            detachment: Detachment::QuarterCar,
+            ..Thresholds::default()
+        };
+        let w = |nf: f64, nr: f64| t.aux_weights_quarter_car(0.0, [nf, nr]);
+        let a = w(t.n_min, t.n_min - t.n_sat);
+        assert_eq!(a.w_f, 0.5);
+        let up = (1.0 + 1.0 / 2f64.sqrt()) / 2.0;
+        assert!((a.w_r - up).abs() < 1e-12, "{a:?}");
+        assert!((w(0.0, t.n_min + t.n_sat).w_r - (1.0 - up)).abs() < 1e-12);
+        let a = w(0.0, 900.0);
+        assert!((a.w_f - 0.985).abs() < 1e-3 && a.w_r < 3e-4, "{a:?}");
+        // a wheel pulled down by the top-out spring in the air (negative quarter-car force)
+        assert!(w(-200.0, 0.0).w_f > 0.998); // s(12 y0) = 0.9983
+        let mut prev = 1.0;
+        for i in 0..=100 {
+            let wf = w(i as f64 * 10.0, 0.0).w_f;
+            assert!(wf < prev);
+            prev = wf;
+        }
+        assert_eq!(w(0.0, 0.0).w_d, 0.5);
+    }
+
+    /// The quarter-car forces of a sample (eq. 3.4.1-3.4.2), and the criterion chosen by
+    /// the config through [`Estimator::aux_weights`]: at rest the forces are the suspension
+    /// forces projected plus the wheels' weights; in free fall ($\ddot z_s = g$, no
+    /// suspension force) both are zero and both wheels count as detached; the extension
+    /// criterion reads only $z_f$, $\alpha_r$.
+    #[test]
+    fn quarter_car_forces_and_the_config_switch() {
+        let bike = BikeConfig::default().check().unwrap();
+        let c = bike.config();
+        let g = c.gravity;
+        let rest = Sample {
+            suspension: [800.0, 200.0],
+            ..Sample::default()
+        };
+        let [nf, nr] = quarter_car_normal_forces(&bike, &rest);
+        let cos_e = bike.caster_sin_cos().1;
+        assert!((nf - (800.0 * cos_e + c.front_wheel_mass * g)).abs() < 1e-9);
+        assert!((nr - (200.0 / c.swingarm_length + c.rear_wheel_mass * g)).abs() < 1e-9);
+        let mut fall = Sample::default();
+        fall.qdd[bike_planar::kinematics::ZS] = g;
+        let n = quarter_car_normal_forces(&bike, &fall);
+        assert!(n[0].abs() < 1e-9 && n[1].abs() < 1e-9, "{n:?}");
+        let qc = EstimatorConfig {
+            thresholds: Thresholds {
+                detachment: Detachment::QuarterCar,
+                ..Thresholds::default()
+            },
+            ..EstimatorConfig::default()
+        };
+        let est = Estimator::new(&bike, qc).unwrap();
+        let a = est.aux_weights(&fall);
+        assert!(a.w_f > 0.98 && a.w_r > 0.98, "{a:?}");
+        let a = est.aux_weights(&rest);
+        assert!(a.w_f < 1e-3 && a.w_r < 1e-3, "{a:?}");
+        let want = saturation(qc.thresholds.n_min - nr, qc.thresholds.n_sat);
+        assert_eq!(a.w_r, want);
+        // the extension criterion: both samples at z_f = alpha_r = 0, below the 0.01
+        // thresholds: detached, whatever the forces
+        let ext = Estimator::new(&bike, EstimatorConfig::default()).unwrap();
+        assert_eq!(ext.aux_weights(&rest), ext.aux_weights(&fall));
+        assert!(ext.aux_weights(&rest).w_f > 0.99);
+    }
+
+    /// The config key: `detachment = "extension" | "quarter-car"`, unknown keys and values
+    /// rejected, `n_sat` > 0 checked.
+    #[test]
+    fn detachment_config_key() {
+        let t: Thresholds =
+            serde_json::from_str(r#"{"detachment": "quarter-car", "n_min": 50.0}"#).unwrap();
+        assert_eq!(t.detachment, Detachment::QuarterCar);
+        assert_eq!((t.n_min, t.n_sat), (50.0, Thresholds::default().n_sat));
+        let t: Thresholds = serde_json::from_str(r#"{"detachment": "extension"}"#).unwrap();
+        assert_eq!(t.detachment, Detachment::Extension);
+        assert!(serde_json::from_str::<Thresholds>(r#"{"detachment": "force"}"#).is_err());
+        assert!(serde_json::from_str::<Thresholds>(r#"{"n_minimum": 1.0}"#).is_err());
+        let c = EstimatorConfig {
+            thresholds: Thresholds {
+                n_sat: 0.0,
+                ..Thresholds::default()
+            },
+            ..EstimatorConfig::default()
+        };
+        assert!(matches!(
+            c.check(),
+            Err(Error::Parameter {
+                name: "thresholds.n_sat",
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -13,7 +13,7 @@ use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
 use estimator::pipeline::{RiderModel, estimate_lap};
 use estimator::preprocess::{PreprocessConfig, Preprocessor, Sensor, SensorData, SensorSet};
-use estimator::solve::{ContactModel, EstimatorConfig};
+use estimator::solve::{ContactModel, Detachment, EstimatorConfig};
 
 const FS: f64 = 1600.0;
 
@@ -56,6 +56,20 @@ fn estimate(
     noise: bool,
     contact: ContactModel,
 ) -> Vec<[f64; 5]> {
+    let cfg = EstimatorConfig {
+        contact,
+        ..EstimatorConfig::default()
+    };
+    estimate_with(r, set, noise, &cfg)
+}
+
+/// As [`estimate`] with the estimator settings `cfg`.
+fn estimate_with(
+    r: &ExperimentResult,
+    set: SensorSet,
+    noise: bool,
+    cfg: &EstimatorConfig,
+) -> Vec<[f64; 5]> {
     let n = r.len();
     let pc = PreprocessConfig {
         set,
@@ -71,11 +85,7 @@ fn estimate(
         ],
         ..PreprocessConfig::default()
     };
-    let cfg = EstimatorConfig {
-        contact,
-        ..EstimatorConfig::default()
-    };
-    lap_of(r, &pc, &cfg)
+    lap_of(r, &pc, cfg)
         .estimates
         .iter()
         .map(|e| e.forces)
@@ -223,6 +233,119 @@ fn truth_table_through_sensors() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The two detachment criteria of `estimator::solve::Detachment`, in the column order of
+/// [`detachment_criteria_side_by_side`].
+const CRITERIA: [Detachment; 2] = [Detachment::Extension, Detachment::QuarterCar];
+
+fn with_criterion(d: Detachment) -> EstimatorConfig {
+    let mut cfg = EstimatorConfig::default();
+    cfg.thresholds.detachment = d;
+    cfg
+}
+
+/// The truth table of [`truth_table_through_sensors`] for the two detachment criteria side
+/// by side (`extension`, eq. 3.3.6; `quarter-car`, the quarter-car normal force of eq.
+/// 3.4.1-3.4.2 below `n_min`), contact `z3`, default thresholds otherwise, against the
+/// band-limited truth; then the budget's column (b) (exact kinematics, suspension and
+/// rider forces, the criterion's own weights) for tests 1-2, and the largest constraint
+/// weight $B_c W_{ii}$ left on a braking force that the truth has non-zero in its steady
+/// phase. Reported, not asserted: the default's bounds are asserted by
+/// [`truth_table_through_sensors`] (`docs/validation/estimator.md`).
+#[test]
+fn detachment_criteria_side_by_side() {
+    use bike_planar::dynamics::Sample;
+    use estimator::solve::Estimator;
+    println!(
+        "| test | set | noise | force | extension: RMS err / RMS truth | extension: peak [N] | quarter-car: RMS err / RMS truth | quarter-car: peak [N] |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let edge = (0.25 * FS) as usize;
+    let mut budget = Vec::new();
+    for test in 1..=4u8 {
+        for noise in [false, true] {
+            let r = experiment(test, noise);
+            let bl = band_limited(&r);
+            let n = r.len();
+            for set in [SensorSet::Redundant, SensorSet::Minimal] {
+                let est = CRITERIA.map(|d| estimate_with(&r, set, noise, &with_criterion(d)));
+                let mut windows: Vec<(usize, String, usize, usize)> = (0..2)
+                    .map(|k| (k, ["N_f", "N_r"][k].to_string(), edge, n - edge))
+                    .collect();
+                for (k, t0, t1) in steady(test) {
+                    let name = ["N_f", "N_r", "B_f", "B_r", "D_r"][k];
+                    let (a, b) = ((t0 * FS) as usize, (t1 * FS) as usize);
+                    windows.push((k, format!("{name} {t0}-{t1} s"), a, b));
+                    if !windows.iter().any(|w| w.0 == 5 && w.2 == a) {
+                        windows.push((5, format!("B_f+B_r+D_r {t0}-{t1} s"), a, b));
+                    }
+                }
+                for (k, name, a, b) in windows {
+                    let e = [0, 1].map(|m| err(&est[m], &bl, k, a, b));
+                    println!(
+                        "| {test} | {set:?} | {} | {name} | {:.1} % | {:.0} | {:.1} % | {:.0} |",
+                        if noise { "typical" } else { "none" },
+                        100.0 * e[0].0,
+                        e[0].1,
+                        100.0 * e[1].0,
+                        e[1].1,
+                    );
+                }
+            }
+            if noise || test > 2 {
+                continue;
+            }
+            // column (b) of the budget: exact inputs, the criterion's weights
+            let raw: Vec<[f64; 5]> = r.truth.iter().map(|t| t.f_t).collect();
+            let samples: Vec<Sample> = r
+                .truth
+                .iter()
+                .map(|t| Sample {
+                    q: t.q,
+                    qd: t.qd,
+                    qdd: t.qdd,
+                    spin_acc: t.eval.spin_acc,
+                    suspension: t.eval.suspension,
+                    rider: t.eval.rider,
+                })
+                .collect();
+            let bike = BikeConfig::default().check().unwrap();
+            for (k, t0, t1) in steady(test) {
+                let (a, b) = ((t0 * FS) as usize, (t1 * FS) as usize);
+                let mut row = format!(
+                    "| {test} | {} {t0}-{t1} s |",
+                    ["N_f", "N_r", "B_f", "B_r", "D_r"][k]
+                );
+                for d in CRITERIA {
+                    let mut est = Estimator::new(&bike, with_criterion(d)).unwrap();
+                    let mut f = Vec::with_capacity(n);
+                    let mut wmax = 0.0f64;
+                    for (i, s) in samples.iter().enumerate() {
+                        let e = est.estimate(s, est.aux_weights(s)).unwrap();
+                        if (a..b).contains(&i) {
+                            wmax = wmax.max(100.0 * e.activation[k]);
+                        }
+                        f.push(e.forces);
+                    }
+                    row += &format!(
+                        " {:.1} %, {:.2} |",
+                        100.0 * err(&f, &raw, k, a, b).0,
+                        wmax
+                    );
+                }
+                budget.push(row);
+            }
+        }
+    }
+    println!();
+    println!(
+        "| test | force | extension: (b) exact inputs, max B_c W_kk | quarter-car: (b) exact inputs, max B_c W_kk |"
+    );
+    println!("| --- | --- | --- | --- |");
+    for row in budget {
+        println!("{row}");
+    }
 }
 
 /// Where the error of the braking split comes from, thesis tests 1 and 2 (passive rider in
