@@ -124,10 +124,13 @@ pub enum Detachment {
     /// Eq. 3.3.6: a wheel is detached when its suspension is near full extension,
     /// $w_f = s(-z_f + z_{f,min}, z_{f,sat})$, $w_r = s(-\alpha_r + \alpha_{r,min},
     /// \alpha_{r,sat})$.
-    #[default]
     Extension,
     /// A wheel is detached when its quarter-car normal force (eq. 3.4.1-3.4.2,
     /// [`quarter_car_normal_forces`]) is below $N_{min}$: $w = s(N_{min} - N_{qc}, N_{sat})$.
+    /// The default: over jumps and whoops the tyre is loaded while the suspension is still
+    /// at full extension, which the extension criterion reads as detached
+    /// (`docs/validation/estimator.md`).
+    #[default]
     QuarterCar,
 }
 
@@ -137,6 +140,13 @@ impl Default for Thresholds {
     /// -0.02 rad): detachment below 0.01 m of fork and 0.01 rad of swingarm compression,
     /// 90 % of the transition ($s = 0.1 \to 0.9$, $|y| \le 1.33 y_0$) within 4 mm and
     /// 4 mrad, and driving recognised above +0.3 m/s^2 ($w_d$ = 0.9 at 0.4 m/s^2).
+    /// The detachment criterion is the quarter-car one ([`Detachment::QuarterCar`]):
+    /// detached below $N_{min}$ = 100 N (about 11 % of the ~900 N static wheel loads, above
+    /// the quarter-car model's own error for a wheel in the air, which lacks the fork's
+    /// transverse and the swingarm's axial forces), over a width $N_{sat}$ = 10 N (90 % of
+    /// the transition within 13 N, ten times the ~1 N the typical sensor noise puts on
+    /// the quarter-car force; a loaded wheel at 500 N keeps $w \approx 1.6 \cdot 10^{-4}$,
+    /// a row $B_c w$ of 0.016).
     fn default() -> Self {
         Self {
             x_s_sat: 0.15,
@@ -144,9 +154,9 @@ impl Default for Thresholds {
             z_f_sat: 0.0015,
             alpha_r_min: 0.01,
             alpha_r_sat: 0.0015,
-            detachment: Detachment::default(),
+            detachment: Detachment::QuarterCar,
             n_min: 100.0,
-            n_sat: 25.0,
+            n_sat: 10.0,
         }
     }
 }
@@ -624,15 +634,13 @@ mod tests {
 
     /// The quarter-car criterion: $w = s(N_{min} - N, N_{sat})$ is 1/2 at $N_{min}$,
     /// $s(\pm y_0) = (1 \pm 1/\sqrt 2)/2$ one width either side, about 1 for an unloaded
-    /// wheel ($N = 0$: $s(4 y_0) = 0.985$ with the defaults), about 0 for a static wheel
-    /// load (900 N: $s(-32 y_0) = 2.4 \cdot 10^{-4}$), monotone in between; $w_d$ as in
+    /// wheel ($N = 0$: $s(10 y_0) = 0.9975$ with the defaults), about 0 for a static wheel
+    /// load (900 N: $s(-80 y_0) = 3.9 \cdot 10^{-5}$), monotone in between; $w_d$ as in
     /// eq. 3.3.6.
     #[test]
     fn quarter_car_criterion_known_answers() {
-        let t = Thresholds {
-            detachment: Detachment::QuarterCar,
-            ..Thresholds::default()
-        };
+        let t = Thresholds::default();
+        assert_eq!(t.detachment, Detachment::QuarterCar);
         let w = |nf: f64, nr: f64| t.aux_weights_quarter_car(0.0, [nf, nr]);
         let a = w(t.n_min, t.n_min - t.n_sat);
         assert_eq!(a.w_f, 0.5);
@@ -640,9 +648,9 @@ mod tests {
         assert!((a.w_r - up).abs() < 1e-12, "{a:?}");
         assert!((w(0.0, t.n_min + t.n_sat).w_r - (1.0 - up)).abs() < 1e-12);
         let a = w(0.0, 900.0);
-        assert!((a.w_f - 0.985).abs() < 1e-3 && a.w_r < 3e-4, "{a:?}");
+        assert!((a.w_f - 0.9975).abs() < 1e-4 && a.w_r < 4e-5, "{a:?}");
         // a wheel pulled down by the top-out spring in the air (negative quarter-car force)
-        assert!(w(-200.0, 0.0).w_f > 0.998); // s(12 y0) = 0.9983
+        assert!(w(-200.0, 0.0).w_f > 0.9997); // s(30 y0) = 0.99972
         let mut prev = 1.0;
         for i in 0..=100 {
             let wf = w(i as f64 * 10.0, 0.0).w_f;
@@ -690,7 +698,9 @@ mod tests {
         assert_eq!(a.w_r, want);
         // the extension criterion: both samples at z_f = alpha_r = 0, below the 0.01
         // thresholds: detached, whatever the forces
-        let ext = Estimator::new(&bike, EstimatorConfig::default()).unwrap();
+        let mut ext = EstimatorConfig::default();
+        ext.thresholds.detachment = Detachment::Extension;
+        let ext = Estimator::new(&bike, ext).unwrap();
         assert_eq!(ext.aux_weights(&rest), ext.aux_weights(&fall));
         assert!(ext.aux_weights(&rest).w_f > 0.99);
     }
