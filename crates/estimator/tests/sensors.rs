@@ -328,11 +328,7 @@ fn detachment_criteria_side_by_side() {
                         }
                         f.push(e.forces);
                     }
-                    row += &format!(
-                        " {:.1} %, {:.2} |",
-                        100.0 * err(&f, &raw, k, a, b).0,
-                        wmax
-                    );
+                    row += &format!(" {:.1} %, {:.2} |", 100.0 * err(&f, &raw, k, a, b).0, wmax);
                 }
                 budget.push(row);
             }
