@@ -39,7 +39,10 @@ use rider::{ChassisMotion, ChassisSeries, RiderAConfig, RiderBConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::preprocess::{Kinematics, Motion, Preprocessor, Streamer};
-use crate::solve::{Estimate, Estimator, EstimatorConfig, simple_methods};
+use crate::solve::{
+    Detachment, Estimate, Estimator, EstimatorConfig, quarter_car_normal_forces,
+    simple_methods_from,
+};
 use crate::{Error, Result};
 
 /// Which rider model supplies the rider forces.
@@ -148,9 +151,15 @@ pub fn estimate_lap(
         suspension: Vec::with_capacity(n),
     };
     let rider_mass = rider_model.mass();
+    let thr = cfg.thresholds;
     for (i, m) in kin.motion.iter().enumerate() {
         let mut s = sample_of(m);
-        let aux = est.aux_weights(&s);
+        // the quarter-car forces once: for the simple methods and (by default) the weights
+        let n_qc = quarter_car_normal_forces(bike, &s);
+        let aux = match thr.detachment {
+            Detachment::Extension => thr.aux_weights(m.qdd[0], m.q[3], m.q[4]),
+            Detachment::QuarterCar => thr.aux_weights_quarter_car(m.qdd[0], n_qc),
+        };
         let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
         let rider = match &riders {
             PerSample::None => RiderForces::default(),
@@ -164,7 +173,8 @@ pub fn estimate_lap(
             .estimate(&s, aux)
             .map_err(|e| Error::Input(format!("sample {i}: {e}")))?;
         out.estimates.push(e);
-        out.simple.push(simple_methods(bike, &s, rider_mass));
+        out.simple
+            .push(simple_methods_from(bike, n_qc, m.qdd[0], rider_mass));
         out.suspension.push(fs);
         out.rider.push(rider);
     }

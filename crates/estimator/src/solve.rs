@@ -579,9 +579,22 @@ fn exact_qp(at: &SMatrix<f64, 5, 5>, b1: &Q, bd: &[f64; 5], act: &[f64; 5]) -> (
 /// $\ddot x_s < 0$, else $D_r = m \ddot x_s$, with $m$ the bike's mass plus `rider_mass`
 /// \[kg\]. Returns $[N_f, N_r, B_f, B_r, D_r]$ \[N\].
 pub fn simple_methods(bike: &Bike, s: &Sample, rider_mass: f64) -> [f64; 5] {
-    let [nf, nr] = quarter_car_normal_forces(bike, s);
+    simple_methods_from(
+        bike,
+        quarter_car_normal_forces(bike, s),
+        s.qdd[0],
+        rider_mass,
+    )
+}
+
+/// [`simple_methods`] from the quarter-car normal forces `n_qc` (when the caller has them
+/// already, e.g. for the detachment criterion) and the forward acceleration `x_s_dd`
+/// \[m/s^2\].
+#[inline]
+pub fn simple_methods_from(bike: &Bike, n_qc: [f64; 2], x_s_dd: f64, rider_mass: f64) -> [f64; 5] {
+    let [nf, nr] = n_qc;
     let m = bike.mass() + rider_mass;
-    let a = s.qdd[0];
+    let a = x_s_dd;
     if a < 0.0 {
         [nf, nr, -0.7 * m * a, -0.3 * m * a, 0.0]
     } else {
