@@ -484,22 +484,15 @@ impl<const M: usize, const N: usize> FixedProblem<N> for Dense<'_, M, N> {
         let mut at: [[f64; M]; N] = std::array::from_fn(|j| std::array::from_fn(|i| self.a[i][j]));
         let mut qtb = *self.b;
         let mut zz = [0.0; M];
-        let mut w = [0.0; N];
-        let mut index = [0usize; N];
-        lawson_hanson(
-            Work {
-                m: M,
-                n: N,
-                a: at.as_flattened_mut(),
-                wtol,
-                b: &mut qtb,
-                zz: &mut zz,
-                x,
-                w: &mut w,
-                index: &mut index,
-            },
-            x0.map(|v| &v[..]),
+        qr_fixed(
+            M,
+            at.as_flattened_mut(),
+            &mut qtb,
+            &mut zz,
+            wtol,
+            x0,
             max_iter,
+            x,
         )
     }
 }
@@ -609,24 +602,40 @@ impl<const M: usize, const N: usize> FixedProblem<N> for DiagStacked<'_, M, N> {
         }
         let mut qtb: Vec<f64> = self.b.iter().copied().chain([0.0; N]).collect();
         let mut zz = vec![0.0; m];
-        let mut w = [0.0; N];
-        let mut index = [0usize; N];
-        lawson_hanson(
-            Work {
-                m,
-                n: N,
-                a: &mut at,
-                wtol,
-                b: &mut qtb,
-                zz: &mut zz,
-                x,
-                w: &mut w,
-                index: &mut index,
-            },
-            x0.map(|v| &v[..]),
-            max_iter,
-        )
+        qr_fixed(m, &mut at, &mut qtb, &mut zz, wtol, x0, max_iter, x)
     }
+}
+
+/// The QR path of a fixed-size problem with `m` rows: `at` column-major (`m x N`), `qtb`
+/// the right-hand side, `zz` scratch of length `m`; [`lawson_hanson`] into `x`.
+#[allow(clippy::too_many_arguments)]
+fn qr_fixed<const N: usize>(
+    m: usize,
+    at: &mut [f64],
+    qtb: &mut [f64],
+    zz: &mut [f64],
+    wtol: &[f64; N],
+    x0: Option<&[f64; N]>,
+    max_iter: usize,
+    x: &mut [f64; N],
+) -> (usize, NnlsStatus) {
+    let mut w = [0.0; N];
+    let mut index = [0usize; N];
+    lawson_hanson(
+        Work {
+            m,
+            n: N,
+            a: at,
+            wtol,
+            b: qtb,
+            zz,
+            x,
+            w: &mut w,
+            index: &mut index,
+        },
+        x0.map(|v| &v[..]),
+        max_iter,
+    )
 }
 
 /// $G = A^T A$ (upper triangle formed, then mirrored), $A^T b$ and $\lVert b\rVert^2$.

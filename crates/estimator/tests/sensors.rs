@@ -8,6 +8,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use bike_planar::dynamics::Sample;
 use bike_planar::experiment::{ExperimentResult, RunStatus, Scenario};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
@@ -108,6 +109,22 @@ fn lap_of(
     let kin = pre.run(&d).unwrap();
     let susp = ForwardConfig::from_bike(&bike).check().unwrap();
     estimate_lap(&bike, &susp, &RiderModel::default(), cfg, &kin).unwrap()
+}
+
+/// The experiment's exact samples (kinematics, suspension and rider forces of the forward
+/// model) as the estimator's inputs.
+fn exact_samples(r: &ExperimentResult) -> Vec<Sample> {
+    r.truth
+        .iter()
+        .map(|t| Sample {
+            q: t.q,
+            qd: t.qd,
+            qdd: t.qdd,
+            spin_acc: t.eval.spin_acc,
+            suspension: t.eval.suspension,
+            rider: t.eval.rider,
+        })
+        .collect()
 }
 
 /// (RMS error / RMS truth, peak error \[N\]) of force `k` over samples a..b against the
@@ -255,7 +272,6 @@ fn with_criterion(d: Detachment) -> EstimatorConfig {
 /// [`truth_table_through_sensors`] (`docs/validation/estimator.md`).
 #[test]
 fn detachment_criteria_side_by_side() {
-    use bike_planar::dynamics::Sample;
     use estimator::solve::Estimator;
     println!(
         "| test | set | noise | force | extension: RMS err / RMS truth | extension: peak [N] | quarter-car: RMS err / RMS truth | quarter-car: peak [N] |"
@@ -298,18 +314,7 @@ fn detachment_criteria_side_by_side() {
             }
             // column (b) of the budget: exact inputs, the criterion's weights
             let raw: Vec<[f64; 5]> = r.truth.iter().map(|t| t.f_t).collect();
-            let samples: Vec<Sample> = r
-                .truth
-                .iter()
-                .map(|t| Sample {
-                    q: t.q,
-                    qd: t.qd,
-                    qdd: t.qdd,
-                    spin_acc: t.eval.spin_acc,
-                    suspension: t.eval.suspension,
-                    rider: t.eval.rider,
-                })
-                .collect();
+            let samples = exact_samples(&r);
             let bike = BikeConfig::default().check().unwrap();
             for (k, t0, t1) in steady(test) {
                 let (a, b) = ((t0 * FS) as usize, (t1 * FS) as usize);
@@ -366,7 +371,6 @@ fn detachment_criteria_side_by_side() {
 /// every other entry is reported (`docs/validation/estimator.md`).
 #[test]
 fn braking_split_error_budget() {
-    use bike_planar::dynamics::Sample;
     use estimator::preprocess::{Kinematics, Motion};
     use estimator::solve::{AuxWeights, Estimator};
     let bike = BikeConfig::default().check().unwrap();
@@ -407,18 +411,7 @@ fn braking_split_error_budget() {
                 })
                 .collect(),
         };
-        let samples: Vec<Sample> = r
-            .truth
-            .iter()
-            .map(|t| Sample {
-                q: t.q,
-                qd: t.qd,
-                qdd: t.qdd,
-                spin_acc: t.eval.spin_acc,
-                suspension: t.eval.suspension,
-                rider: t.eval.rider,
-            })
-            .collect();
+        let samples = exact_samples(&r);
         let mut windows: Vec<(usize, String, usize, usize)> = (0..2)
             .map(|k| (k, ["N_f", "N_r"][k].to_string(), edge, n - edge))
             .collect();
