@@ -13,7 +13,9 @@ use bike_planar::experiment::{ExperimentResult, RunStatus, Scenario};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
 use estimator::pipeline::{RiderModel, estimate_lap};
-use estimator::preprocess::{PreprocessConfig, Preprocessor, Sensor, SensorData, SensorSet};
+use estimator::preprocess::{
+    PreprocessConfig, Preprocessor, Sensor, SensorData, SensorSet, StreamingFilter,
+};
 use estimator::solve::{ContactModel, Detachment, EstimatorConfig};
 
 const FS: f64 = 1600.0;
@@ -481,37 +483,27 @@ fn braking_split_error_budget() {
 /// the stream in its first stage.
 #[test]
 fn streaming_matches_batch_after_its_latency() {
-    use estimator::pipeline::OnlineEstimator;
     let bike = BikeConfig::default().check().unwrap();
     let r = experiment(1, false);
     let n = r.len();
-    let pc = PreprocessConfig {
-        mean_correction: false,
-        zero_mean_forward_acceleration: false,
-        streaming_filter: estimator::preprocess::StreamingFilter::LinearPhase,
-        ..PreprocessConfig::default()
-    };
-    let pre = Preprocessor::for_rate(&pc, FS, &bike).unwrap();
+    let (pre, online, streamed) = stream(&bike, &r, StreamingFilter::LinearPhase);
     let mut d = SensorData::new(FS, n);
     for (k, s) in Sensor::ALL.into_iter().enumerate() {
         d.set(s, r.measured[k].clone()).unwrap();
     }
     let kin = pre.run(&d).unwrap();
     let susp = ForwardConfig::from_bike(&bike).check().unwrap();
-    let cfg = EstimatorConfig::default();
-    let batch = estimate_lap(&bike, &susp, &RiderModel::default(), &cfg, &kin).unwrap();
-    let mut online = OnlineEstimator::new(&pre, &bike, &susp, &Default::default(), &cfg).unwrap();
+    let batch = estimate_lap(
+        &bike,
+        &susp,
+        &RiderModel::default(),
+        &EstimatorConfig::default(),
+        &kin,
+    )
+    .unwrap();
     let lat = pre.streamer().latency_samples();
-    assert!((online.latency_s() - lat as f64 / FS).abs() < 1e-12);
-    eprintln!("latency {lat} samples = {} s", online.latency_s());
-    let mut streamed = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut raw = [0.0; 13];
-        for k in 0..13 {
-            raw[k] = r.measured[k][i];
-        }
-        streamed.push(online.push(&raw).unwrap().1.forces);
-    }
+    assert!((online - lat as f64 / FS).abs() < 1e-12);
+    eprintln!("latency {lat} samples = {online} s");
     let (a, b) = (lat + (0.5 * FS) as usize, n - (0.25 * FS) as usize);
     for k in 0..2 {
         let e: Vec<f64> = (a..b)
@@ -524,8 +516,36 @@ fn streaming_matches_batch_after_its_latency() {
     }
 }
 
+/// The streaming estimator (rider B, default settings, mean correction off) with the
+/// streaming filters `filter` on the measured channels of `r`, one sample at a time: the
+/// preprocessor, the stated latency \[s\] and the forces of every push.
+fn stream(
+    bike: &bike_planar::params::Bike,
+    r: &ExperimentResult,
+    filter: StreamingFilter,
+) -> (Preprocessor, f64, Vec<[f64; 5]>) {
+    use estimator::pipeline::OnlineEstimator;
+    let pc = PreprocessConfig {
+        mean_correction: false,
+        zero_mean_forward_acceleration: false,
+        streaming_filter: filter,
+        ..PreprocessConfig::default()
+    };
+    let pre = Preprocessor::for_rate(&pc, FS, bike).unwrap();
+    let susp = ForwardConfig::from_bike(bike).check().unwrap();
+    let cfg = EstimatorConfig::default();
+    let mut online = OnlineEstimator::new(&pre, bike, &susp, &Default::default(), &cfg).unwrap();
+    let streamed = (0..r.len())
+        .map(|i| {
+            let raw: [f64; 13] = std::array::from_fn(|k| r.measured[k][i]);
+            online.push(&raw).unwrap().1.forces
+        })
+        .collect();
+    (pre, online.latency_s(), streamed)
+}
+
 /// The low-latency streaming filters (`streaming_filter = "butterworth"`: 4th-order
-/// Butterworth at 20 Hz, central differences; latency 21.8 ms instead of 196 ms) on thesis
+/// Butterworth at 20 Hz, central differences; latency 21.4 ms instead of 196 ms) on thesis
 /// test 1, redundant set, no noise, mean correction off: the streamed normal forces,
 /// shifted back by the stated latency, meet the 5 % RMS target against the truth
 /// band-limited to 20/40 Hz, over the same interior as the batch comparison above. The
@@ -533,37 +553,18 @@ fn streaming_matches_batch_after_its_latency() {
 /// held to the target, not to the batch's numbers.
 #[test]
 fn butterworth_streaming_meets_the_normal_force_target_with_a_tenth_of_the_latency() {
-    use estimator::pipeline::OnlineEstimator;
-    use estimator::preprocess::StreamingFilter;
     let bike = BikeConfig::default().check().unwrap();
     let r = experiment(1, false);
     let n = r.len();
-    let pc = PreprocessConfig {
-        mean_correction: false,
-        zero_mean_forward_acceleration: false,
-        streaming_filter: StreamingFilter::Butterworth,
-        ..PreprocessConfig::default()
-    };
-    let pre = Preprocessor::for_rate(&pc, FS, &bike).unwrap();
-    let susp = ForwardConfig::from_bike(&bike).check().unwrap();
-    let cfg = EstimatorConfig::default();
-    let mut online = OnlineEstimator::new(&pre, &bike, &susp, &Default::default(), &cfg).unwrap();
+    let (pre, latency_s, streamed) = stream(&bike, &r, StreamingFilter::Butterworth);
     let lat = pre.streamer().latency_samples();
     // analogue group delay at DC: (2 cos(pi/8) + 2 cos(3 pi/8)) / (2 pi 20) = 20.8 ms, + 1 sample
     let want = (2.0 * (std::f64::consts::PI / 8.0).cos()
         + 2.0 * (3.0 * std::f64::consts::PI / 8.0).cos())
         / (std::f64::consts::TAU * 20.0)
         + 1.0 / FS;
-    assert!((online.latency_s() - want).abs() < 1e-12);
+    assert!((latency_s - want).abs() < 1e-12);
     assert_eq!(lat, (want * FS).round() as usize);
-    let mut streamed = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut raw = [0.0; 13];
-        for k in 0..13 {
-            raw[k] = r.measured[k][i];
-        }
-        streamed.push(online.push(&raw).unwrap().1.forces);
-    }
     let shifted: Vec<[f64; 5]> = (lat..n).map(|i| streamed[i]).collect();
     let truth = band_limited(&r);
     let (a, b) = ((0.5 * FS) as usize, n - lat - (0.25 * FS) as usize);
