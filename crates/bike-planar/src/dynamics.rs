@@ -210,14 +210,7 @@ impl Bike {
         let c = &self.c;
         let (s, co) = q[MU].sin_cos();
         let (sb, cb) = (c.swingarm_angle0 - q[AR]).sin_cos();
-        let rear = self.kin_local_sc(
-            s,
-            co,
-            &self.swingarm_local_sc(c.swingarm_length, sb, cb),
-            q,
-            qd,
-        );
-        let front = self.kin_local_sc(s, co, &self.front_axle_local(q[ZF]), q, qd);
+        let [rear, front] = self.axles_sc(s, co, sb, cb, q, qd);
         let mut m = Matrix5::zeros();
         let mut v = Q::zeros();
         let mut a_w = Q::zeros();

@@ -311,6 +311,20 @@ impl Bike {
     /// needs them too).
     pub fn axles_with(&self, (s, c): (f64, f64), q: &Q, qd: &Q) -> [PointKinematics; 2] {
         let (sb, cb) = (self.c.swingarm_angle0 - q[AR]).sin_cos();
+        self.axles_sc(s, c, sb, cb, q, qd)
+    }
+
+    /// The axles with $(\sin\mu, \cos\mu)$ and $(\sin\beta, \cos\beta)$ given.
+    #[inline]
+    pub(crate) fn axles_sc(
+        &self,
+        s: f64,
+        c: f64,
+        sb: f64,
+        cb: f64,
+        q: &Q,
+        qd: &Q,
+    ) -> [PointKinematics; 2] {
         [
             self.kin_local_sc(
                 s,

@@ -1529,10 +1529,9 @@ fn givens(a: f64, b: f64) -> (f64, f64, f64) {
     }
 }
 
-/// Euclidean norm: plain sum of squares when it neither overflows nor underflows, a
-/// rescaled sum otherwise.
+/// $\lVert (v_1, v_2, \dots)\rVert_2$ of the concatenated parts, without allocating:
+/// plain sum of squares when it neither overflows nor underflows, a rescaled sum otherwise.
 #[inline(always)]
-/// $\lVert (v_1, v_2, \dots)\rVert_2$ of the concatenated parts, without allocating.
 fn norm2_of(parts: &[&[f64]]) -> f64 {
     let mut sq = 0.0;
     for p in parts {
@@ -1560,24 +1559,18 @@ fn norm2_of(parts: &[&[f64]]) -> f64 {
     scale * s.sqrt()
 }
 
+/// Euclidean norm ([`norm2_of`] of one part, with the plain sum inlined for the hot path).
+#[inline(always)]
 fn norm2(v: &[f64]) -> f64 {
     let mut sq = 0.0;
     for &x in v {
         sq += x * x;
     }
     if sq > 1e-280 && sq < 1e280 {
-        return sq.sqrt();
+        sq.sqrt()
+    } else {
+        norm2_of(&[v])
     }
-    let scale = v.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
-    if scale == 0.0 {
-        return 0.0;
-    }
-    let mut s = 0.0;
-    for &x in v {
-        let y = x / scale;
-        s += y * y;
-    }
-    scale * s.sqrt()
 }
 
 #[cfg(test)]

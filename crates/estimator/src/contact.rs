@@ -66,7 +66,7 @@
 //! 23.1 %). With rider B in the loop of those tests it brings the front braking force of
 //! test 1 from 13.7 % to 9.6 %. `docs/validation/estimator.md` has the numbers.
 
-use bike_planar::kinematics::{Jacobian, MU, Point, Q};
+use bike_planar::kinematics::{Jacobian, MU, Q};
 use bike_planar::params::Bike;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -103,11 +103,9 @@ pub struct Contact {
 /// The unit normal into the ground of the common lower tangent of the two wheel circles
 /// at `q` (module docs). Equal radii: the line of the axles turned a quarter down.
 pub fn ground_line_normal(bike: &Bike, q: &Q) -> Vector2<f64> {
-    let z = Q::zeros();
-    let af = bike.point(Point::FrontAxle, q, &z).position;
-    let ar = bike.point(Point::RearAxle, q, &z).position;
+    let [ar, af] = bike.axles(q, &Q::zeros());
     let c = bike.config();
-    normal_of_axles(af, ar, c.front_radius, c.rear_radius)
+    normal_of_axles(af.position, ar.position, c.front_radius, c.rear_radius)
 }
 
 fn normal_of_axles(af: Vector2<f64>, ar: Vector2<f64>, rf: f64, rr: f64) -> Vector2<f64> {
@@ -163,7 +161,7 @@ const REAR_CARRIER: Q = Q::new(0.0, 0.0, 1.0, 0.0, -1.0);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bike_planar::kinematics::{AR, Body, XS, ZF, ZS};
+    use bike_planar::kinematics::{AR, Body, Point, XS, ZF, ZS};
     use bike_planar::params::BikeConfig;
 
     fn bikes() -> Vec<Bike> {

@@ -40,8 +40,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::preprocess::{Kinematics, Motion, Preprocessor, Streamer};
 use crate::solve::{
-    Detachment, Estimate, Estimator, EstimatorConfig, quarter_car_normal_forces,
-    simple_methods_from,
+    Estimate, Estimator, EstimatorConfig, quarter_car_normal_forces, simple_methods_from,
 };
 use crate::{Error, Result};
 
@@ -156,10 +155,7 @@ pub fn estimate_lap(
         let mut s = sample_of(m);
         // the quarter-car forces once: for the simple methods and (by default) the weights
         let n_qc = quarter_car_normal_forces(bike, &s);
-        let aux = match thr.detachment {
-            Detachment::Extension => thr.aux_weights(m.qdd[0], m.q[3], m.q[4]),
-            Detachment::QuarterCar => thr.aux_weights_quarter_car(m.qdd[0], n_qc),
-        };
+        let aux = thr.aux_weights_with(&s, || n_qc);
         let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
         let rider = match &riders {
             PerSample::None => RiderForces::default(),

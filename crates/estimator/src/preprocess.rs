@@ -314,17 +314,13 @@ impl SensorData {
     /// The channel of `s`, checked to be present and finite.
     fn need(&self, s: Sensor) -> Result<&[f64]> {
         let x = self.present(s)?;
-        // a branch-free scan first (it vectorises); the position only when it fails
-        if !x.iter().fold(true, |ok, v| ok & v.is_finite())
-            && let Some(i) = x.iter().position(|v| !v.is_finite())
-        {
-            return Err(Error::Input(format!(
-                "sensor {}: sample {i} is {} (repair gaps first or fix the log)",
+        match core_math::error::check_finite(s.name(), x) {
+            Err(core_math::Error::NonFinite { index, value, .. }) => Err(Error::Input(format!(
+                "sensor {}: sample {index} is {value} (repair gaps first or fix the log)",
                 s.name(),
-                x[i]
-            )));
+            ))),
+            _ => Ok(x),
         }
-        Ok(x)
     }
 }
 

@@ -216,11 +216,16 @@ impl Thresholds {
     /// (the quarter-car one reads the sample's suspension forces and accelerations).
     #[inline]
     pub fn aux_weights_of(&self, bike: &Bike, s: &Sample) -> AuxWeights {
+        self.aux_weights_with(s, || quarter_car_normal_forces(bike, s))
+    }
+
+    /// As [`Thresholds::aux_weights_of`] with the quarter-car forces supplied by `n_qc`
+    /// (called only by the quarter-car criterion; for a caller that has them already).
+    #[inline]
+    pub fn aux_weights_with(&self, s: &Sample, n_qc: impl FnOnce() -> [f64; 2]) -> AuxWeights {
         match self.detachment {
             Detachment::Extension => self.aux_weights(s.qdd[0], s.q[ZF], s.q[AR]),
-            Detachment::QuarterCar => {
-                self.aux_weights_quarter_car(s.qdd[0], quarter_car_normal_forces(bike, s))
-            }
+            Detachment::QuarterCar => self.aux_weights_quarter_car(s.qdd[0], n_qc()),
         }
     }
 }
@@ -452,8 +457,11 @@ impl<'a> Estimator<'a> {
     /// Errors: a non-finite input (named by field and index), auxiliary weights outside
     /// \[0, 1\]. Allocation-free for [`Method::WeightedNnls`].
     pub fn estimate(&mut self, s: &Sample, aux: AuxWeights) -> Result<Estimate> {
+        // b1_checked has checked q with every other input
         let b1 = self.bike.b1_checked(s)?;
-        self.estimate_with_b1(&s.q, &b1, aux)
+        aux.check()?;
+        core_math::error::check_finite("estimate b1", b1.as_slice())?;
+        self.solve(&s.q, &b1, aux)
     }
 
     /// As [`Estimator::estimate`] with the known-terms vector $b_1$ given (computed by the
@@ -464,6 +472,11 @@ impl<'a> Estimator<'a> {
         aux.check()?;
         core_math::error::check_finite("estimate q", q.as_slice())?;
         core_math::error::check_finite("estimate b1", b1.as_slice())?;
+        self.solve(q, b1, aux)
+    }
+
+    /// The solve of [`Estimator::estimate_with_b1`] on checked inputs.
+    fn solve(&mut self, q: &Q, b1: &Q, aux: AuxWeights) -> Result<Estimate> {
         let at = tyre_projection(self.bike, q, self.cfg.contact);
         let act = aux.activation();
         let bd = &self.cfg.equation_weights;

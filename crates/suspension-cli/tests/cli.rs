@@ -33,6 +33,14 @@ fn run(cfg: &Path, out: &Path, fresh: bool) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// `suspension validate CFG`, which must fail with exit code 2 (bad configuration); returns
+/// its stderr (the error report).
+fn invalid(cfg: &Path) -> String {
+    let out = bin().arg("validate").arg(cfg).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 fn read_json(p: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
@@ -45,9 +53,7 @@ fn unknown_key_names_file_line_and_key() {
         "bad.toml",
         "[[experiment]]\nname = \"a\"\nkind = \"road\"\n\n[experiment.road]\nclass = \"D\"\nlenght_m = 100.0\n",
     );
-    let out = bin().arg("validate").arg(&cfg).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = invalid(&cfg);
     assert!(err.contains("bad.toml:7:1"), "{err}");
     assert!(err.contains("experiment.road.lenght_m"), "{err}");
     assert!(err.contains("unknown field"), "{err}");
@@ -62,9 +68,7 @@ fn non_physical_value_and_duplicate_name_are_both_reported() {
         "[[experiment]]\nname = \"a\"\nkind = \"road\"\n[experiment.road]\nspacing_m = -0.05\n\n\
          [[experiment]]\nname = \"a\"\nkind = \"quarter-car\"\n[experiment.road]\n",
     );
-    let out = bin().arg("validate").arg(&cfg).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = invalid(&cfg);
     assert!(
         err.contains("bad.toml:5: experiment `a`, key `road.spacing_m`"),
         "{err}"
@@ -451,9 +455,7 @@ fn estimate_contact_model_is_read_and_checked() {
     assert_eq!(rms8[0], rms8[1], "{rms8:?}");
     assert!((rms8[2] - rms8[0]).abs() > 1e-3 * rms8[0], "{rms8:?}");
     let bad = cfg("bad", Some("vertical"));
-    let out = bin().arg("validate").arg(&bad).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = invalid(&bad);
     assert!(
         err.contains("bad.toml:7") && err.contains("experiment.estimate.estimator.contact"),
         "{err}"
@@ -530,9 +532,7 @@ fn virtual_experiment_settings_errors_name_the_key() {
          [experiment.virtual-experiment]\nscenario = \"custom\"\ncontrol = \"speed\"\n\
          [experiment.virtual-experiment.speed]\nfront_share = 1.5\n",
     );
-    let out = bin().arg("validate").arg(&cfg).output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = invalid(&cfg);
     assert!(err.contains("virtual-experiment.speed"), "{err}");
     assert!(err.contains("front_share"), "{err}");
 }
