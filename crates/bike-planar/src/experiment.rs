@@ -699,12 +699,13 @@ impl Scenario {
                             let r = rider::RiderBConfig {
                                 mass: c.rider_mass,
                                 gravity: c.gravity,
+                                com_from_peg: None,
                             }
                             .check()
                             .map_err(|_| {
                                 param("rider_mass", c.rider_mass, "rider B needs a rider mass > 0")
                             })?;
-                            LoopRider::B(RiderBLoop::new(r))
+                            LoopRider::B(RiderBLoop::new(r).with_points(c.footpeg, c.handlebar))
                         }
                         _ => LoopRider::None(NoRider),
                     })

@@ -84,12 +84,34 @@ use crate::{Error, Result};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RiderBLoop {
     rider: RiderB,
+    peg: [f64; 2],
+    bar: [f64; 2],
 }
 
 impl RiderBLoop {
-    /// Wraps a checked rider B.
+    /// Wraps a checked rider B, on the foot-peg and handlebar of thesis Table 3.2.2 (used
+    /// only by a rider with a centre of mass, [`rider::RiderBConfig::com_from_peg`]; set the
+    /// bike's with [`RiderBLoop::with_points`]).
     pub fn new(rider: RiderB) -> Self {
-        Self { rider }
+        Self {
+            rider,
+            peg: rider::DEFAULT_PEG,
+            bar: rider::DEFAULT_BAR,
+        }
+    }
+
+    /// The same rider on the foot-peg `peg` and handlebar `bar` (chassis frame, from the
+    /// chassis centre of mass \[m\], as [`crate::params::BikeConfig`]).
+    pub fn with_points(mut self, peg: [f64; 2], bar: [f64; 2]) -> Self {
+        self.peg = peg;
+        self.bar = bar;
+        self
+    }
+
+    /// The handlebar's height over the peg in ground axes at the pitch `mu` \[m\].
+    fn bar_height(&self, mu: f64) -> f64 {
+        let (s, c) = mu.sin_cos();
+        -(self.bar[0] - self.peg[0]) * s + (self.bar[1] - self.peg[1]) * c
     }
 
     /// The wrapped rider.
@@ -97,8 +119,8 @@ impl RiderBLoop {
         &self.rider
     }
 
-    fn weight_part(&self, airborne: bool) -> RiderForces {
-        let f = self.rider.forces_from(0.0, airborne);
+    fn weight_part(&self, airborne: bool, bar_height: f64) -> RiderForces {
+        let f = self.rider.forces_with(0.0, bar_height, airborne);
         RiderForces {
             peg: [f.l_x, f.l_z],
             bar: [f.a_x, f.a_z],
@@ -110,19 +132,23 @@ impl Rider for RiderBLoop {
     /// The acceleration-independent part alone, both wheels assumed on the ground:
     /// $[0, m_r g, 0, 0]$ \[N\]. The forward model calls [`Rider::loop_forces`] instead,
     /// which adds the inertial term and the airborne switch.
-    fn forces(&mut self, _t: f64, _state: &State) -> RiderForces {
-        self.weight_part(false)
+    fn forces(&mut self, _t: f64, state: &State) -> RiderForces {
+        self.weight_part(false, self.bar_height(state.q[MU]))
     }
 
-    fn loop_forces(&mut self, _t: f64, _state: &State, contact: &ContactForces) -> LoopForces {
+    fn loop_forces(&mut self, _t: f64, state: &State, contact: &ContactForces) -> LoopForces {
         let airborne = contact.airborne();
+        let h = self.bar_height(state.q[MU]);
         let acceleration_gain = (!airborne).then(|| {
+            // the inertial term -m_r x_dd, split between legs and arms (rider B's docs)
+            let (share, _) = self.rider.leg_share(h);
             let mut k = AccelerationGain::zeros();
-            k[(2, XS)] = -self.rider.mass();
+            k[(0, XS)] = -self.rider.mass() * share;
+            k[(2, XS)] = -self.rider.mass() * (1.0 - share);
             k
         });
         LoopForces {
-            forces: self.weight_part(airborne),
+            forces: self.weight_part(airborne, h),
             acceleration_gain,
         }
     }
@@ -311,6 +337,7 @@ mod tests {
         let r = rider::RiderBConfig {
             mass: bike.config().rider_mass,
             gravity: bike.config().gravity,
+            com_from_peg: None,
         }
         .check()
         .unwrap();
@@ -362,6 +389,51 @@ mod tests {
             e2.qdd
         );
         assert!((e.spin_acc[0] - e2.spin_acc[0]).abs() < 1e-9 * (1.0 + e.spin_acc[0].abs()));
+    }
+
+    /// Rider B with a centre of mass (`com_from_peg`, rider crate docs) in the loop: the
+    /// solved forces are a fixed point as above, their resultant is eq. 4.3.6 / 4.3.10's
+    /// with the solved acceleration, and their moment about G = peg + d (ground axes, at the
+    /// state's pitch) vanishes. Bounds 1e-9 relative, as above.
+    #[test]
+    fn rider_b_loop_with_com_passes_through_g() {
+        let (bike, cfg, _) = setup();
+        let c = bike.config();
+        let d = [0.04, -0.74];
+        let r = rider::RiderBConfig {
+            mass: c.rider_mass,
+            gravity: c.gravity,
+            com_from_peg: Some(d),
+        }
+        .check()
+        .unwrap();
+        let ctl = Controls {
+            brake_rear: 120.0,
+            ..Controls::default()
+        };
+        let rider = RiderBLoop::new(r).with_points(c.footpeg, c.handlebar);
+        let mut m = ForwardModel::new(&bike, &cfg, Flat, rider, ctl).unwrap();
+        let y = busy_state(&m);
+        let e = m.evaluate(0.0, &y);
+        let mr = c.rider_mass;
+        let w = mr * c.gravity;
+        let f = e.rider;
+        assert!((f.peg[0] + f.bar[0] + mr * e.qdd[XS]).abs() < 1e-9 * w);
+        assert!((f.peg[1] + f.bar[1] - w).abs() < 1e-9 * w);
+        let motion = rider::ChassisMotion::from_pitch(0.0, 0.0, y[MU], 0.0, c.footpeg, c.handlebar);
+        let (p, h) = (motion.peg.pos, motion.bar.pos);
+        let g = [p[0] + d[0], p[1] + d[1]];
+        let cross = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
+        let moment =
+            cross([p[0] - g[0], p[1] - g[1]], f.peg) + cross([h[0] - g[0], h[1] - g[1]], f.bar);
+        assert!(moment.abs() < 1e-9 * w, "moment about G {moment}");
+        // not eq. 4.3.11: the legs carry part of the inertial force
+        assert!(f.peg[0].abs() > 1.0);
+        let fixed = e.rider;
+        let mut m2 =
+            ForwardModel::new(&bike, &cfg, Flat, move |_t: f64, _s: &State| fixed, ctl).unwrap();
+        let e2 = m2.evaluate(0.0, &y);
+        assert!((e.qdd - e2.qdd).amax() < 1e-9 * (1.0 + e.qdd.amax()));
     }
 
     /// The rank-one (Sherman-Morrison on the Cholesky factor) solve of rider B equals the

@@ -720,6 +720,7 @@ impl Scenario {
             rider::RiderBConfig {
                 mass: m_r,
                 gravity: c.gravity,
+                com_from_peg: None,
             }
             .check()
             .map_err(|_| Error::Parameter {
@@ -727,7 +728,8 @@ impl Scenario {
                 value: m_r,
                 reason: "must be finite and > 0",
             })?,
-        );
+        )
+        .with_points(c.footpeg, c.handlebar);
         let ctl = SpeedController {
             target: move |t: f64| plan.eval(t),
             mass: bike.mass() + m_r,

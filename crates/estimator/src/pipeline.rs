@@ -33,7 +33,7 @@
 
 use bike_planar::dynamics::{RiderForces, Sample};
 use bike_planar::forward::{Coast, Flat, ForwardConfig, ForwardModel, NoRider};
-use bike_planar::kinematics::ZS;
+use bike_planar::kinematics::{MU, ZS};
 use bike_planar::params::Bike;
 use rider::{ChassisMotion, ChassisSeries, RiderAConfig, RiderBConfig};
 use serde::{Deserialize, Serialize};
@@ -90,6 +90,26 @@ pub struct LapEstimate {
     pub rider: Vec<RiderForces>,
     /// Suspension forces used per sample $[S_f, T_r]$ \[N, N m\].
     pub suspension: Vec<[f64; 2]>,
+}
+
+/// Rider B's forces at a sample: eq. 4.3.11, or with the resultant through the centre of mass
+/// when the rider has one (then the handlebar's height over the peg at the pitch `mu`).
+#[inline]
+fn rider_b_forces(
+    bike: &Bike,
+    b: &rider::RiderB,
+    x_dd: f64,
+    mu: f64,
+    airborne: bool,
+) -> RiderForces {
+    if b.com_from_peg().is_none() {
+        return to_bike(b.forces_from(x_dd, airborne));
+    }
+    let c = bike.config();
+    let u = [c.handlebar[0] - c.footpeg[0], c.handlebar[1] - c.footpeg[1]];
+    let (s, co) = mu.sin_cos();
+    // ground-axes z of a chassis vector: -u_x sin(mu) + u_z cos(mu) (rider crate docs)
+    to_bike(b.forces_with(x_dd, -u[0] * s + u[1] * co, airborne))
 }
 
 fn to_bike(f: rider::RiderForces) -> RiderForces {
@@ -159,7 +179,7 @@ pub fn estimate_lap(
         let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
         let rider = match &riders {
             PerSample::None => RiderForces::default(),
-            PerSample::B(b) => to_bike(b.forces_from(m.qdd[0], airborne)),
+            PerSample::B(b) => rider_b_forces(bike, b, m.qdd[0], m.q[MU], airborne),
             PerSample::Static(b) => to_bike(b.forces_from(0.0, airborne)),
             PerSample::A(f) => f[i],
         };
@@ -430,9 +450,12 @@ impl<'a> OnlineEstimator<'a> {
         };
         // the auxiliary weights need no rider forces (either detachment criterion)
         let aux = self.est.aux_weights(&s);
-        s.rider = to_bike(
-            self.rider
-                .forces_from(m.qdd[0], aux.w_f > 0.5 && aux.w_r > 0.5),
+        s.rider = rider_b_forces(
+            bike,
+            &self.rider,
+            m.qdd[0],
+            m.q[MU],
+            aux.w_f > 0.5 && aux.w_r > 0.5,
         );
         let e = self.est.estimate(&s, aux)?;
         Ok((m, e))

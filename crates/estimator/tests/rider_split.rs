@@ -1,21 +1,37 @@
-//! The braking split of thesis tests 1-2 with the estimator's rider model matched to the
-//! experiment's rider. The thesis tests run with the thesis' passive point rider in the
-//! loop (`bike_planar::experiment::thesis_passive_rider`, rider A coupled); the estimator's
-//! default rider B puts the rider's load on peg and bar differently, a pitch moment that
-//! moves 10-26 % of a single wheel's braking force between the wheels
-//! (`docs/validation/estimator.md`, error budget, column (c)). With rider A of the same
-//! parameters (the issue's "rider A on request") that error goes, and what remains is the
-//! pull of the eq. 3.3.6 weights (column (b)) and the preprocessing. Redundant set, no
-//! noise, errors against the raw truth (RMS error / RMS truth) in the steady phases;
-//! normal forces over the test without 0.25 s at each end. Prints the table (run with
-//! `--nocapture`).
+//! The braking split of thesis tests 1-2 and what it depends on: the rider model and the
+//! driving weight $w_d$.
+//!
+//! The thesis tests run with the thesis' passive point rider in the loop
+//! (`bike_planar::experiment::thesis_passive_rider`, rider A coupled). Both braking forces act
+//! at ground level, so the chassis equations hardly tell $B_f$ from $B_r$ (singular value
+//! 0.32 of $A_t$ along the split); the split rests on the fork and swingarm equations, where an
+//! error $\delta N$ of a normal force moves the braking force of that wheel by about
+//! $\delta N \cot\epsilon$. A pitch-moment error of the rider model moves load between the
+//! wheels and so the split. The estimator's default rider B (eq. 4.3.11) puts the rider's
+//! horizontal force at the handlebar; the experiment's passive rider leans forward by 4-6 cm
+//! when braking (measured below), a moment of ~40 N m (`docs/validation/estimator.md`,
+//! "The braking split and the rider").
+//!
+//! Printed (run with `--nocapture`): the single-wheel braking forces in their steady phases
+//! and the normal forces, RMS error / RMS raw truth, redundant set, no noise, for
+//! - rider B as the thesis gives it, rider B through the experiment rider's centre of mass
+//!   at rest (`com_from_peg`, what a user could measure with the rider standing on the bike),
+//!   and rider A of the experiment's rider parameters (the issue's "rider A on request");
+//! - the contact models `z3` and `ground-line`;
+//! - the driving-weight width $\ddot x_{s,sat}$ = 0.15 m/s^2 (the default) and 0.02 m/s^2
+//!   (a sharp switch: at -2 m/s^2 $w_d$ = 2.5e-5 instead of 1.4e-3, so the rows $B_c w_d$ on
+//!   $B_f$, $B_r$ drop from ~0.14 to ~0.0025);
+//!
+//! then the sensitivity of the split to the centre of mass of rider B, and the matched
+//! configuration with the typical sensor noise.
 
-use bike_planar::experiment::{Scenario, thesis_passive_rider};
+use bike_planar::experiment::{ExperimentResult, Scenario, thesis_passive_rider};
 use bike_planar::forward::ForwardConfig;
-use bike_planar::params::BikeConfig;
-use estimator::pipeline::{RiderModel, estimate_lap};
-use estimator::preprocess::{PreprocessConfig, Preprocessor, Sensor, SensorData};
+use bike_planar::params::{Bike, BikeConfig};
+use estimator::pipeline::{LapEstimate, RiderModel, estimate_lap};
+use estimator::preprocess::{Kinematics, PreprocessConfig, Preprocessor, Sensor, SensorData};
 use estimator::solve::{ContactModel, EstimatorConfig};
+use rider::{ChassisMotion, RiderBConfig};
 
 const FS: f64 = 1600.0;
 
@@ -32,83 +48,206 @@ fn phases(test: u8) -> Vec<(usize, f64, f64)> {
     }
 }
 
-/// With rider A matched to the experiment's rider and the `ground-line` contact: the
-/// normal forces within the issue's 5 %, three of the four single-wheel braking forces
-/// within the issue's 10 %, and the rear phase of test 1 - where the weights of eq. 3.3.6
-/// alone, with exact kinematics, leave 12.3 % (error budget, column (b)) - within 15 %.
-/// Rider B is printed beside it for comparison (18.8 / 3.7 / 11.1 / 18.0 % with `z3`).
+struct Run {
+    test: u8,
+    r: ExperimentResult,
+    kin: Kinematics,
+}
+
+fn run(bike: &Bike, test: u8, noise: bool) -> Run {
+    let mut s = Scenario::thesis_test(test).unwrap();
+    s.duration_s = if test == 1 { 5.0 } else { 3.0 };
+    s.sensors.seed = 7;
+    s.sensors.typical_noise = noise;
+    let r = s.run().unwrap();
+    let n = r.len();
+    let pc = PreprocessConfig {
+        mean_correction: true,
+        zero_mean_forward_acceleration: false,
+        speed_lowpass_hz: noise.then_some(2.0),
+        static_compression: [
+            r.truth.iter().map(|t| t.q[3]).sum::<f64>() / n as f64,
+            r.truth.iter().map(|t| t.q[4]).sum::<f64>() / n as f64,
+        ],
+        ..PreprocessConfig::default()
+    };
+    let mut d = SensorData::new(FS, n);
+    for (k, s) in Sensor::ALL.into_iter().enumerate() {
+        d.set(s, r.measured[k].clone()).unwrap();
+    }
+    let kin = Preprocessor::for_rate(&pc, FS, bike)
+        .unwrap()
+        .run(&d)
+        .unwrap();
+    Run { test, r, kin }
+}
+
+/// RMS error / RMS raw truth of force `k` over the samples `a..b`.
+fn err(run: &Run, est: &LapEstimate, k: usize, a: usize, b: usize) -> f64 {
+    let e: Vec<f64> = (a..b)
+        .map(|i| est.estimates[i].forces[k] - run.r.truth[i].f_t[k])
+        .collect();
+    let t: Vec<f64> = (a..b).map(|i| run.r.truth[i].f_t[k]).collect();
+    rms(&e) / rms(&t)
+}
+
+/// The errors of one run: the single-wheel braking forces of `phases`, then N_f, N_r over
+/// the test without 0.25 s at each end.
+fn errors(bike: &Bike, run: &Run, rider: &RiderModel, cfg: &EstimatorConfig) -> Vec<f64> {
+    let susp = ForwardConfig::from_bike(bike).check().unwrap();
+    let est = estimate_lap(bike, &susp, rider, cfg, &run.kin).unwrap();
+    let mut out: Vec<f64> = phases(run.test)
+        .into_iter()
+        .map(|(k, t0, t1)| err(run, &est, k, (t0 * FS) as usize, (t1 * FS) as usize))
+        .collect();
+    let (n, edge) = (run.r.len(), (0.25 * FS) as usize);
+    out.extend([0, 1].map(|k| err(run, &est, k, edge, n - edge)));
+    out
+}
+
+/// Mean offset of the experiment rider's centre of mass from the foot-peg, ground axes
+/// \[m\], over `a..b` seconds (rider A's state is relative to the chassis centre of mass).
+fn com_from_peg(bike: &Bike, run: &Run, a: f64, b: f64) -> [f64; 2] {
+    let c = bike.config();
+    let (i0, i1) = ((a * FS) as usize, (b * FS) as usize);
+    let mut sum = [0.0; 2];
+    for t in &run.r.truth[i0..i1] {
+        let g = t
+            .rider_state
+            .expect("the thesis tests carry a coupled rider");
+        let m = ChassisMotion::from_pitch(0.0, 0.0, t.q[2], 0.0, c.footpeg, c.handlebar);
+        sum[0] += g[0] - m.peg.pos[0];
+        sum[1] += g[1] - m.peg.pos[1];
+    }
+    sum.map(|s| s / (i1 - i0) as f64)
+}
+
+fn rider_b_with(d: [f64; 2]) -> RiderModel {
+    RiderModel::B(RiderBConfig {
+        com_from_peg: Some(d),
+        ..RiderBConfig::default()
+    })
+}
+
+fn cfg_of(contact: ContactModel, x_s_sat: f64) -> EstimatorConfig {
+    let mut c = EstimatorConfig {
+        contact,
+        ..EstimatorConfig::default()
+    };
+    c.thresholds.x_s_sat = x_s_sat;
+    c
+}
+
+fn pct(v: &[f64]) -> String {
+    v.iter()
+        .map(|e| format!("{:.1} %", 100.0 * e))
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
+/// Asserted:
+/// - the issue's targets with the estimator given the experiment's rider model (rider A of
+///   its parameters), the `ground-line` contact and the sharp driving switch: all four
+///   single-wheel braking forces within 10 %, normal forces within 5 %;
+/// - with the default switch, the same within 10 % except test 1's rear phase within 15 %
+///   (the rows $B_c w_d \approx 0.14$ alone leave 11.6 % there with exact inputs: error
+///   budget, column (b));
+/// - the cause of rider B's split error is real: the experiment's rider moves forward
+///   relative to the peg by more than 3 cm in every braking phase (a moment of more than
+///   0.03 m x 736 N = 22 N m that eq. 4.3.11 does not have).
 #[test]
-fn rider_a_removes_the_rider_model_error_of_the_braking_split() {
+fn braking_split_against_the_rider_model_and_the_driving_switch() {
     let bike = BikeConfig::default().check().unwrap();
-    let susp = ForwardConfig::from_bike(&bike).check().unwrap();
-    println!("| test | contact | rider | single-wheel braking (steady phase) | N_f | N_r |");
-    println!("| --- | --- | --- | --- | --- | --- |");
+    let runs: Vec<Run> = [1u8, 2].into_iter().map(|t| run(&bike, t, false)).collect();
     let mut failures = Vec::new();
-    for test in [1u8, 2] {
-        let mut s = Scenario::thesis_test(test).unwrap();
-        s.duration_s = if test == 1 { 5.0 } else { 3.0 };
-        s.sensors.seed = 7;
-        let r = s.run().unwrap();
-        let n = r.len();
-        let pc = PreprocessConfig {
-            mean_correction: true,
-            zero_mean_forward_acceleration: false,
-            static_compression: [
-                r.truth.iter().map(|t| t.q[3]).sum::<f64>() / n as f64,
-                r.truth.iter().map(|t| t.q[4]).sum::<f64>() / n as f64,
-            ],
-            ..PreprocessConfig::default()
-        };
-        let mut d = SensorData::new(FS, n);
-        for (k, s) in Sensor::ALL.into_iter().enumerate() {
-            d.set(s, r.measured[k].clone()).unwrap();
+
+    // where the experiment's rider is: at rest (coasting before the brakes) and braking
+    let rest = com_from_peg(&bike, &runs[0], 0.2, 0.9);
+    println!("| experiment rider's centre of mass from the peg [m] | d_x | d_z |");
+    println!("| --- | --- | --- |");
+    println!("| coasting, 0.2-0.9 s | {:.3} | {:.3} |", rest[0], rest[1]);
+    for (run, (name, a, b)) in [
+        (&runs[0], ("test 1 rear braking, 1.3-2 s", 1.3, 2.0)),
+        (&runs[0], ("test 1 front braking, 3.3-4 s", 3.3, 4.0)),
+        (&runs[1], ("test 2 dual braking, 1.3-2 s", 1.3, 2.0)),
+    ] {
+        let d = com_from_peg(&bike, run, a, b);
+        println!("| {name} | {:.3} | {:.3} |", d[0], d[1]);
+        if d[0] - rest[0] < 0.03 {
+            failures.push(format!(
+                "{name}: rider moved {:.3} m forward",
+                d[0] - rest[0]
+            ));
         }
-        let kin = Preprocessor::for_rate(&pc, FS, &bike)
-            .unwrap()
-            .run(&d)
-            .unwrap();
-        let raw: Vec<[f64; 5]> = r.truth.iter().map(|t| t.f_t).collect();
-        let err = |est: &estimator::pipeline::LapEstimate, k: usize, a: usize, b: usize| {
-            let e: Vec<f64> = (a..b)
-                .map(|i| est.estimates[i].forces[k] - raw[i][k])
-                .collect();
-            let t: Vec<f64> = (a..b).map(|i| raw[i][k]).collect();
-            rms(&e) / rms(&t)
-        };
-        for contact in [ContactModel::Z3, ContactModel::GroundLine] {
-            for (name, rider) in [
-                ("B", RiderModel::default()),
-                ("A", RiderModel::A(thesis_passive_rider())),
-            ] {
-                let cfg = EstimatorConfig {
-                    contact,
-                    ..EstimatorConfig::default()
-                };
-                let est = estimate_lap(&bike, &susp, &rider, &cfg, &kin).unwrap();
-                let mut cells = Vec::new();
-                for (k, t0, t1) in phases(test) {
-                    let e = err(&est, k, (t0 * FS) as usize, (t1 * FS) as usize);
-                    cells.push(format!("{} {:.1} %", ["", "", "B_f", "B_r"][k], 100.0 * e));
-                    let bound = if test == 1 && k == 3 { 0.15 } else { 0.10 };
-                    if name == "A" && contact == ContactModel::GroundLine && e > bound {
-                        failures.push(format!("test {test} force {k}: {e:.3} > {bound}"));
+    }
+
+    println!();
+    println!(
+        "| contact | x_s_sat | rider | test 1 B_r 1.3-2 s | test 1 B_f 3.3-4 s | test 1 N_f | \
+         test 1 N_r | test 2 B_f 1.3-2 s | test 2 B_r 1.3-2 s | test 2 N_f | test 2 N_r |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let riders = [
+        ("B (eq. 4.3.11)", RiderModel::default()),
+        ("B, centre of mass at rest", rider_b_with(rest)),
+        (
+            "A (the experiment's)",
+            RiderModel::A(thesis_passive_rider()),
+        ),
+    ];
+    for contact in [ContactModel::Z3, ContactModel::GroundLine] {
+        for x_s_sat in [0.15, 0.02] {
+            for (name, rider) in &riders {
+                let cfg = cfg_of(contact, x_s_sat);
+                let e: Vec<f64> = runs
+                    .iter()
+                    .flat_map(|r| errors(&bike, r, rider, &cfg))
+                    .collect();
+                println!("| {contact:?} | {x_s_sat} | {name} | {} |", pct(&e));
+                if name.starts_with('A') && contact == ContactModel::GroundLine {
+                    for (i, v) in e.iter().enumerate() {
+                        let normal = matches!(i, 2 | 3 | 6 | 7);
+                        let bound = match (normal, x_s_sat == 0.15 && i == 0) {
+                            (true, _) => 0.05,
+                            (false, true) => 0.15,
+                            (false, false) => 0.10,
+                        };
+                        if *v > bound {
+                            failures.push(format!(
+                                "A, ground-line, {x_s_sat}: column {i} {v:.3} > {bound}"
+                            ));
+                        }
                     }
                 }
-                let edge = (0.25 * FS) as usize;
-                let normal = [0, 1].map(|k| err(&est, k, edge, n - edge));
-                for (k, e) in normal.iter().enumerate() {
-                    if name == "A" && contact == ContactModel::GroundLine && *e > 0.05 {
-                        failures.push(format!("test {test} normal {k}: {e:.3} > 0.05"));
-                    }
-                }
-                println!(
-                    "| {test} | {contact:?} | {name} | {} | {:.1} % | {:.1} % |",
-                    cells.join(", "),
-                    100.0 * normal[0],
-                    100.0 * normal[1]
-                );
             }
         }
     }
+
+    // the split against rider B's centre of mass, fore-aft, at the experiment's height
+    println!();
+    println!("| rider B d_x [m] | z3, 0.15: test 1 B_r, B_f, test 2 B_f, B_r |");
+    println!("| --- | --- |");
+    for dx in [0.0, 0.02, 0.04, 0.06, 0.08] {
+        let cfg = cfg_of(ContactModel::Z3, 0.15);
+        let rider = rider_b_with([dx, rest[1]]);
+        let e: Vec<f64> = runs
+            .iter()
+            .flat_map(|r| errors(&bike, r, &rider, &cfg)[..2].to_vec())
+            .collect();
+        println!("| {dx:.2} | {} |", pct(&e));
+    }
+
+    // the matched configuration with the typical noise (reported, not asserted)
+    let noisy: Vec<Run> = [1u8, 2].into_iter().map(|t| run(&bike, t, true)).collect();
+    let cfg = cfg_of(ContactModel::GroundLine, 0.02);
+    let e: Vec<f64> = noisy
+        .iter()
+        .flat_map(|r| errors(&bike, r, &RiderModel::A(thesis_passive_rider()), &cfg))
+        .collect();
+    println!();
+    println!(
+        "typical noise, rider A, ground-line, x_s_sat 0.02: {}",
+        pct(&e)
+    );
     assert!(failures.is_empty(), "{failures:#?}");
 }

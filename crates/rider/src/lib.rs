@@ -6,7 +6,7 @@
 //!
 //! | model | thesis | state | what it assumes |
 //! | --- | --- | --- | --- |
-//! | [`RiderB`] | 4.3, eq. 4.3.1-4.3.11 | none | hip height constant, rider moves with the chassis horizontally; legs carry the weight, arms the inertial force |
+//! | [`RiderB`] | 4.3, eq. 4.3.1-4.3.11 | none | hip height constant, rider moves with the chassis horizontally; legs carry the weight, arms the inertial force (or, with [`RiderBConfig::com_from_peg`], the resultant through the rider's centre of mass) |
 //! | [`RiderA`] | 4.2, eq. 4.2.1-4.2.30, App. D | 4 (position and velocity of the rider's centre of mass) | one rigid body on passive linear leg and arm spring-dampers, a hip torque keeps the torso angle |
 //!
 //! Both implement [`Rider`], so a forward model can carry either, and both can be driven by a
