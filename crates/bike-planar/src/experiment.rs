@@ -699,7 +699,7 @@ impl Scenario {
                             let r = rider::RiderBConfig {
                                 mass: c.rider_mass,
                                 gravity: c.gravity,
-                                com_from_peg: None,
+                                com: None,
                             }
                             .check()
                             .map_err(|_| {

@@ -192,7 +192,7 @@ mod tests {
         let rider = rider::RiderBConfig {
             mass: MX450_RIDER_MASS,
             gravity: 9.81,
-            com_from_peg: None,
+            com: None,
         }
         .check()
         .unwrap();

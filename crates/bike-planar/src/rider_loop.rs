@@ -90,7 +90,7 @@ pub struct RiderBLoop {
 
 impl RiderBLoop {
     /// Wraps a checked rider B, on the foot-peg and handlebar of thesis Table 3.2.2 (used
-    /// only by a rider with a centre of mass, [`rider::RiderBConfig::com_from_peg`]; set the
+    /// only by a rider with a centre of mass, [`rider::RiderBConfig::com`]; set the
     /// bike's with [`RiderBLoop::with_points`]).
     pub fn new(rider: RiderB) -> Self {
         Self {
@@ -108,19 +108,10 @@ impl RiderBLoop {
         self
     }
 
-    /// The handlebar's height over the peg in ground axes at the pitch `mu` \[m\].
-    fn bar_height(&self, mu: f64) -> f64 {
-        let (s, c) = mu.sin_cos();
-        -(self.bar[0] - self.peg[0]) * s + (self.bar[1] - self.peg[1]) * c
-    }
-
-    /// The wrapped rider.
-    pub fn rider(&self) -> &RiderB {
-        &self.rider
-    }
-
-    fn weight_part(&self, airborne: bool, bar_height: f64) -> RiderForces {
-        let f = self.rider.forces_with(0.0, bar_height, airborne);
+    fn weight_part(&self, airborne: bool, sin_cos_mu: (f64, f64)) -> RiderForces {
+        let f = self
+            .rider
+            .forces_at(0.0, sin_cos_mu, self.peg, self.bar, airborne);
         RiderForces {
             peg: [f.l_x, f.l_z],
             bar: [f.a_x, f.a_z],
@@ -133,22 +124,22 @@ impl Rider for RiderBLoop {
     /// $[0, m_r g, 0, 0]$ \[N\]. The forward model calls [`Rider::loop_forces`] instead,
     /// which adds the inertial term and the airborne switch.
     fn forces(&mut self, _t: f64, state: &State) -> RiderForces {
-        self.weight_part(false, self.bar_height(state.q[MU]))
+        self.weight_part(false, state.q[MU].sin_cos())
     }
 
     fn loop_forces(&mut self, _t: f64, state: &State, contact: &ContactForces) -> LoopForces {
         let airborne = contact.airborne();
-        let h = self.bar_height(state.q[MU]);
+        let sc = state.q[MU].sin_cos();
         let acceleration_gain = (!airborne).then(|| {
             // the inertial term -m_r x_dd, split between legs and arms (rider B's docs)
-            let (share, _) = self.rider.leg_share(h);
+            let (share, _) = self.rider.leg_share(sc, self.peg, self.bar);
             let mut k = AccelerationGain::zeros();
             k[(0, XS)] = -self.rider.mass() * share;
             k[(2, XS)] = -self.rider.mass() * (1.0 - share);
             k
         });
         LoopForces {
-            forces: self.weight_part(airborne, h),
+            forces: self.weight_part(airborne, sc),
             acceleration_gain,
         }
     }
@@ -337,7 +328,7 @@ mod tests {
         let r = rider::RiderBConfig {
             mass: bike.config().rider_mass,
             gravity: bike.config().gravity,
-            com_from_peg: None,
+            com: None,
         }
         .check()
         .unwrap();
@@ -391,19 +382,19 @@ mod tests {
         assert!((e.spin_acc[0] - e2.spin_acc[0]).abs() < 1e-9 * (1.0 + e.spin_acc[0].abs()));
     }
 
-    /// Rider B with a centre of mass (`com_from_peg`, rider crate docs) in the loop: the
-    /// solved forces are a fixed point as above, their resultant is eq. 4.3.6 / 4.3.10's
-    /// with the solved acceleration, and their moment about G = peg + d (ground axes, at the
-    /// state's pitch) vanishes. Bounds 1e-9 relative, as above.
+    /// Rider B with a centre of mass (`com`, rider crate docs) in the loop: the solved forces
+    /// are a fixed point as above, their resultant is eq. 4.3.6 / 4.3.10's with the solved
+    /// acceleration, and their moment about G (chassis frame, rotated by the state's pitch)
+    /// vanishes. Bounds 1e-9 relative, as above.
     #[test]
     fn rider_b_loop_with_com_passes_through_g() {
         let (bike, cfg, _) = setup();
         let c = bike.config();
-        let d = [0.04, -0.74];
+        let gb = [-0.16, -0.60];
         let r = rider::RiderBConfig {
             mass: c.rider_mass,
             gravity: c.gravity,
-            com_from_peg: Some(d),
+            com: Some(gb),
         }
         .check()
         .unwrap();
@@ -422,7 +413,8 @@ mod tests {
         assert!((f.peg[1] + f.bar[1] - w).abs() < 1e-9 * w);
         let motion = rider::ChassisMotion::from_pitch(0.0, 0.0, y[MU], 0.0, c.footpeg, c.handlebar);
         let (p, h) = (motion.peg.pos, motion.bar.pos);
-        let g = [p[0] + d[0], p[1] + d[1]];
+        let (sn, cs) = y[MU].sin_cos();
+        let g = [gb[0] * cs + gb[1] * sn, -gb[0] * sn + gb[1] * cs];
         let cross = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
         let moment =
             cross([p[0] - g[0], p[1] - g[1]], f.peg) + cross([h[0] - g[0], h[1] - g[1]], f.bar);

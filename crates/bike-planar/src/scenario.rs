@@ -720,7 +720,7 @@ impl Scenario {
             rider::RiderBConfig {
                 mass: m_r,
                 gravity: c.gravity,
-                com_from_peg: None,
+                com: None,
             }
             .check()
             .map_err(|_| Error::Parameter {

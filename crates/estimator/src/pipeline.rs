@@ -93,7 +93,7 @@ pub struct LapEstimate {
 }
 
 /// Rider B's forces at a sample: eq. 4.3.11, or with the resultant through the centre of mass
-/// when the rider has one (then the handlebar's height over the peg at the pitch `mu`).
+/// when the rider has one (which needs the pitch's sine and cosine).
 #[inline]
 fn rider_b_forces(
     bike: &Bike,
@@ -102,14 +102,11 @@ fn rider_b_forces(
     mu: f64,
     airborne: bool,
 ) -> RiderForces {
-    if b.com_from_peg().is_none() {
+    if b.com().is_none() {
         return to_bike(b.forces_from(x_dd, airborne));
     }
     let c = bike.config();
-    let u = [c.handlebar[0] - c.footpeg[0], c.handlebar[1] - c.footpeg[1]];
-    let (s, co) = mu.sin_cos();
-    // ground-axes z of a chassis vector: -u_x sin(mu) + u_z cos(mu) (rider crate docs)
-    to_bike(b.forces_with(x_dd, -u[0] * s + u[1] * co, airborne))
+    to_bike(b.forces_at(x_dd, mu.sin_cos(), c.footpeg, c.handlebar, airborne))
 }
 
 fn to_bike(f: rider::RiderForces) -> RiderForces {
@@ -465,6 +462,33 @@ impl<'a> OnlineEstimator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A rider B with a centre of mass, as a config gives it, reaches the lap: its forces
+    /// differ from eq. 4.3.11's by the moment balance (rider crate) and keep the resultant;
+    /// the misspelled key is refused.
+    #[test]
+    fn rider_b_centre_of_mass_reaches_the_lap() {
+        let r: RiderModel = serde_json::from_str(r#"{"model": "b", "com": [-0.2, -0.6]}"#).unwrap();
+        assert!(serde_json::from_str::<RiderModel>(r#"{"model": "b", "cm": [0, 0]}"#).is_err());
+        let bike = bike_planar::params::BikeConfig::default().check().unwrap();
+        let susp = ForwardConfig::from_bike(&bike).check().unwrap();
+        let m = Motion {
+            qdd: bike_planar::kinematics::Q::new(-2.0, 0.0, 0.0, 0.0, 0.0),
+            ..Motion::default()
+        };
+        let kin = Kinematics {
+            sample_rate_hz: 100.0,
+            motion: vec![m; 4],
+        };
+        let cfg = EstimatorConfig::default();
+        let a = estimate_lap(&bike, &susp, &r, &cfg, &kin).unwrap();
+        let b = estimate_lap(&bike, &susp, &RiderModel::default(), &cfg, &kin).unwrap();
+        let (fa, fb) = (a.rider[0], b.rider[0]);
+        // level chassis: the legs carry 1 - 0.74/0.84 of the 150 N (rider crate's example)
+        assert!((fa.peg[0] - 150.0 * 0.1 / 0.84).abs() < 1e-9, "{fa:?}");
+        assert!((fa.peg[0] + fa.bar[0] - fb.bar[0]).abs() < 1e-9);
+        assert_eq!(fb.peg[0], 0.0);
+    }
 
     /// The lap summary on a hand-made lap at 100 Hz: N_f = 1000 N except 0 N over 0.3 s
     /// (30 samples) and 5 N for 0.02 s (2 samples, shorter than the 0.1 s minimum set

@@ -8,15 +8,16 @@
 //! error $\delta N$ of a normal force moves the braking force of that wheel by about
 //! $\delta N \cot\epsilon$. A pitch-moment error of the rider model moves load between the
 //! wheels and so the split. The estimator's default rider B (eq. 4.3.11) puts the rider's
-//! horizontal force at the handlebar; the experiment's passive rider leans forward by 4-6 cm
-//! when braking (measured below), a moment of ~40 N m (`docs/validation/estimator.md`,
-//! "The braking split and the rider").
+//! horizontal force at the handlebar; the experiment's passive rider sits 0.74 m over the peg
+//! and, braking, moves forward on the chassis by 2.5-3 cm (measured below)
+//! (`docs/validation/estimator.md`, "The braking split and the rider").
 //!
 //! Printed (run with `--nocapture`): the single-wheel braking forces in their steady phases
 //! and the normal forces, RMS error / RMS raw truth, redundant set, no noise, for
-//! - rider B as the thesis gives it, rider B through the experiment rider's centre of mass
-//!   at rest (`com_from_peg`, what a user could measure with the rider standing on the bike),
-//!   and rider A of the experiment's rider parameters (the "rider A on request");
+//! - rider B as the thesis gives it, rider B through the experiment rider's nominal centre of
+//!   mass (`RiderBConfig::com` = the point rider's position, what a user could measure with
+//!   the rider standing on the bike), and rider A of the experiment's rider parameters (the
+//!   issue's "rider A on request");
 //! - the contact models `z3` and `ground-line`;
 //! - the driving-weight width $\ddot x_{s,sat}$ = 0.15 m/s^2 (the default) and 0.02 m/s^2
 //!   (a sharp switch: at -2 m/s^2 $w_d$ = 2.5e-5 instead of 1.4e-3, so the rows $B_c w_d$ on
@@ -31,7 +32,7 @@ use bike_planar::params::{Bike, BikeConfig};
 use estimator::pipeline::{LapEstimate, RiderModel, estimate_lap};
 use estimator::preprocess::{Kinematics, PreprocessConfig, Preprocessor, Sensor, SensorData};
 use estimator::solve::{ContactModel, EstimatorConfig};
-use rider::{ChassisMotion, RiderBConfig};
+use rider::RiderBConfig;
 
 const FS: f64 = 1600.0;
 
@@ -105,26 +106,26 @@ fn errors(bike: &Bike, run: &Run, rider: &RiderModel, cfg: &EstimatorConfig) -> 
     out
 }
 
-/// Mean offset of the experiment rider's centre of mass from the foot-peg, ground axes
-/// \[m\], over `a..b` seconds (rider A's state is relative to the chassis centre of mass).
-fn com_from_peg(bike: &Bike, run: &Run, a: f64, b: f64) -> [f64; 2] {
-    let c = bike.config();
+/// Mean position of the experiment rider's centre of mass in the chassis frame, from the
+/// chassis centre of mass \[m\], over `a..b` seconds (rider A's state is the offset in ground
+/// axes: rotated back by the pitch, crate docs of `rider`, "Frames").
+fn com_in_chassis(run: &Run, a: f64, b: f64) -> [f64; 2] {
     let (i0, i1) = ((a * FS) as usize, (b * FS) as usize);
     let mut sum = [0.0; 2];
     for t in &run.r.truth[i0..i1] {
         let g = t
             .rider_state
             .expect("the thesis tests carry a coupled rider");
-        let m = ChassisMotion::from_pitch(0.0, 0.0, t.q[2], 0.0, c.footpeg, c.handlebar);
-        sum[0] += g[0] - m.peg.pos[0];
-        sum[1] += g[1] - m.peg.pos[1];
+        let (s, c) = t.q[2].sin_cos();
+        sum[0] += g[0] * c - g[1] * s;
+        sum[1] += g[0] * s + g[1] * c;
     }
     sum.map(|s| s / (i1 - i0) as f64)
 }
 
-fn rider_b_with(d: [f64; 2]) -> RiderModel {
+fn rider_b_with(g: [f64; 2]) -> RiderModel {
     RiderModel::B(RiderBConfig {
-        com_from_peg: Some(d),
+        com: Some(g),
         ..RiderBConfig::default()
     })
 }
@@ -152,31 +153,40 @@ fn pct(v: &[f64]) -> String {
 /// - with the default switch, the same within 10 % except test 1's rear phase within 15 %
 ///   (the rows $B_c w_d \approx 0.14$ alone leave 11.6 % there with exact inputs: error
 ///   budget, column (b));
-/// - the cause of rider B's split error is real: the experiment's rider moves forward
-///   relative to the peg by more than 3 cm in every braking phase (a moment of more than
-///   0.03 m x 736 N = 22 N m that eq. 4.3.11 does not have).
+/// - the experiment's rider sits where the thesis puts it (over the peg, 0.74 m above it)
+///   within 5 mm when coasting, and moves forward on the chassis by more than 2 cm in every
+///   braking phase (a moment of more than 0.02 m x 736 N = 15 N m that neither eq. 4.3.11
+///   nor a fixed centre of mass has).
 #[test]
 fn braking_split_against_the_rider_model_and_the_driving_switch() {
     let bike = BikeConfig::default().check().unwrap();
     let runs: Vec<Run> = [1u8, 2].into_iter().map(|t| run(&bike, t, false)).collect();
     let mut failures = Vec::new();
 
-    // where the experiment's rider is: at rest (coasting before the brakes) and braking
-    let rest = com_from_peg(&bike, &runs[0], 0.2, 0.9);
-    println!("| experiment rider's centre of mass from the peg [m] | d_x | d_z |");
+    // where the experiment's rider is: coasting and braking
+    let nominal = thesis_passive_rider().com;
+    let rest = com_in_chassis(&runs[0], 0.2, 0.9);
+    println!("| experiment rider's centre of mass, chassis frame [m] | x | z |");
     println!("| --- | --- | --- |");
+    println!(
+        "| nominal (thesis 3.2 point rider) | {:.3} | {:.3} |",
+        nominal[0], nominal[1]
+    );
     println!("| coasting, 0.2-0.9 s | {:.3} | {:.3} |", rest[0], rest[1]);
+    if (rest[0] - nominal[0]).hypot(rest[1] - nominal[1]) > 0.005 {
+        failures.push(format!("coasting rider at {rest:?}, not at {nominal:?}"));
+    }
     for (run, (name, a, b)) in [
         (&runs[0], ("test 1 rear braking, 1.3-2 s", 1.3, 2.0)),
         (&runs[0], ("test 1 front braking, 3.3-4 s", 3.3, 4.0)),
         (&runs[1], ("test 2 dual braking, 1.3-2 s", 1.3, 2.0)),
     ] {
-        let d = com_from_peg(&bike, run, a, b);
-        println!("| {name} | {:.3} | {:.3} |", d[0], d[1]);
-        if d[0] - rest[0] < 0.03 {
+        let g = com_in_chassis(run, a, b);
+        println!("| {name} | {:.3} | {:.3} |", g[0], g[1]);
+        if g[0] - rest[0] < 0.02 {
             failures.push(format!(
                 "{name}: rider moved {:.3} m forward",
-                d[0] - rest[0]
+                g[0] - rest[0]
             ));
         }
     }
@@ -189,7 +199,10 @@ fn braking_split_against_the_rider_model_and_the_driving_switch() {
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let riders = [
         ("B (eq. 4.3.11)", RiderModel::default()),
-        ("B, centre of mass at rest", rider_b_with(rest)),
+        (
+            "B through the nominal centre of mass",
+            rider_b_with(nominal),
+        ),
         (
             "A (the experiment's)",
             RiderModel::A(thesis_passive_rider()),
@@ -223,18 +236,19 @@ fn braking_split_against_the_rider_model_and_the_driving_switch() {
         }
     }
 
-    // the split against rider B's centre of mass, fore-aft, at the experiment's height
+    // the split against rider B's centre of mass, fore and aft on the chassis
     println!();
-    println!("| rider B d_x [m] | z3, 0.15: test 1 B_r, B_f, test 2 B_f, B_r |");
+    println!("| rider B com x [m] | z3, 0.15: test 1 B_r, B_f, test 2 B_f, B_r |");
     println!("| --- | --- |");
-    for dx in [0.0, 0.02, 0.04, 0.06, 0.08] {
+    for dx in [0.0, 0.01, 0.02, 0.03, 0.04] {
         let cfg = cfg_of(ContactModel::Z3, 0.15);
-        let rider = rider_b_with([dx, rest[1]]);
+        let g = [nominal[0] + dx, nominal[1]];
+        let rider = rider_b_with(g);
         let e: Vec<f64> = runs
             .iter()
             .flat_map(|r| errors(&bike, r, &rider, &cfg)[..2].to_vec())
             .collect();
-        println!("| {dx:.2} | {} |", pct(&e));
+        println!("| {:.2} | {} |", g[0], pct(&e));
     }
 
     // the matched configuration with the typical noise (reported, not asserted)

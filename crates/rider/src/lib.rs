@@ -6,7 +6,7 @@
 //!
 //! | model | thesis | state | what it assumes |
 //! | --- | --- | --- | --- |
-//! | [`RiderB`] | 4.3, eq. 4.3.1-4.3.11 | none | hip height constant, rider moves with the chassis horizontally; legs carry the weight, arms the inertial force (or, with [`RiderBConfig::com_from_peg`], the resultant through the rider's centre of mass) |
+//! | [`RiderB`] | 4.3, eq. 4.3.1-4.3.11 | none | hip height constant, rider moves with the chassis horizontally; legs carry the weight, arms the inertial force (or, with [`RiderBConfig::com`], the resultant through the rider's centre of mass) |
 //! | [`RiderA`] | 4.2, eq. 4.2.1-4.2.30, App. D | 4 (position and velocity of the rider's centre of mass) | one rigid body on passive linear leg and arm spring-dampers, a hip torque keeps the torso angle |
 //!
 //! Both implement [`Rider`], so a forward model can carry either, and both can be driven by a
@@ -119,6 +119,10 @@ pub struct ChassisMotion {
     pub front_contact: bool,
     /// The rear wheel touches the ground.
     pub rear_contact: bool,
+    /// Chassis pitch $\mu$ \[rad\] (the rotation that `peg` and `bar` encode; used to place a
+    /// rider's chassis-frame centre of mass, [`RiderBConfig::com`]).
+    #[serde(default)]
+    pub mu: f64,
 }
 
 impl ChassisMotion {
@@ -149,6 +153,7 @@ impl ChassisMotion {
             bar: point(bar_body),
             front_contact: true,
             rear_contact: true,
+            mu,
         }
     }
 
@@ -184,9 +189,10 @@ impl ChassisMotion {
             self.bar.pos[1],
             self.bar.vel[0],
             self.bar.vel[1],
+            self.mu,
         ];
         core_math::error::check_finite(
-            "chassis motion [x_dd, z_dd, peg.pos, peg.vel, bar.pos, bar.vel]",
+            "chassis motion [x_dd, z_dd, peg.pos, peg.vel, bar.pos, bar.vel, mu]",
             &v,
         )?;
         Ok(())

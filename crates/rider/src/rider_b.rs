@@ -14,20 +14,20 @@
 //! handlebar, so its line of action runs at handlebar height. A rider who does not rotate
 //! ($\ddot\theta_B \approx 0$, the rigid-body counterpart of eq. 4.3.1 and 4.3.8) carries the
 //! resultant through the centre of mass $G$ instead: the moment of the peg and bar forces about
-//! $G$ vanishes. With [`RiderBConfig::com_from_peg`] $= d = (d_x, d_z)$, the offset of $G$ from
-//! the foot-peg P in ground axes ($x$ forward, $z$ down; a rider standing upright keeps it
-//! whatever the pitch), $A_z = 0$ and $L_z = m_r g$ as in eq. 4.3.11, the moment balance
+//! $G$ vanishes. With [`RiderBConfig::com`] the position of $G$ in the chassis frame (from the
+//! chassis centre of mass, like the foot-peg P and handlebar H: the rider moves with the
+//! chassis, as eq. 4.3.8 assumes), $d = G - P$ and $h = H_z - P_z$ in ground axes at the pitch
+//! $\mu$ (z down: $h < 0$), and $A_z = 0$, $L_z = m_r g$ as in eq. 4.3.11, the moment balance
 //! $(P - G)\times L + (H - G)\times A = 0$ gives the legs' share of the horizontal force,
 //!
 //! $$ L_x = -m_r\ddot x_s\Big(1 - \frac{d_z}{h}\Big) + \frac{d_x\, m_r g}{h}, \qquad
-//!    A_x = -m_r\ddot x_s - L_x, $$
+//!    A_x = -m_r\ddot x_s - L_x. $$
 //!
-//! with $h = H_z - P_z$ the height of the handlebar H over the peg in ground axes (negative:
-//! $z$ is down). The resultant, and so eq. 4.3.6 and 4.3.10, are unchanged; eq. 4.3.11 is the
-//! special case $d = (0, h)$, a centre of mass over the peg at handlebar height. The thesis'
-//! virtual experiment (thesis 3.2) has a point rider "over the foot-peg and rearwards of the
-//! handlebar", whose forces pass through it exactly: with its $d$ the estimator sees the
-//! experiment's moment (`docs/validation/estimator.md`).
+//! The resultant, and so eq. 4.3.6 and 4.3.10, are unchanged; eq. 4.3.11 is the special case
+//! $d = (0, h)$, a centre of mass over the peg at handlebar height. The thesis' virtual
+//! experiment (thesis 3.2) has a point rider "over the foot-peg and rearwards of the
+//! handlebar", whose forces pass through it exactly (`docs/validation/estimator.md`, "The
+//! braking split and the rider").
 //!
 //! **Airborne.** Section 4.3 is silent about flight; its assumption $\ddot z_B \approx 0$ fails
 //! there, since rider and motorcycle fall together ($\ddot z_B = g$), and eq. 4.3.4 then gives
@@ -47,12 +47,13 @@ pub struct RiderBConfig {
     pub mass: f64,
     /// Gravity $g$ \[m/s^2\], > 0. Default 9.81.
     pub gravity: f64,
-    /// Offset $d = (d_x, d_z)$ \[m\] of the rider's centre of mass from the foot-peg, in
-    /// ground axes ($x$ forward, $z$ down: a centre of mass 0.74 m above the pegs is
-    /// `[0.0, -0.74]`). When set, the resultant acts through it (module docs, "Through the
-    /// centre of mass"); unset (the default), eq. 4.3.11 as the thesis gives it.
+    /// The rider's centre of mass $G$ \[m\] in the chassis frame from the chassis centre of
+    /// mass ($x_3$ forward, $z_3$ down, as the bike's foot-peg and handlebar; the thesis 3.2
+    /// point rider is at `[-0.20, -0.60]`, 0.74 m over the Table 3.2.2 peg). When set, the
+    /// resultant acts through it (module docs, "Through the centre of mass"); unset (the
+    /// default), eq. 4.3.11 as the thesis gives it.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub com_from_peg: Option<[f64; 2]>,
+    pub com: Option<[f64; 2]>,
 }
 
 impl Default for RiderBConfig {
@@ -60,7 +61,7 @@ impl Default for RiderBConfig {
         Self {
             mass: 75.0,
             gravity: STANDARD_GRAVITY,
-            com_from_peg: None,
+            com: None,
         }
     }
 }
@@ -70,21 +71,13 @@ impl RiderBConfig {
     pub fn check(&self) -> Result<RiderB> {
         check_positive("rider_b.mass", self.mass)?;
         check_positive("rider_b.gravity", self.gravity)?;
-        if let Some(d) = self.com_from_peg {
-            core_math::error::check_finite("rider_b.com_from_peg", &d)?;
-            if d[1] >= 0.0 {
-                return Err(core_math::Error::InvalidParameter {
-                    name: "rider_b.com_from_peg[1]",
-                    value: d[1],
-                    reason: "the centre of mass must be above the foot-peg (z is down: < 0)",
-                }
-                .into());
-            }
+        if let Some(g) = self.com {
+            core_math::error::check_finite("rider_b.com", &g)?;
         }
         Ok(RiderB {
             mass: self.mass,
             gravity: self.gravity,
-            com: self.com_from_peg,
+            com: self.com,
         })
     }
 }
@@ -101,9 +94,16 @@ pub struct RiderB {
 /// would divide by almost zero): eq. 4.3.11 instead.
 const MIN_BAR_HEIGHT: f64 = 1e-3;
 
+/// $(1 - d_z/h,\; d_x/h)$: the legs' share of the horizontal resultant and their horizontal
+/// force per newton of weight (module docs).
+#[inline]
+fn leg_split(d: [f64; 2], h: f64) -> (f64, f64) {
+    (1.0 - d[1] / h, d[0] / h)
+}
+
 impl RiderB {
     /// The forces of eq. 4.3.11 for a chassis forward acceleration `x_dd` \[m/s^2\], zero
-    /// when `airborne`. Ignores [`RiderBConfig::com_from_peg`]; see [`RiderB::forces_with`].
+    /// when `airborne`. Ignores [`RiderBConfig::com`]; see [`RiderB::forces_at`].
     #[inline]
     pub fn forces_from(&self, x_dd: f64, airborne: bool) -> RiderForces {
         if airborne {
@@ -117,47 +117,60 @@ impl RiderB {
         }
     }
 
-    /// The forces with the resultant through the centre of mass when
-    /// [`RiderBConfig::com_from_peg`] is set (module docs), else those of eq. 4.3.11.
-    /// `bar_height` is $h = H_z - P_z$ \[m\], the handlebar's offset from the peg along the
-    /// downward ground axis (negative); below 1 mm in magnitude eq. 4.3.11 is used.
+    /// The forces at a chassis pitch with sine and cosine `sin_cos_mu`, the foot-peg `peg` and
+    /// handlebar `bar` in the chassis frame from the chassis centre of mass \[m\]: through the
+    /// centre of mass when [`RiderBConfig::com`] is set (module docs), else eq. 4.3.11. With a
+    /// handlebar less than 1 mm above or below the peg (no lever to balance a moment) eq.
+    /// 4.3.11 is used.
     #[inline]
-    pub fn forces_with(&self, x_dd: f64, bar_height: f64, airborne: bool) -> RiderForces {
+    pub fn forces_at(
+        &self,
+        x_dd: f64,
+        sin_cos_mu: (f64, f64),
+        peg: [f64; 2],
+        bar: [f64; 2],
+        airborne: bool,
+    ) -> RiderForces {
+        match self.com {
+            None => self.forces_from(x_dd, airborne),
+            Some(g) => {
+                let (s, c) = sin_cos_mu;
+                // ground-axes z and x of a chassis vector (crate docs, "Frames")
+                let rot = |v: [f64; 2]| [v[0] * c + v[1] * s, -v[0] * s + v[1] * c];
+                let d = rot([g[0] - peg[0], g[1] - peg[1]]);
+                let h = rot([bar[0] - peg[0], bar[1] - peg[1]])[1];
+                self.through(x_dd, d, h, airborne)
+            }
+        }
+    }
+
+    /// The forces with the resultant through a centre of mass at `d` = G - P from the peg,
+    /// ground axes, for a handlebar at the height `h` = H_z - P_z over the peg.
+    #[inline]
+    fn through(&self, x_dd: f64, d: [f64; 2], h: f64, airborne: bool) -> RiderForces {
         let mut f = self.forces_from(x_dd, airborne);
-        if let (Some([dx, dz]), false) = (self.com, airborne)
-            && bar_height.abs() >= MIN_BAR_HEIGHT
-        {
-            let (share, weight) = Self::leg_split(dx, dz, bar_height);
+        if !airborne && h.abs() >= MIN_BAR_HEIGHT {
+            let (share, per_weight) = leg_split(d, h);
             let r_x = f.a_x;
-            f.l_x = share * r_x + weight * f.l_z;
+            f.l_x = share * r_x + per_weight * f.l_z;
             f.a_x = r_x - f.l_x;
         }
         f
     }
 
-    /// $(1 - d_z/h,\; d_x/h)$: the legs' share of the horizontal resultant and their
-    /// horizontal force per newton of weight.
-    #[inline]
-    fn leg_split(dx: f64, dz: f64, h: f64) -> (f64, f64) {
-        (1.0 - dz / h, dx / h)
-    }
-
     /// The legs' share of the inertial term $-m_r\ddot x_s$ and their horizontal force from
-    /// the weight \[N\] at a handlebar height `bar_height` over the peg (see
-    /// [`RiderB::forces_with`]): `(0, 0)` for eq. 4.3.11. For a forward model that solves the
-    /// inertial term with the acceleration.
-    pub fn leg_share(&self, bar_height: f64) -> (f64, f64) {
-        match self.com {
-            Some([dx, dz]) if bar_height.abs() >= MIN_BAR_HEIGHT => {
-                let (share, w) = Self::leg_split(dx, dz, bar_height);
-                (share, w * self.mass * self.gravity)
-            }
-            _ => (0.0, 0.0),
-        }
+    /// the weight \[N\], at the pitch and attachment points of [`RiderB::forces_at`]: `(0, 0)`
+    /// for eq. 4.3.11. For a forward model that solves the inertial term with the
+    /// acceleration.
+    pub fn leg_share(&self, sin_cos_mu: (f64, f64), peg: [f64; 2], bar: [f64; 2]) -> (f64, f64) {
+        let f = self.forces_at(0.0, sin_cos_mu, peg, bar, false);
+        let g = self.forces_at(1.0, sin_cos_mu, peg, bar, false);
+        // linear in x_dd: L_x(x_dd) = -m x_dd share + weight part
+        ((f.l_x - g.l_x) / self.mass, f.l_x)
     }
 
-    /// The centre-of-mass offset from the peg, when the resultant acts through it.
-    pub fn com_from_peg(&self) -> Option<[f64; 2]> {
+    /// The rider's centre of mass in the chassis frame, when the resultant acts through it.
+    pub fn com(&self) -> Option<[f64; 2]> {
         self.com
     }
 
@@ -178,11 +191,16 @@ impl Rider for RiderB {
 
     #[inline]
     fn forces(&self, _state: &RiderState, motion: &ChassisMotion) -> RiderForces {
-        self.forces_with(
-            motion.x_dd,
-            motion.bar.pos[1] - motion.peg.pos[1],
-            motion.airborne(),
-        )
+        match self.com {
+            None => self.forces_from(motion.x_dd, motion.airborne()),
+            Some(g) => {
+                let (s, c) = motion.mu.sin_cos();
+                let (p, h) = (motion.peg.pos, motion.bar.pos);
+                let og = [g[0] * c + g[1] * s, -g[0] * s + g[1] * c];
+                let d = [og[0] - p[0], og[1] - p[1]];
+                self.through(motion.x_dd, d, h[1] - p[1], motion.airborne())
+            }
+        }
     }
 
     fn derivative(&self, _state: &RiderState, _motion: &ChassisMotion) -> RiderState {
@@ -251,102 +269,113 @@ mod tests {
         assert_eq!(f.to_app_b_fr(), [-0.0, -75.0 * 9.81, 150.0, -0.0]);
     }
 
-    fn with_com(d: [f64; 2]) -> RiderB {
+    fn with_com(g: [f64; 2]) -> RiderB {
         RiderBConfig {
-            com_from_peg: Some(d),
+            com: Some(g),
             ..Default::default()
         }
         .check()
         .unwrap()
     }
 
+    const PEG: [f64; 2] = [-0.20, 0.14];
+    const BAR: [f64; 2] = [0.10, -0.70];
+    const LEVEL: (f64, f64) = (0.0, 1.0);
+
     #[test]
-    fn com_must_be_finite_and_above_the_peg() {
-        for d in [
-            [f64::NAN, -0.7],
-            [0.0, f64::INFINITY],
-            [0.0, 0.0],
-            [0.0, 0.3],
-        ] {
+    fn com_must_be_finite() {
+        for g in [[f64::NAN, -0.6], [0.0, f64::INFINITY]] {
             let c = RiderBConfig {
-                com_from_peg: Some(d),
+                com: Some(g),
                 ..Default::default()
             };
-            assert!(c.check().is_err(), "{d:?}");
+            assert!(c.check().is_err(), "{g:?}");
         }
     }
 
     #[test]
     fn com_round_trips_and_defaults_to_none() {
-        let c: RiderBConfig = serde_json::from_str(r#"{"com_from_peg": [0.05, -0.8]}"#).unwrap();
-        assert_eq!(c.com_from_peg, Some([0.05, -0.8]));
+        let c: RiderBConfig = serde_json::from_str(r#"{"com": [-0.2, -0.6]}"#).unwrap();
+        assert_eq!(c.com, Some([-0.2, -0.6]));
         let d: RiderBConfig = serde_json::from_str("{}").unwrap();
-        assert_eq!(d.com_from_peg, None);
+        assert_eq!(d.com, None);
         // unset, it is not written (configs stay as the user wrote them)
         assert!(!serde_json::to_string(&d).unwrap().contains("com"));
     }
 
-    // Eq. 4.3.11 is the rider whose centre of mass is over the peg at handlebar height:
-    // d = (0, h) gives exactly [0, m g, -m xdd, 0] (the leg share 1 - d_z/h is 0).
+    // Eq. 4.3.11 is the rider whose centre of mass is over the peg at handlebar height: with
+    // G = (P_x, H_z) on a level chassis the leg share 1 - d_z/h is 0 and the forces are
+    // exactly [0, m g, -m xdd, 0].
     #[test]
     fn com_over_the_peg_at_bar_height_is_eq_4_3_11() {
-        let h = -0.84;
-        let b = with_com([0.0, h]);
+        let b = with_com([PEG[0], BAR[1]]);
         for xdd in [-3.0, 0.0, 2.5] {
-            let f = b.forces_with(xdd, h, false);
+            let f = b.forces_at(xdd, LEVEL, PEG, BAR, false);
             assert_eq!(f.as_array(), b.forces_from(xdd, false).as_array());
         }
-        assert_eq!(b.leg_share(h), (0.0, 0.0));
+        assert_eq!(b.leg_share(LEVEL, PEG, BAR), (0.0, 0.0));
+        // and without a centre of mass forces_at is eq. 4.3.11 at any pitch
+        let t = RiderBConfig::default().check().unwrap();
+        let f = t.forces_at(-2.0, 0.3f64.sin_cos(), PEG, BAR, false);
+        assert_eq!(f, t.forces_from(-2.0, false));
     }
 
     // The defining property, checked at random: the resultant is eq. 4.3.6 / 4.3.10's and the
-    // moment of the peg and bar forces about the centre of mass G = P + d vanishes,
-    // (P - G) x L + (H - G) x A = 0 with u x v = u_x v_z - u_z v_x, for a handlebar at any
-    // offset from the peg (pitch included). Tolerance 1e-9 N m: a few roundings of ~1e3 N m
-    // terms.
+    // moment of the peg and bar forces about G vanishes, (P - G) x L + (H - G) x A = 0 with
+    // u x v = u_x v_z - u_z v_x in ground axes, at any pitch; the trait path (ChassisMotion)
+    // gives the same forces. Tolerance 1e-9 N m: a few roundings of ~1e3 N m terms.
     proptest::proptest! {
         #[test]
         fn com_balance_zero_moment_about_g(
-            dx in -0.3f64..0.3, dz in -1.2f64..-0.3, xdd in -8.0f64..8.0,
-            hx in -0.2f64..0.6, hz in -1.0f64..-0.5,
+            gx in -0.5f64..0.2, gz in -1.0f64..-0.3, xdd in -8.0f64..8.0,
+            hx in -0.2f64..0.6, hz in -1.0f64..-0.5, mu in -0.6f64..0.6,
         ) {
-            let b = with_com([dx, dz]);
-            let p = [-0.2, 0.14];
-            let bar = [p[0] + hx, p[1] + hz];
-            let g = [p[0] + dx, p[1] + dz];
-            let f = b.forces_with(xdd, bar[1] - p[1], false);
+            let b = with_com([gx, gz]);
+            let bar = [PEG[0] + hx, PEG[1] + hz];
+            let f = b.forces_at(xdd, mu.sin_cos(), PEG, bar, false);
             let (fx, fz) = f.total();
             proptest::prop_assert!((fx + 75.0 * xdd).abs() < 1e-9);
             proptest::prop_assert!((fz - 75.0 * 9.81).abs() < 1e-9);
             proptest::prop_assert_eq!(f.a_z, 0.0);
+            let motion = ChassisMotion::from_pitch(xdd, 0.0, mu, 0.0, PEG, bar);
+            let (s, c) = mu.sin_cos();
+            let g = [gx * c + gz * s, -gx * s + gz * c];
+            let (p, h) = (motion.peg.pos, motion.bar.pos);
             let cross = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
             let m = cross([p[0] - g[0], p[1] - g[1]], [f.l_x, f.l_z])
-                + cross([bar[0] - g[0], bar[1] - g[1]], [f.a_x, f.a_z]);
+                + cross([h[0] - g[0], h[1] - g[1]], [f.a_x, f.a_z]);
             proptest::prop_assert!(m.abs() < 1e-9, "moment about G {m}");
-            // the trait path reads the same handlebar height from the chassis motion
-            let motion = ChassisMotion::from_pitch(xdd, 0.0, 0.0, 0.0, p, bar);
-            proptest::prop_assert_eq!(Rider::forces(&b, &[0.0; 4], &motion), f);
+            let ft = Rider::forces(&b, &[0.0; 4], &motion);
+            for (a, e) in ft.as_array().iter().zip(f.as_array()) {
+                proptest::prop_assert!((a - e).abs() < 1e-9, "{ft:?} vs {f:?}");
+            }
+            // the split is linear in the acceleration, as leg_share states
+            let (share, w) = b.leg_share(mu.sin_cos(), PEG, bar);
+            proptest::prop_assert!((f.l_x - (-75.0 * xdd * share + w)).abs() < 1e-9);
         }
     }
 
-    // Worked numbers: G 0.74 m over the peg, handlebar 0.84 m over it, braking at 2 m/s^2:
-    // the legs carry 1 - 0.74/0.84 = 11.9 % of the 150 N inertial force; a centre of mass
-    // 5 cm ahead of the peg adds d_x m g / h = 0.05 * 735.75 / -0.84 = -43.8 N at the peg.
+    // Worked numbers, level chassis: the thesis 3.2 point rider at (-0.20, -0.60), 0.74 m over
+    // the peg, handlebar 0.84 m over it, braking at 2 m/s^2: the legs carry
+    // 1 - 0.74/0.84 = 11.9 % of the 150 N inertial force; a centre of mass 5 cm ahead adds
+    // d_x m g / h = 0.05 * 735.75 / -0.84 = -43.8 N at the peg (and +43.8 N at the bar).
     #[test]
     fn com_balance_worked_example() {
-        let f = with_com([0.0, -0.74]).forces_with(-2.0, -0.84, false);
+        let f = with_com([-0.20, -0.60]).forces_at(-2.0, LEVEL, PEG, BAR, false);
         assert!((f.l_x - 150.0 * 0.1 / 0.84).abs() < 1e-12);
         assert!((f.a_x - 150.0 * 0.74 / 0.84).abs() < 1e-12);
-        let g = with_com([0.05, -0.74]).forces_with(0.0, -0.84, false);
+        let g = with_com([-0.15, -0.60]).forces_at(0.0, LEVEL, PEG, BAR, false);
         assert!((g.l_x - 0.05 * 75.0 * 9.81 / -0.84).abs() < 1e-12);
         assert!((g.a_x + g.l_x).abs() < 1e-12);
         // airborne: nothing, whatever the centre of mass
-        assert_eq!(
-            with_com([0.05, -0.74]).forces_with(-2.0, -0.84, true),
-            RiderForces::default()
-        );
+        let a = with_com([-0.15, -0.60]).forces_at(-2.0, LEVEL, PEG, BAR, true);
+        assert_eq!(a, RiderForces::default());
         // a handlebar level with the peg cannot balance a moment: eq. 4.3.11
-        let b = with_com([0.05, -0.74]);
-        assert_eq!(b.forces_with(-2.0, 0.0, false), b.forces_from(-2.0, false));
+        let b = with_com([-0.15, -0.60]);
+        let flat_bar = [0.3, PEG[1]];
+        assert_eq!(
+            b.forces_at(-2.0, LEVEL, PEG, flat_bar, false),
+            b.forces_from(-2.0, false)
+        );
     }
 }

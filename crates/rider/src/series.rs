@@ -89,6 +89,7 @@ impl ChassisSeries {
             bar: p(&a.bar, &b.bar),
             front_contact: a.front_contact,
             rear_contact: a.rear_contact,
+            mu: a.mu + s * (b.mu - a.mu),
         }
     }
 }
