@@ -46,7 +46,9 @@
 
 use nalgebra::{SMatrix, Vector2};
 
-use crate::kinematics::{AR, Body, MU, Matrix5, Point, PointKinematics, Q, XS, ZF, ZS, rot, rot_t};
+use crate::kinematics::{
+    AR, Body, MU, Matrix5, Point, PointKinematics, Q, Trig, XS, ZF, ZS, rot, rot_t,
+};
 use crate::params::Bike;
 
 /// Forces of the rider on the chassis, ground axes (x forward, z down) \[N\].
@@ -86,6 +88,21 @@ pub struct Sample {
     pub suspension: [f64; 2],
     /// Rider forces on the chassis.
     pub rider: RiderForces,
+}
+
+impl Sample {
+    /// Checks that every input is finite; the error names the offending field (`q`, `qd`,
+    /// `qdd`, `spin_acc`, `suspension`, `rider`) and index.
+    pub fn check(&self) -> crate::Result<()> {
+        use core_math::error::check_finite;
+        check_finite("b1 sample q", self.q.as_slice())?;
+        check_finite("b1 sample qd", self.qd.as_slice())?;
+        check_finite("b1 sample qdd", self.qdd.as_slice())?;
+        check_finite("b1 sample spin_acc", &self.spin_acc)?;
+        check_finite("b1 sample suspension", &self.suspension)?;
+        check_finite("b1 sample rider", &self.rider.to_array())?;
+        Ok(())
+    }
 }
 
 /// The inertial terms and axle kinematics of [`Bike::inertia_terms`].
@@ -309,13 +326,7 @@ impl Bike {
     /// names the offending field (`q`, `qd`, `qdd`, `spin_acc`, `suspension`, `rider`) and
     /// index.
     pub fn b1_checked(&self, s: &Sample) -> crate::Result<Q> {
-        use core_math::error::check_finite;
-        check_finite("b1 sample q", s.q.as_slice())?;
-        check_finite("b1 sample qd", s.qd.as_slice())?;
-        check_finite("b1 sample qdd", s.qdd.as_slice())?;
-        check_finite("b1 sample spin_acc", &s.spin_acc)?;
-        check_finite("b1 sample suspension", &s.suspension)?;
-        check_finite("b1 sample rider", &s.rider.to_array())?;
+        s.check()?;
         Ok(self.b1(s))
     }
 
@@ -323,8 +334,14 @@ impl Bike {
     /// forming the matrices (see the module docs). Inputs are not validated (hot path): a
     /// non-finite input gives a non-finite output.
     pub fn b1(&self, s: &Sample) -> Q {
+        self.b1_trig(s, &self.trig(&s.q))
+    }
+
+    /// [`Bike::b1`] with the angles' sines and cosines `t` = [`Bike::trig`]`(&s.q)` given
+    /// (for a caller that needs them too; no trigonometry here).
+    pub fn b1_trig(&self, s: &Sample, t: &Trig) -> Q {
         let c = &self.c;
-        let (sn, cs) = s.q[MU].sin_cos();
+        let (sn, cs) = t.mu;
         let g = c.gravity;
         // translational acceleration of the chassis CoM minus gravity, in chassis axes
         let base = rot_t(sn, cs, [s.qdd[XS], s.qdd[ZS] - g]);
@@ -336,7 +353,7 @@ impl Bike {
             qdd: &s.qdd,
         };
         let mut out = [0.0; 5];
-        let (sb, cb) = (c.swingarm_angle0 - s.q[AR]).sin_cos();
+        let (sb, cb) = t.beta;
         let rear = self.swingarm_local_sc(c.swingarm_length, sb, cb);
         add_point_mass(&mut out, c.rear_wheel_mass, &rear, &ctx);
         if c.swingarm_mass != 0.0 {
@@ -392,6 +409,20 @@ mod tests {
             proptest::array::uniform5(-3.0..3.0f64),
         )
             .prop_map(|(q, v)| (Q::from(q), Q::from(v)))
+    }
+
+    proptest! {
+        /// The `_trig` forms with `Bike::trig(q)` are the plain forms, bit for bit (the
+        /// same sines and cosines, the same operations).
+        #[test]
+        fn trig_forms_equal_the_plain_ones((q, qd) in state(), ms in 0.0..8.0f64) {
+            let b = bike(ms);
+            let s = Sample { q, qd, qdd: qd * 3.0, spin_acc: [1.0, -2.0], suspension: [900.0, 150.0],
+                ..Sample::default() };
+            let t = b.trig(&q);
+            prop_assert_eq!(b.b1_trig(&s, &t), b.b1(&s));
+            prop_assert_eq!(b.axles_trig(&t, &q, &qd), b.axles(&q, &qd));
+        }
     }
 
     #[test]

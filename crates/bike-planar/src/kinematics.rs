@@ -119,6 +119,18 @@ pub enum Point {
     FrontContact,
 }
 
+/// The sines and cosines of the two angles of a configuration $q$: the pitch $\mu$ and the
+/// swingarm angle $\beta = \beta_0 - \alpha_r$ ([`Bike::trig`]). Evaluate once per sample
+/// and pass to the `*_trig` functions ([`Bike::axles_trig`], [`Bike::b1_trig`]) that would
+/// otherwise each compute them; it must be the `Bike::trig` of the same `q`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trig {
+    /// $(\sin\mu, \cos\mu)$.
+    pub mu: (f64, f64),
+    /// $(\sin\beta, \cos\beta)$, $\beta = \beta_0 - \alpha_r$.
+    pub beta: (f64, f64),
+}
+
 /// Position, Jacobian and velocity-dependent acceleration of a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointKinematics {
@@ -312,6 +324,22 @@ impl Bike {
     pub fn axles_with(&self, (s, c): (f64, f64), q: &Q, qd: &Q) -> [PointKinematics; 2] {
         let (sb, cb) = (self.c.swingarm_angle0 - q[AR]).sin_cos();
         self.axles_sc(s, c, sb, cb, q, qd)
+    }
+
+    /// The [`Trig`] of `q`: one $\sin/\cos$ of the pitch and one of the swingarm angle.
+    #[inline]
+    pub fn trig(&self, q: &Q) -> Trig {
+        Trig {
+            mu: q[MU].sin_cos(),
+            beta: (self.c.swingarm_angle0 - q[AR]).sin_cos(),
+        }
+    }
+
+    /// As [`Bike::axles`] with the angles' sines and cosines `t` = [`Bike::trig`]`(q)` given
+    /// (no trigonometry).
+    #[inline]
+    pub fn axles_trig(&self, t: &Trig, q: &Q, qd: &Q) -> [PointKinematics; 2] {
+        self.axles_sc(t.mu.0, t.mu.1, t.beta.0, t.beta.1, q, qd)
     }
 
     /// The axles with $(\sin\mu, \cos\mu)$ and $(\sin\beta, \cos\beta)$ given.

@@ -66,7 +66,7 @@
 //! 23.1 %). With rider B in the loop of those tests it brings the front braking force of
 //! test 1 from 13.7 % to 9.6 %. `docs/validation/estimator.md` has the numbers.
 
-use bike_planar::kinematics::{Jacobian, MU, Q};
+use bike_planar::kinematics::{AR, Jacobian, MU, Q, Trig};
 use bike_planar::params::Bike;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -127,9 +127,16 @@ pub fn contacts(bike: &Bike, q: &Q, model: ContactModel) -> [Contact; 2] {
 /// As [`contacts`] with $(\sin\mu, \cos\mu)$ of `q` given (the tyre projection needs
 /// them too: one evaluation per sample).
 pub fn contacts_with(bike: &Bike, (s, cs): (f64, f64), q: &Q, model: ContactModel) -> [Contact; 2] {
+    let beta = (bike.config().swingarm_angle0 - q[AR]).sin_cos();
+    contacts_trig(bike, &Trig { mu: (s, cs), beta }, q, model)
+}
+
+/// As [`contacts`] with both angles' sines and cosines `t` = `bike.trig(q)` given.
+pub(crate) fn contacts_trig(bike: &Bike, t: &Trig, q: &Q, model: ContactModel) -> [Contact; 2] {
     let z = Q::zeros();
     let c = bike.config();
-    let [rear, front] = bike.axles_with((s, cs), q, &z);
+    let (s, cs) = t.mu;
+    let [rear, front] = bike.axles_trig(t, q, &z);
     let n = match model {
         ContactModel::Z3 => Vector2::new(s, cs),
         ContactModel::GroundLine => {

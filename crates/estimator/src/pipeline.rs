@@ -33,15 +33,13 @@
 
 use bike_planar::dynamics::{RiderForces, Sample};
 use bike_planar::forward::{Coast, Flat, ForwardConfig, ForwardModel, NoRider};
-use bike_planar::kinematics::{MU, ZS};
+use bike_planar::kinematics::ZS;
 use bike_planar::params::Bike;
 use rider::{ChassisMotion, ChassisSeries, RiderAConfig, RiderBConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::preprocess::{Kinematics, Motion, Preprocessor, Streamer};
-use crate::solve::{
-    Estimate, Estimator, EstimatorConfig, quarter_car_normal_forces, simple_methods_from,
-};
+use crate::solve::{Estimate, Estimator, EstimatorConfig, quarter_car_trig, simple_methods_from};
 use crate::{Error, Result};
 
 /// Which rider model supplies the rider forces.
@@ -93,20 +91,17 @@ pub struct LapEstimate {
 }
 
 /// Rider B's forces at a sample: eq. 4.3.11, or with the resultant through the centre of mass
-/// when the rider has one (which needs the pitch's sine and cosine).
+/// when the rider has one (at the pitch's sine and cosine `sin_cos_mu`).
 #[inline]
 fn rider_b_forces(
     bike: &Bike,
     b: &rider::RiderB,
     x_dd: f64,
-    mu: f64,
+    sin_cos_mu: (f64, f64),
     airborne: bool,
 ) -> RiderForces {
-    if b.com().is_none() {
-        return to_bike(b.forces_from(x_dd, airborne));
-    }
     let c = bike.config();
-    to_bike(b.forces_at(x_dd, mu.sin_cos(), c.footpeg, c.handlebar, airborne))
+    to_bike(b.forces_at(x_dd, sin_cos_mu, c.footpeg, c.handlebar, airborne))
 }
 
 fn to_bike(f: rider::RiderForces) -> RiderForces {
@@ -170,20 +165,22 @@ pub fn estimate_lap(
     let thr = cfg.thresholds;
     for (i, m) in kin.motion.iter().enumerate() {
         let mut s = sample_of(m);
+        // the angles' sines and cosines once, for every step below
+        let trig = bike.trig(&m.q);
         // the quarter-car forces once: for the simple methods and (by default) the weights
-        let n_qc = quarter_car_normal_forces(bike, &s);
+        let n_qc = quarter_car_trig(bike, &trig, &s);
         let aux = thr.aux_weights_with(&s, || n_qc);
         let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
         let rider = match &riders {
             PerSample::None => RiderForces::default(),
-            PerSample::B(b) => rider_b_forces(bike, b, m.qdd[0], m.q[MU], airborne),
+            PerSample::B(b) => rider_b_forces(bike, b, m.qdd[0], trig.mu, airborne),
             PerSample::Static(b) => to_bike(b.forces_from(0.0, airborne)),
             PerSample::A(f) => f[i],
         };
         s.rider = rider;
         let fs = s.suspension;
         let e = est
-            .estimate(&s, aux)
+            .estimate_trig(&s, aux, &trig)
             .map_err(|e| Error::Input(format!("sample {i}: {e}")))?;
         out.estimates.push(e);
         out.simple
@@ -446,15 +443,17 @@ impl<'a> OnlineEstimator<'a> {
             rider: RiderForces::default(),
         };
         // the auxiliary weights need no rider forces (either detachment criterion)
-        let aux = self.est.aux_weights(&s);
+        let trig = bike.trig(&m.q);
+        let thr = self.est.config().thresholds;
+        let aux = thr.aux_weights_with(&s, || quarter_car_trig(bike, &trig, &s));
         s.rider = rider_b_forces(
             bike,
             &self.rider,
             m.qdd[0],
-            m.q[MU],
+            trig.mu,
             aux.w_f > 0.5 && aux.w_r > 0.5,
         );
-        let e = self.est.estimate(&s, aux)?;
+        let e = self.est.estimate_trig(&s, aux, &trig)?;
         Ok((m, e))
     }
 }

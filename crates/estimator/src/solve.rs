@@ -60,9 +60,9 @@
 //! //! ```
 
 pub use crate::contact::ContactModel;
-use crate::contact::contacts_with;
+use crate::contact::contacts_trig;
 use bike_planar::dynamics::Sample;
-use bike_planar::kinematics::{AR, MU, Q, ZF};
+use bike_planar::kinematics::{AR, Q, Trig, ZF};
 use bike_planar::params::Bike;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -395,10 +395,21 @@ pub struct Estimate {
 /// contacts (the forces on the chassis axes in every model). For [`ContactModel::Z3`] this
 /// is the thesis' $A_t$ (App. B), `Bike::equations().a_t`.
 pub fn tyre_projection(bike: &Bike, q: &Q, contact: ContactModel) -> SMatrix<f64, 5, 5> {
-    let (s, c) = q[MU].sin_cos();
+    tyre_projection_trig(bike, &bike.trig(q), q, contact)
+}
+
+/// [`tyre_projection`] with the angles' sines and cosines `t` = `bike.trig(q)` given.
+#[inline]
+pub(crate) fn tyre_projection_trig(
+    bike: &Bike,
+    t: &Trig,
+    q: &Q,
+    contact: ContactModel,
+) -> SMatrix<f64, 5, 5> {
+    let (s, c) = t.mu;
     let x3 = Vector2::new(c, -s);
     let z3 = Vector2::new(s, c);
-    let [f, r] = contacts_with(bike, (s, c), q, contact);
+    let [f, r] = contacts_trig(bike, t, q, contact);
     let jf = f.jacobian.transpose();
     let jr = r.jacobian.transpose();
     let mut a = SMatrix::<f64, 5, 5>::zeros();
@@ -461,7 +472,22 @@ impl<'a> Estimator<'a> {
         let b1 = self.bike.b1_checked(s)?;
         aux.check()?;
         core_math::error::check_finite("estimate b1", b1.as_slice())?;
-        self.solve(&s.q, &b1, aux)
+        self.solve(&s.q, &b1, aux, &self.bike.trig(&s.q))
+    }
+
+    /// [`Estimator::estimate`] with `t` = `bike.trig(&s.q)` given (the lap loop evaluates the
+    /// angles once per sample for every step; same checks, same result).
+    pub(crate) fn estimate_trig(
+        &mut self,
+        s: &Sample,
+        aux: AuxWeights,
+        t: &Trig,
+    ) -> Result<Estimate> {
+        s.check()?;
+        let b1 = self.bike.b1_trig(s, t);
+        aux.check()?;
+        core_math::error::check_finite("estimate b1", b1.as_slice())?;
+        self.solve(&s.q, &b1, aux, t)
     }
 
     /// As [`Estimator::estimate`] with the known-terms vector $b_1$ given (computed by the
@@ -472,12 +498,12 @@ impl<'a> Estimator<'a> {
         aux.check()?;
         core_math::error::check_finite("estimate q", q.as_slice())?;
         core_math::error::check_finite("estimate b1", b1.as_slice())?;
-        self.solve(q, b1, aux)
+        self.solve(q, b1, aux, &self.bike.trig(q))
     }
 
-    /// The solve of [`Estimator::estimate_with_b1`] on checked inputs.
-    fn solve(&mut self, q: &Q, b1: &Q, aux: AuxWeights) -> Result<Estimate> {
-        let at = tyre_projection(self.bike, q, self.cfg.contact);
+    /// The solve of [`Estimator::estimate_with_b1`] on checked inputs (`t` of `q`).
+    fn solve(&mut self, q: &Q, b1: &Q, aux: AuxWeights, t: &Trig) -> Result<Estimate> {
+        let at = tyre_projection_trig(self.bike, t, q, self.cfg.contact);
         let act = aux.activation();
         let bd = &self.cfg.equation_weights;
         let bc = &self.cfg.constraint_weights;
@@ -621,9 +647,15 @@ pub fn simple_methods_from(bike: &Bike, n_qc: [f64; 2], x_s_dd: f64, rider_mass:
 /// (downward, ground axes; see [`simple_methods`]). Independent of the rider forces.
 #[inline]
 pub fn quarter_car_normal_forces(bike: &Bike, s: &Sample) -> [f64; 2] {
+    quarter_car_trig(bike, &bike.trig(&s.q), s)
+}
+
+/// [`quarter_car_normal_forces`] with `t` = `bike.trig(&s.q)` given.
+#[inline]
+pub(crate) fn quarter_car_trig(bike: &Bike, t: &Trig, s: &Sample) -> [f64; 2] {
     let c = bike.config();
     let g = c.gravity;
-    let [rear, front] = bike.axles(&s.q, &s.qd);
+    let [rear, front] = bike.axles_trig(t, &s.q, &s.qd);
     let acc = |k: &bike_planar::kinematics::PointKinematics| (k.jacobian * s.qdd + k.bias)[1];
     let cos_caster = bike.caster_sin_cos().1;
     let nf = s.suspension[0] * cos_caster + c.front_wheel_mass * (g - acc(&front));
