@@ -26,11 +26,12 @@
 //! then the sensitivity of the split to the centre of mass of rider B, and the matched
 //! configuration with the typical sensor noise.
 
+mod common;
 use bike_planar::experiment::{ExperimentResult, Scenario, thesis_passive_rider};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::{Bike, BikeConfig};
 use estimator::pipeline::{LapEstimate, RiderModel, estimate_lap};
-use estimator::preprocess::{Kinematics, PreprocessConfig, Preprocessor, Sensor, SensorData};
+use estimator::preprocess::{Kinematics, Preprocessor, Sensor, SensorData, SensorSet};
 use estimator::solve::{ContactModel, EstimatorConfig};
 use rider::RiderBConfig;
 
@@ -62,16 +63,7 @@ fn run(bike: &Bike, test: u8, noise: bool) -> Run {
     s.sensors.typical_noise = noise;
     let r = s.run().unwrap();
     let n = r.len();
-    let pc = PreprocessConfig {
-        mean_correction: true,
-        zero_mean_forward_acceleration: false,
-        speed_lowpass_hz: noise.then_some(2.0),
-        static_compression: [
-            r.truth.iter().map(|t| t.q[3]).sum::<f64>() / n as f64,
-            r.truth.iter().map(|t| t.q[4]).sum::<f64>() / n as f64,
-        ],
-        ..PreprocessConfig::default()
-    };
+    let pc = common::manoeuvre_preprocess(&r, SensorSet::Redundant, noise);
     let mut d = SensorData::new(FS, n);
     for (k, s) in Sensor::ALL.into_iter().enumerate() {
         d.set(s, r.measured[k].clone()).unwrap();

@@ -8,6 +8,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
+mod common;
 use bike_planar::dynamics::Sample;
 use bike_planar::experiment::{ExperimentResult, RunStatus, Scenario};
 use bike_planar::forward::ForwardConfig;
@@ -73,21 +74,7 @@ fn estimate_with(
     noise: bool,
     cfg: &EstimatorConfig,
 ) -> Vec<[f64; 5]> {
-    let n = r.len();
-    let pc = PreprocessConfig {
-        set,
-        // a manoeuvre, not a lap: it does not return to its initial speed, so the forward
-        // acceleration keeps its mean; everything else returns to its initial state
-        mean_correction: true,
-        zero_mean_forward_acceleration: false,
-        // the typical GPS updates at 10 Hz (held): smooth it below its update rate
-        speed_lowpass_hz: noise.then_some(2.0),
-        static_compression: [
-            r.truth.iter().map(|t| t.q[3]).sum::<f64>() / n as f64,
-            r.truth.iter().map(|t| t.q[4]).sum::<f64>() / n as f64,
-        ],
-        ..PreprocessConfig::default()
-    };
+    let pc = common::manoeuvre_preprocess(r, set, noise);
     lap_of(r, &pc, cfg)
         .estimates
         .iter()

@@ -215,3 +215,27 @@ pub fn generalised_tyre_force(bike: &Bike, tr: &Truth) -> Q {
 pub fn rms(x: &[f64]) -> f64 {
     (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
 }
+
+/// The preprocessing of a thesis-test manoeuvre (tests `sensors` and `rider_split`): sensor
+/// set `set`; a manoeuvre, not a lap, does not return to its initial speed, so the forward
+/// acceleration keeps its mean while everything else is mean-corrected; with the typical
+/// `noise` the 10 Hz GPS speed (held) is smoothed below its update rate (2 Hz); the minimal
+/// set's static compressions from the run's mean.
+pub fn manoeuvre_preprocess(
+    r: &bike_planar::experiment::ExperimentResult,
+    set: estimator::preprocess::SensorSet,
+    noise: bool,
+) -> estimator::preprocess::PreprocessConfig {
+    let n = r.len();
+    estimator::preprocess::PreprocessConfig {
+        set,
+        mean_correction: true,
+        zero_mean_forward_acceleration: false,
+        speed_lowpass_hz: noise.then_some(2.0),
+        static_compression: [
+            r.truth.iter().map(|t| t.q[3]).sum::<f64>() / n as f64,
+            r.truth.iter().map(|t| t.q[4]).sum::<f64>() / n as f64,
+        ],
+        ..Default::default()
+    }
+}
