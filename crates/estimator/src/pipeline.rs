@@ -12,7 +12,8 @@
 //! The lap summary ([`LapSummary`]): rms4 of the chassis vertical acceleration
 //! $\ddot z_s$ (eq. 2.1.12, `metrics::rms_n`), rms8 of each normal force and of their sum,
 //! detachments per wheel (runs of at least `min_detachment_s` with $N \le$
-//! `detachment_threshold_n`), flying time per wheel and of both wheels together
+//! `detachment_threshold_n`; with `min_contact_s` > 0, runs separated by a shorter contact
+//! count as one), flying time per wheel and of both wheels together
 //! (eq. 2.1.11, `metrics::flying_time`), braking impulses $\int B\,dt$ per wheel and the
 //! driving impulse $\int D_r\,dt$ \[N s\].
 //!
@@ -232,14 +233,23 @@ pub struct LapOptions {
     pub detachment_threshold_n: f64,
     /// Shortest detachment counted \[s\] (shorter runs are contact chatter).
     pub min_detachment_s: f64,
+    /// Shortest contact between two counted detachments \[s\]: a detachment that starts
+    /// less than this after the end of the previous one continues it (one detachment, not
+    /// two). 0 (the default): every contact, however short, separates two detachments.
+    /// Estimated normal forces rise above the threshold for a few ms in the air, where the
+    /// quarter-car force the detachment criterion reads crosses $N_{min}$ (the lowpass
+    /// ringing of a landing or take-off, the quarter-car model's own error), and split one
+    /// flight into two detachments (`tests/detachments.rs`, `docs/validation/estimator.md`).
+    pub min_contact_s: f64,
 }
 
 impl Default for LapOptions {
-    /// 10 N (about 1 % of a static wheel load) and 10 ms.
+    /// 10 N (about 1 % of a static wheel load), 10 ms, and every contact separating.
     fn default() -> Self {
         Self {
             detachment_threshold_n: 10.0,
             min_detachment_s: 0.01,
+            min_contact_s: 0.0,
         }
     }
 }
@@ -296,15 +306,26 @@ pub struct LapSummary {
     pub not_converged: usize,
 }
 
-/// Number of runs of at least `min_len` samples with `x <= thr`.
-fn count_runs(x: &[f64], thr: f64, min_len: usize) -> usize {
+/// Number of runs of at least `min_len` samples with `x <= thr`, a run that starts fewer
+/// than `min_gap` samples after the end of the previous such run continuing it (shorter
+/// runs in between are ignored).
+fn count_runs(x: &[f64], thr: f64, min_len: usize, min_gap: usize) -> usize {
+    let min_len = min_len.max(1);
     let mut count = 0;
     let mut run = 0;
-    for &v in x {
+    // one past the last sample of the last run of at least `min_len`
+    let mut last_end: Option<usize> = None;
+    for (i, &v) in x.iter().enumerate() {
         if v <= thr {
             run += 1;
-            if run == min_len.max(1) {
-                count += 1;
+            if run == min_len {
+                let start = i + 1 - run;
+                if last_end.is_none_or(|e| start - e >= min_gap) {
+                    count += 1;
+                }
+            }
+            if run >= min_len {
+                last_end = Some(i + 1);
             }
         } else {
             run = 0;
@@ -343,8 +364,16 @@ impl LapEstimate {
         let total: Vec<f64> = nf.iter().zip(&nr).map(|(a, b)| a + b).collect();
         let both: Vec<f64> = nf.iter().zip(&nr).map(|(a, b)| a.max(*b)).collect();
         let zdd: Vec<f64> = kin.motion.iter().map(|m: &Motion| m.qdd[ZS]).collect();
+        if !(opt.min_contact_s.is_finite() && opt.min_contact_s >= 0.0) {
+            return Err(Error::Parameter {
+                name: "min_contact_s",
+                value: opt.min_contact_s,
+                reason: "must be finite and >= 0",
+            });
+        }
         let thr = opt.detachment_threshold_n;
         let min_len = (opt.min_detachment_s * fs).round() as usize;
+        let min_gap = (opt.min_contact_s * fs).round() as usize;
         let sum = |k: usize| self.estimates.iter().map(|e| e.forces[k]).sum::<f64>() * dt;
         Ok(LapSummary {
             duration_s: n as f64 * dt,
@@ -355,8 +384,8 @@ impl LapEstimate {
                 total: metrics::means::rms8(&total)?,
             },
             detachments: PerWheel {
-                front: count_runs(&nf, thr, min_len),
-                rear: count_runs(&nr, thr, min_len),
+                front: count_runs(&nf, thr, min_len, min_gap),
+                rear: count_runs(&nr, thr, min_len, min_gap),
             },
             flying_time_s: FlyingTime {
                 front: metrics::contact::flying_time(&nf, fs, thr)?,
@@ -484,6 +513,7 @@ mod tests {
         let opt = LapOptions {
             detachment_threshold_n: 10.0,
             min_detachment_s: 0.1,
+            ..LapOptions::default()
         };
         let s = lap.summary(&kin, &opt).unwrap();
         assert_eq!(s.detachments.front, 1);
@@ -510,8 +540,75 @@ mod tests {
     #[test]
     fn runs_are_counted_once_and_only_when_long_enough() {
         let x = [5.0, 0.0, 0.0, 0.0, 50.0, 0.0, 60.0, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(count_runs(&x, 10.0, 3), 2);
-        assert_eq!(count_runs(&x, 10.0, 1), 3);
-        assert_eq!(count_runs(&x, 10.0, 5), 0);
+        assert_eq!(count_runs(&x, 10.0, 3, 0), 2);
+        assert_eq!(count_runs(&x, 10.0, 1, 0), 3);
+        assert_eq!(count_runs(&x, 10.0, 5, 0), 0);
+    }
+
+    /// `min_contact_s` as samples: runs of >= 3 samples at [0, 4), [6, 9), [12, 15) with
+    /// contacts of 2 samples (and a 1-sample run at 10 in the second contact, ignored as
+    /// shorter than 3) and 3 samples between them. A minimum contact of 0, 1 or 2
+    /// samples separates all three; 3 merges the first two (contact 2 < 3), not the
+    /// third (contact 3, from the end of [6, 9) to 12); 4 merges all three.
+    #[test]
+    fn short_contacts_continue_a_detachment() {
+        let mut x = [500.0; 16];
+        for i in (0..4).chain(6..9).chain(12..15) {
+            x[i] = 0.0;
+        }
+        x[10] = 0.0;
+        for (gap, want) in [(0, 3), (1, 3), (2, 3), (3, 2), (4, 1)] {
+            assert_eq!(count_runs(&x, 10.0, 3, gap), want, "min_gap {gap}");
+        }
+        // a lap at 100 Hz with N_f of that pattern: 0.03 s merges two, 0.04 s all three
+        let lap = |nf: &[f64]| LapEstimate {
+            sample_rate_hz: 100.0,
+            estimates: nf
+                .iter()
+                .map(|&f| Estimate {
+                    forces: [f, 800.0, 0.0, 0.0, 0.0],
+                    residual: [0.0; 10],
+                    activation: [0.0; 5],
+                    aux: crate::solve::AuxWeights::default(),
+                    status: crate::solve::Status::Converged,
+                })
+                .collect(),
+            simple: vec![[0.0; 5]; nf.len()],
+            rider: vec![RiderForces::default(); nf.len()],
+            suspension: vec![[0.0; 2]; nf.len()],
+        };
+        let kin = Kinematics {
+            sample_rate_hz: 100.0,
+            motion: vec![Motion::default(); x.len()],
+        };
+        let l = lap(&x);
+        let count = |min_contact_s: f64| {
+            let opt = LapOptions {
+                min_detachment_s: 0.03,
+                min_contact_s,
+                ..LapOptions::default()
+            };
+            l.summary(&kin, &opt).map(|s| s.detachments.front)
+        };
+        assert_eq!(count(0.0), Ok(3));
+        assert_eq!(count(0.03), Ok(2));
+        assert_eq!(count(0.04), Ok(1));
+        // the flying time counts samples and does not depend on the option
+        let ft = |c: f64| {
+            let opt = LapOptions {
+                min_contact_s: c,
+                ..LapOptions::default()
+            };
+            l.summary(&kin, &opt).unwrap().flying_time_s.front
+        };
+        assert_eq!(ft(0.0), ft(0.04));
+        assert!(matches!(
+            count(-0.01),
+            Err(Error::Parameter {
+                name: "min_contact_s",
+                ..
+            })
+        ));
+        assert!(count(f64::NAN).is_err());
     }
 }
