@@ -70,6 +70,8 @@ struct Comparison {
     impact_samples: usize,
     /// Peak vertical and peak |horizontal| force of A over B in the impact windows.
     impact_ratio: [f64; 2],
+    /// The same for the thesis' components, the peg's $L_z$ and the bar's $|A_x|$.
+    impact_ratio_lz_ax: [f64; 2],
     /// N_f, N_r: peak |N_A - N_B| \[N\].
     dn_peak: [f64; 2],
     /// N_f, N_r: RMS(N_A - N_B) / RMS(N_B).
@@ -135,6 +137,12 @@ fn compare(fixture: Fixture) -> Comparison {
         in_impact(&va, false) / in_impact(&vb, false),
         in_impact(&ha, true) / in_impact(&hb, true),
     ];
+    let lz = |l: &LapEstimate| l.rider.iter().map(|f| f.peg[1]).collect::<Vec<f64>>();
+    let ax = |l: &LapEstimate| l.rider.iter().map(|f| f.bar[0]).collect::<Vec<f64>>();
+    let impact_ratio_lz_ax = [
+        in_impact(&lz(&a), false) / in_impact(&lz(&b), false),
+        in_impact(&ax(&a), true) / in_impact(&ax(&b), true),
+    ];
     let mut dn_peak = [0.0; 2];
     let mut dn_rel = [0.0; 2];
     let mut err = [[0.0; 2]; 2];
@@ -159,6 +167,7 @@ fn compare(fixture: Fixture) -> Comparison {
         mean_horiz: [mean(&ha), mean(&hb)],
         impact_samples,
         impact_ratio,
+        impact_ratio_lz_ax,
         dn_peak,
         dn_rel,
         d_rider_vs_d_total: [rms(&d_rider), rms(&d_total)],
@@ -176,7 +185,7 @@ impl Comparison {
     fn print(&self) {
         let c = self;
         eprintln!(
-            "| {} | vertical A {:.0} / {:.0} / {:.0} N, B {:.0} / {:.0} / {:.0} N | horizontal A {:.0} / {:.0} / {:.0} N, B {:.0} / {:.0} / {:.0} N | means: vertical A {:.0}, B {:.0}, horizontal A {:.1}, B {:.1} N | impacts {:.3} s: A/B vertical {:.2}, horizontal {:.2} | N_f change peak {:.0} N, RMS {:.1} %; N_r {:.0} N, {:.1} % | RMS change rider vertical {:.0} N, N_f+N_r {:.0} N | error A N_f {:.1} %, N_r {:.1} %; B {:.1} %, {:.1} % | peak N_f A {:.0}, B {:.0}, truth {:.0}; N_r {:.0}, {:.0}, {:.0} N | mean B_f+B_r-D_r A {:.1}, B {:.1}, truth {:.1} N |",
+            "| {} | vertical A {:.0} / {:.0} / {:.0} N, B {:.0} / {:.0} / {:.0} N | horizontal A {:.0} / {:.0} / {:.0} N, B {:.0} / {:.0} / {:.0} N | means: vertical A {:.0}, B {:.0}, horizontal A {:.1}, B {:.1} N | impacts {:.3} s: A/B vertical {:.2}, horizontal {:.2}, L_z {:.2}, A_x {:.2} | N_f change peak {:.0} N, RMS {:.1} %; N_r {:.0} N, {:.1} % | RMS change rider vertical {:.0} N, N_f+N_r {:.0} N | error A N_f {:.1} %, N_r {:.1} %; B {:.1} %, {:.1} % | peak N_f A {:.0}, B {:.0}, truth {:.0}; N_r {:.0}, {:.0}, {:.0} N | mean B_f+B_r-D_r A {:.1}, B {:.1}, truth {:.1} N |",
             c.fixture.name(),
             c.vert[0][0],
             c.vert[0][1],
@@ -197,6 +206,8 @@ impl Comparison {
             c.impact_samples as f64 / fixtures::FS,
             c.impact_ratio[0],
             c.impact_ratio[1],
+            c.impact_ratio_lz_ax[0],
+            c.impact_ratio_lz_ax[1],
             c.dn_peak[0],
             100.0 * c.dn_rel[0],
             c.dn_peak[1],
