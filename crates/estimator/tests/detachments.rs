@@ -293,7 +293,8 @@ fn truth_count(airborne: &[bool], min_gap: usize) -> usize {
 }
 
 /// The classification of every estimated detachment and every truth detachment on the
-/// lap (tables printed). Asserted:
+/// lap (tables printed; the numbers quoted are the lap's). Asserted (here and on the
+/// other four laps, `other_fixtures_classified`):
 ///
 /// - the estimated runs are the lap summary's detachments (the same rule: the counts are
 ///   `LapSummary::detachments`), and each is a match, a split or false; each truth
@@ -305,17 +306,41 @@ fn truth_count(airborne: &[bool], min_gap: usize) -> usize {
 ///   of the preprocessed kinematics above $N_{min}$ while the tyre is in the air), so the
 ///   splits are the criterion's, not the NNLS's;
 /// - every split whose exact-kinematics quarter-car force stays below $N_{min}$ (a
-///   lowpass split) lies in the first lobe of the lowpass's ringing of the landing or
-///   take-off: between the first and second zero crossings of its impulse response
-///   (16.9 and 33.8 ms) from the nearer edge of the truth interval (one sample of slack
-///   either way for the threshold crossings on the sample grid; measured 23.8-33.1 ms
-///   before landings, 17.5-26.3 ms after take-offs);
-/// - every false detachment lies on a lightly loaded wheel: the truth below 250 N
-///   somewhere in the run (under 30 % of a static wheel load of ~900 N; measured at most
-///   220 N) - none on a well-loaded wheel.
+///   lowpass split) lies in the ringing of the lowpass after the take-off or before the
+///   landing: after the first zero crossing of its impulse response (16.9 ms from the
+///   nearer edge of the truth interval) and before the third (50.6 ms), one sample of
+///   slack either way for the threshold crossings on the sample grid. Measured on the
+///   lap: 23.8-33.1 ms before landings, 17.5-26.3 ms after take-offs, all inside the
+///   lobe between the first and second zero crossings (16.9-33.8 ms); on the whoops one
+///   rear gap ends at 36.3 ms, past the second;
+/// - on the lap (not the other four), every false detachment lies on a lightly loaded
+///   wheel: the truth below 250 N somewhere in the run (under 30 % of a static wheel load
+///   of ~900 N; measured at most 220 N). It does not hold everywhere: on the acceleration
+///   zone a rear run at 1.52 s has the truth at 282 N and the quarter-car force at -101 N
+///   (-98 N with the exact kinematics: the quarter-car model's own error, 380 N).
 #[test]
 fn lap_detachments_classified() {
-    let run = Fixture::Lap.run();
+    check_classification(Fixture::Lap, true, Some(250.0));
+}
+
+/// The same classification and assertions on the other four fixture laps (summary lines
+/// printed, not the tables).
+#[test]
+fn other_fixtures_classified() {
+    for f in [
+        Fixture::Jump,
+        Fixture::Whoops,
+        Fixture::Braking,
+        Fixture::Acceleration,
+    ] {
+        check_classification(f, false, None);
+    }
+}
+
+/// `false_truth_below`: every false run must have the truth below this somewhere \[N\]
+/// (the lap's finding; `None`: not asserted).
+fn check_classification(fixture: Fixture, tables: bool, false_truth_below: Option<f64>) {
+    let run = fixture.run();
     let lap = run.estimate(&RiderModel::default(), &EstimatorConfig::default());
     let s = lap.summary(&run.kin, &LapOptions::default()).unwrap();
     let n_min = Thresholds::default().n_min;
@@ -334,13 +359,14 @@ fn lap_detachments_classified() {
     );
     let mut total = [0; 2];
     for (k, w) in wheels(&run, &lap).iter().enumerate() {
-        let c = classify(w, n_min, true);
+        let c = classify(w, n_min, tables);
         let est = runs(&w.est, THRESHOLD_N, MIN_LEN);
         let truth = truth_count(&w.airborne, 0);
         let splits = c.splits_filter + c.splits_model;
         let falses = c.false_near + c.false_loaded;
         eprintln!(
-            "\n{}: {} estimated = {} matches + {} splits ({} lowpass, {} quarter-car model) + {} false ({} near-detachments <= 50 N, {} loaded; {} by the criterion, {} by the NNLS alone; {} with the truth's 20 Hz band <= 10 N); truth {} = {} found + {} missed {:?} [samples]",
+            "\n{} {}: {} estimated = {} matches + {} splits ({} lowpass, {} quarter-car model) + {} false ({} near-detachments <= 50 N, {} loaded; {} by the criterion, {} by the NNLS alone; {} with the truth's 20 Hz band <= 10 N); truth {} = {} found + {} missed {:?} [samples]",
+            fixture.name(),
             w.name,
             est.len(),
             c.matches,
@@ -368,7 +394,7 @@ fn lap_detachments_classified() {
         );
         for &(near, far) in &c.lowpass_gap_edge {
             assert!(
-                near + 1 >= zeros[0] && far <= zeros[1] + 1,
+                near + 1 >= zeros[0] && far <= zeros[2] + 1,
                 "{}: gap {near}..{far} samples from the edge, zeros {zeros:?}",
                 w.name
             );
@@ -383,11 +409,18 @@ fn lap_detachments_classified() {
         assert!(c.splits_released, "{}", w.name);
         for (a, b) in est {
             // no truth interval overlaps it: not one airborne sample in the run
-            if !w.airborne[a..b].iter().any(|x| *x) {
+            if let Some(bound) = false_truth_below
+                && !w.airborne[a..b].iter().any(|x| *x)
+            {
                 assert!(
-                    min(&w.truth[a..b]) < 250.0,
-                    "{}: false run {a}..{b}",
-                    w.name
+                    min(&w.truth[a..b]) < bound,
+                    "{}: false run {a}..{b}: truth min {}, band min {}, qc min {}, exact qc min {}, max w {}",
+                    w.name,
+                    min(&w.truth[a..b]),
+                    min(&w.band[a..b]),
+                    min(&w.qc[a..b]),
+                    min(&w.qc_exact[a..b]),
+                    max(&w.w[a..b])
                 );
             }
         }
