@@ -22,3 +22,13 @@ fmt:
 # API docs, with the KaTeX header for equations.
 doc:
     cargo doc --workspace --no-deps --open
+
+# The estimator's figure set beside thesis Figs. 3.2.3-3.2.4 and 3.4.1-3.4.2
+# (docs/validation/estimator-figures.md): thesis tests 1-4 and the fixture lap through the
+# CLI into target/figures/, the SVGs copied into docs/validation/figures/.
+figures:
+    cargo run --release --locked -p suspension-cli -- run configs/thesis-figures.toml --out target/figures --fresh
+    mkdir -p docs/validation/figures
+    for t in test1 test2 test3 test4; do cp target/figures/estimate-$t/truth.svg docs/validation/figures/$t-forces.svg && cp target/figures/estimate-$t/residuals.svg docs/validation/figures/$t-residuals.svg; done
+    cp target/figures/estimate-lap-minimal/truth.svg docs/validation/figures/lap-minimal-forces.svg
+    cp target/figures/estimate-lap-minimal/residuals.svg docs/validation/figures/lap-minimal-residuals.svg

@@ -10,6 +10,9 @@ pub enum Style {
     Line,
     /// A marker at each point.
     Points,
+    /// A wide, light polyline drawn under the others: a reference such as the true value
+    /// beside an estimate drawn as [`Style::Line`] in the same colour.
+    Band,
 }
 
 /// One named series of (x, y) points.
@@ -21,6 +24,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Line or markers.
     pub style: Style,
+    /// Palette index of the colour; `None`: the series' position in the plot.
+    pub color: Option<usize>,
 }
 
 impl Series {
@@ -30,6 +35,7 @@ impl Series {
             label: label.into(),
             points,
             style: Style::Line,
+            color: None,
         }
     }
 
@@ -39,8 +45,60 @@ impl Series {
             label: label.into(),
             points,
             style: Style::Points,
+            color: None,
         }
     }
+
+    /// A wide, light reference line ([`Style::Band`]).
+    pub fn band(label: &str, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            style: Style::Band,
+            color: None,
+        }
+    }
+
+    /// Draws the series in palette colour `k` (to pair an estimate with its reference).
+    pub fn colored(mut self, k: usize) -> Self {
+        self.color = Some(k);
+        self
+    }
+}
+
+/// Decimation for plotting that keeps the peaks: when `points` has more than `max_points`
+/// points, they are cut into `max_points / 2` consecutive buckets and each bucket gives its
+/// minimum and its maximum (by y, in x order). Plain every-n-th decimation would drop the
+/// short peaks (landings, impacts) that a residual or force plot is read for; this keeps
+/// the envelope of the signal exactly, at a bounded file size. Non-finite points are kept
+/// out of the extremes of their bucket.
+pub fn envelope(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
+    let buckets = (max_points / 2).max(1);
+    if points.len() <= max_points.max(2) {
+        return points.to_vec();
+    }
+    let size = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets);
+    for chunk in points.chunks(size) {
+        let finite = chunk.iter().filter(|p| p.0.is_finite() && p.1.is_finite());
+        let mut lo: Option<&(f64, f64)> = None;
+        let mut hi: Option<&(f64, f64)> = None;
+        for p in finite {
+            if lo.is_none_or(|l| p.1 < l.1) {
+                lo = Some(p);
+            }
+            if hi.is_none_or(|h| p.1 > h.1) {
+                hi = Some(p);
+            }
+        }
+        match (lo, hi) {
+            (Some(l), Some(h)) if l.0 <= h.0 => out.extend([*l, *h]),
+            (Some(l), Some(h)) => out.extend([*h, *l]),
+            _ => {}
+        }
+    }
+    out.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+    out
 }
 
 /// A plot: title, axis labels, log axes, series.
@@ -128,72 +186,111 @@ impl Plot {
 
     /// Renders the plot as an SVG document (800 x 500 px).
     pub fn to_svg(&self) -> Result<String, String> {
-        let mut svg = String::new();
+        stack_svg(std::slice::from_ref(self), 500)
+    }
+
+    /// Draws the plot into `area` (one panel).
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
         let (x0, x1) = self.range(|p| p.0, self.log_x);
         let (y0, y1) = self.range(|p| p.1, self.log_y);
-        {
-            let root = SVGBackend::with_string(&mut svg, (800, 500)).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| e.to_string())?;
-            macro_rules! draw {
-                ($xr:expr, $yr:expr) => {{
-                    let mut chart = ChartBuilder::on(&root)
-                        .caption(&self.title, ("sans-serif", 20))
-                        .margin(12)
-                        .x_label_area_size(45)
-                        .y_label_area_size(70)
-                        .build_cartesian_2d($xr, $yr)
-                        .map_err(|e| e.to_string())?;
-                    chart
-                        .configure_mesh()
-                        .x_desc(self.x_label.as_str())
-                        .y_desc(self.y_label.as_str())
-                        .draw()
-                        .map_err(|e| e.to_string())?;
-                    for (i, s) in self.series.iter().enumerate() {
-                        let color = PALETTE[i % PALETTE.len()];
-                        let pts: Vec<(f64, f64)> = s
-                            .points
+        macro_rules! draw {
+            ($xr:expr, $yr:expr) => {{
+                let mut chart = ChartBuilder::on(area)
+                    .caption(&self.title, ("sans-serif", 20))
+                    .margin(12)
+                    .x_label_area_size(45)
+                    .y_label_area_size(70)
+                    .build_cartesian_2d($xr, $yr)
+                    .map_err(|e| e.to_string())?;
+                chart
+                    .configure_mesh()
+                    .x_desc(self.x_label.as_str())
+                    .y_desc(self.y_label.as_str())
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                // reference bands first, so that the estimates are drawn over them
+                let order = self
+                    .series
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, s)| s.style == Style::Band)
+                    .chain(
+                        self.series
                             .iter()
-                            .copied()
-                            .filter(|p| self.usable(p))
-                            .collect();
-                        match s.style {
-                            Style::Line => chart
-                                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                            .enumerate()
+                            .filter(|(_, s)| s.style != Style::Band),
+                    );
+                for (i, s) in order {
+                    let color = PALETTE[s.color.unwrap_or(i) % PALETTE.len()];
+                    let pts: Vec<(f64, f64)> = s
+                        .points
+                        .iter()
+                        .copied()
+                        .filter(|p| self.usable(p))
+                        .collect();
+                    match s.style {
+                        Style::Line => chart
+                            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                            .map_err(|e| e.to_string())?
+                            .label(s.label.as_str())
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], color)
+                            }),
+                        Style::Band => {
+                            let light = color.mix(0.3).stroke_width(6);
+                            chart
+                                .draw_series(LineSeries::new(pts, light))
                                 .map_err(|e| e.to_string())?
                                 .label(s.label.as_str())
                                 .legend(move |(x, y)| {
-                                    PathElement::new(vec![(x, y), (x + 20, y)], color)
-                                }),
-                            Style::Points => chart
-                                .draw_series(
-                                    pts.into_iter().map(|p| Circle::new(p, 3, color.filled())),
-                                )
-                                .map_err(|e| e.to_string())?
-                                .label(s.label.as_str())
-                                .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled())),
-                        };
-                    }
-                    if self.series.len() > 1 {
-                        chart
-                            .configure_series_labels()
-                            .background_style(WHITE.mix(0.85))
-                            .border_style(BLACK)
-                            .draw()
-                            .map_err(|e| e.to_string())?;
-                    }
-                }};
-            }
-            match (self.log_x, self.log_y) {
-                (false, false) => draw!(x0..x1, y0..y1),
-                (true, false) => draw!((x0..x1).log_scale(), y0..y1),
-                (false, true) => draw!(x0..x1, (y0..y1).log_scale()),
-                (true, true) => draw!((x0..x1).log_scale(), (y0..y1).log_scale()),
-            }
-            root.present().map_err(|e| e.to_string())?;
+                                    PathElement::new(vec![(x, y), (x + 20, y)], light)
+                                })
+                        }
+                        Style::Points => chart
+                            .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+                            .map_err(|e| e.to_string())?
+                            .label(s.label.as_str())
+                            .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled())),
+                    };
+                }
+                if self.series.len() > 1 {
+                    chart
+                        .configure_series_labels()
+                        .background_style(WHITE.mix(0.85))
+                        .border_style(BLACK)
+                        .draw()
+                        .map_err(|e| e.to_string())?;
+                }
+            }};
         }
-        Ok(svg)
+        match (self.log_x, self.log_y) {
+            (false, false) => draw!(x0..x1, y0..y1),
+            (true, false) => draw!((x0..x1).log_scale(), y0..y1),
+            (false, true) => draw!(x0..x1, (y0..y1).log_scale()),
+            (true, true) => draw!((x0..x1).log_scale(), (y0..y1).log_scale()),
+        }
+        Ok(())
     }
+}
+
+/// Renders `plots` as panels stacked top to bottom in one SVG document, 800 px wide and
+/// `panel_height` px per panel (e.g. the normal and the tangential forces of a figure).
+pub fn stack_svg(plots: &[Plot], panel_height: u32) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let n = plots.len().max(1);
+        let height = panel_height.saturating_mul(u32::try_from(n).unwrap_or(u32::MAX));
+        let root = SVGBackend::with_string(&mut svg, (800, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        for (p, area) in plots.iter().zip(root.split_evenly((n, 1))) {
+            p.draw_on(&area)?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
 }
 
 #[cfg(test)]
@@ -212,6 +309,31 @@ mod tests {
         let svg = p.to_svg().unwrap();
         assert!(svg.starts_with("<svg"));
         assert!(svg.contains("PSD") && svg.contains("estimate") && svg.contains("cycles/m"));
+    }
+
+    /// The envelope keeps every bucket's extremes: a one-sample spike survives a 100-fold
+    /// decimation, the output stays within its budget and in x order.
+    #[test]
+    fn envelope_keeps_peaks_within_budget() {
+        let mut pts: Vec<(f64, f64)> = (0..10_000).map(|i| (i as f64, 0.0)).collect();
+        pts[4321].1 = 7.0;
+        pts[777].1 = -3.0;
+        let e = envelope(&pts, 100);
+        assert!(e.len() <= 100, "{}", e.len());
+        assert!(e.contains(&(4321.0, 7.0)) && e.contains(&(777.0, -3.0)));
+        assert!(e.windows(2).all(|w| w[0].0 < w[1].0));
+        assert_eq!(envelope(&pts[..50], 100).len(), 50);
+    }
+
+    #[test]
+    fn stacked_panels_render_every_title() {
+        let a = Plot::new("top", "t", "y").with(Series::line("a", vec![(0.0, 1.0), (1.0, 2.0)]));
+        let b = Plot::new("bottom", "t", "y")
+            .with(Series::band("b true", vec![(0.0, 1.0), (1.0, 2.0)]).colored(1))
+            .with(Series::line("b", vec![(0.0, 1.1), (1.0, 2.1)]).colored(1));
+        let svg = stack_svg(&[a, b], 300).unwrap();
+        assert!(svg.contains("top") && svg.contains("bottom") && svg.contains("b true"));
+        assert!(svg.contains("height=\"600\""), "{}", &svg[..200]);
     }
 
     #[test]

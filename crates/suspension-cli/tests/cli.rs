@@ -854,3 +854,122 @@ fn suspension_optimisation_resumes_to_the_uninterrupted_result() {
         );
     }
 }
+
+/// Checks that `svg` is one well-formed `<svg>` element: every start tag is closed in order
+/// (self-closing tags count as closed), no text outside the root, and returns the names of
+/// all elements in document order (for counting series).
+fn svg_elements(svg: &str) -> Vec<String> {
+    let body = svg.trim();
+    assert!(
+        body.starts_with("<svg") && body.ends_with("</svg>"),
+        "not an SVG document"
+    );
+    let (mut stack, mut names) = (Vec::<String>::new(), Vec::new());
+    let mut rest = body;
+    while let Some(open) = rest.find('<') {
+        if stack.is_empty() && !names.is_empty() {
+            panic!(
+                "content after the root element: {:?}",
+                &rest[..rest.len().min(80)]
+            );
+        }
+        let close = rest[open..].find('>').expect("unterminated tag") + open;
+        let tag = &rest[open + 1..close];
+        if let Some(name) = tag.strip_prefix('/') {
+            let top = stack.pop().expect("closing tag without an open one");
+            assert_eq!(top, name.trim(), "mismatched closing tag");
+        } else if !tag.starts_with('?') && !tag.starts_with('!') {
+            let name: String = tag
+                .chars()
+                .take_while(|c| !c.is_whitespace() && *c != '/')
+                .collect();
+            assert!(!name.is_empty(), "empty tag name in <{tag}>");
+            names.push(name.clone());
+            if !tag.ends_with('/') {
+                stack.push(name);
+            }
+        }
+        rest = &rest[close + 1..];
+    }
+    assert!(stack.is_empty(), "unclosed elements: {stack:?}");
+    names
+}
+
+/// `kind = "estimate"` writes `residuals.svg` on every run (here a short CSV log without
+/// any truth): a well-formed SVG with the five dynamic-equation residuals of thesis
+/// Figs. 3.2.3-3.2.4 as five polylines of distinct colours, the rotational ones
+/// labelled with the normalising lengths of Table 3.2.2 (wheelbase 1.35 m, swingarm
+/// 0.59 m); no `truth.svg` without truth channels.
+#[test]
+fn estimate_kind_writes_the_residual_plot() {
+    let (d, cfg) = estimate_setup(
+        "estimate-residuals",
+        &format!(
+            "{ESTIMATE_CSV_CHANNELS}[experiment.estimate.channels]\ngamma2 = {{ channel = \"pitch\", unit = \"deg\" }}\n\
+             v3 = {{ channel = \"speed\", unit = \"m/s\" }}\n"
+        ),
+    );
+    run(&cfg, &d.join("out"), true);
+    let svg = std::fs::read_to_string(d.join("out/e/residuals.svg")).unwrap();
+    let names = svg_elements(&svg);
+    assert!(names.iter().filter(|n| *n == "polyline").count() >= 10);
+    // the data series are the 2 px polylines (axes, ticks and legend strokes are 1 px):
+    // five, in five colours, each with the log decimated for plotting (3200 samples to at
+    // most 1200 points, at least a few hundred)
+    let series: Vec<&str> = svg
+        .split("<polyline")
+        .skip(1)
+        .filter(|t| t.contains("stroke-width=\"2\""))
+        .collect();
+    assert_eq!(series.len(), 5, "{} data series", series.len());
+    let mut colours: Vec<&str> = series
+        .iter()
+        .map(|t| {
+            t.split("stroke=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+        })
+        .collect();
+    colours.sort();
+    colours.dedup();
+    assert_eq!(colours.len(), 5, "{colours:?}");
+    for t in &series {
+        let points = t
+            .split("points=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap();
+        let n = points.split_whitespace().count();
+        assert!((300..=1200).contains(&n), "{n} points");
+    }
+    // the legend: the text elements' contents
+    let texts: Vec<&str> = svg
+        .split("<text")
+        .skip(1)
+        .map(|t| {
+            t.split_once('>')
+                .unwrap()
+                .1
+                .split("</text>")
+                .next()
+                .unwrap()
+                .trim()
+        })
+        .collect();
+    for label in [
+        "x_s",
+        "z_s",
+        "mu/w (w = 1.35 m)",
+        "z_f",
+        "alpha_r/l_r (l_r = 0.59 m)",
+    ] {
+        assert!(texts.contains(&label), "{label} missing from {texts:?}");
+    }
+    assert!(svg.contains("residual [N]") && svg.contains("B(A f_t - b)"));
+    assert!(!d.join("out/e/truth.svg").exists());
+}

@@ -3,8 +3,10 @@
 //! sensors of Table 3.3.3 with units, preprocesses them for the redundant or minimal set,
 //! estimates $[N_f, N_r, B_f, B_r, D_r]$ per sample, and writes `estimate.mcap` (forces,
 //! residuals, weights, status and the simple methods on their own topics), a decimated
-//! `estimate.csv`, `forces.svg` (forces along the lap, detachments marked) and the lap
-//! summary in `summary.json` (`rms4_accel_m_s2`, `rms8_normal_n`, `detachments`,
+//! `estimate.csv`, `forces.svg` (forces along the lap, detachments marked),
+//! `residuals.svg` (the residuals of the five dynamic equations, thesis Figs. 3.2.3-3.2.4 and
+//! 3.4.1-3.4.2; see [`residual_plot`]), `truth.svg` when the log carries the true forces, and
+//! the lap summary in `summary.json` (`rms4_accel_m_s2`, `rms8_normal_n`, `detachments`,
 //! `flying_time_s`, impulses).
 //!
 //! Bad input is an error naming what is wrong: a sensor of the set without a channel, a
@@ -27,7 +29,13 @@ use telemetry::{Channel, Log};
 
 use crate::RunContext;
 use crate::output::{Table, json_number};
-use crate::plot::{Plot, Series};
+use crate::plot::{Plot, Series, envelope, stack_svg};
+
+/// Points per series in `residuals.svg` and `truth.svg`: the full-rate signals are
+/// decimated for plotting by [`envelope`] (each bucket's minimum and maximum, so short
+/// peaks such as landings survive) to at most this many, which keeps a figure of ten
+/// series around 150-250 KB whatever the log's length.
+const PLOT_POINTS: usize = 1200;
 
 /// Log format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -370,9 +378,15 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
     ctx.dir
         .write_text("forces.svg", &plot.to_svg()?)
         .map_err(|e| e.to_string())?;
+    ctx.dir
+        .write_text(
+            "residuals.svg",
+            &residual_plot(&lap, bike.config(), fs).to_svg()?,
+        )
+        .map_err(|e| e.to_string())?;
 
     // A virtual-experiment log carries the true tyre forces (`truth/N_f` ...): compare.
-    let truth = truth_comparison(&log, &lap, pre.lowpass(), &idx, fs, ctx)?;
+    let truth = truth_comparison(&log, &lap, pre.lowpass(), fs, ctx)?;
 
     let mut summary_json = json!({
         "file": path.display().to_string(),
@@ -413,17 +427,53 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
     Ok(summary_json)
 }
 
+/// `residuals.svg`: the residuals $r = B(A f_t - b)$ of the five dynamic equations (thesis
+/// eq. 3.1.10-3.1.11; the first five entries of [`estimator::solve::Estimate::residual`])
+/// along the log, as thesis Figs. 3.2.3-3.2.4 and 3.4.1-3.4.2 show them. Each is the
+/// generalised force missing along its coordinate (thesis 3.2): $x_s$, $z_s$, $z_f$ in N;
+/// the rotational ones, $\mu$ and $\alpha_r$ in N m, divided by the representative lengths
+/// of the thesis, the wheelbase $w$ and the swingarm length $l_r$ of the bike, so that all
+/// five are forces on one scale (labelled `mu/w`, `alpha_r/l_r`, with the lengths in the
+/// legend). With the default $B_d = 1$ they are the unweighted equation errors.
+fn residual_plot(lap: &estimator::pipeline::LapEstimate, bike: &BikeConfig, fs: f64) -> Plot {
+    let (w, l_r) = (bike.wheelbase, bike.swingarm_length);
+    let labels = [
+        "x_s".to_string(),
+        "z_s".to_string(),
+        format!("mu/w (w = {w} m)"),
+        "z_f".to_string(),
+        format!("alpha_r/l_r (l_r = {l_r} m)"),
+    ];
+    let scale = [1.0, 1.0, 1.0 / w, 1.0, 1.0 / l_r];
+    let mut plot = Plot::new(
+        &format!("Residuals r = B(A f_t - b): mu by w = {w} m, alpha_r by l_r = {l_r} m"),
+        "time [s]",
+        "residual [N]",
+    );
+    for (k, label) in labels.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = lap
+            .estimates
+            .iter()
+            .enumerate()
+            .map(|(i, e)| (i as f64 / fs, e.residual[k] * scale[k]))
+            .collect();
+        plot = plot.with(Series::line(label, envelope(&pts, PLOT_POINTS)));
+    }
+    plot
+}
+
 /// When the log holds the true tyre forces (channels `truth/N_f` ... `truth/D_r` of the
 /// `virtual-experiment` kind), the error of each estimated force - RMS error over RMS truth
 /// and peak error \[N\] over the whole log, against the raw truth and against the truth
 /// band-limited by the preprocessing's own lowpass (what a 20/40 Hz preprocessing can
-/// recover at best) - for `summary.json`, and `truth.svg`: estimate and truth of each force
-/// along the log (the layout of thesis Figs. 3.2.3-3.2.4).
+/// recover at best) - for `summary.json`, and `truth.svg`: estimate (line) and truth (wide
+/// light band, same colour) of each force along the log, the normal forces in the upper
+/// panel and the tangential ones in the lower (the forces of thesis Figs. 3.2.3-3.2.4),
+/// decimated for plotting by [`envelope`] to [`PLOT_POINTS`] points per series.
 fn truth_comparison(
     log: &Log,
     lap: &estimator::pipeline::LapEstimate,
     lowpass: &core_math::signal::Fir,
-    idx: &[usize],
     fs: f64,
     ctx: &RunContext<'_>,
 ) -> Result<Option<serde_json::Value>, String> {
@@ -435,11 +485,24 @@ fn truth_comparison(
         }
     }
     let mut out = serde_json::Map::new();
-    let mut plot = Plot::new(
-        "Estimated (solid) and true tyre forces",
+    let mut normal = Plot::new(
+        "Normal forces: estimated (line) and true (light band)",
         "time [s]",
         "force [N]",
     );
+    let mut tangential = Plot::new(
+        "Braking and driving forces: estimated (line) and true (light band)",
+        "time [s]",
+        "force [N]",
+    );
+    let along = |y: &[f64]| -> Vec<(f64, f64)> {
+        let pts: Vec<(f64, f64)> = y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i as f64 / fs, *v))
+            .collect();
+        envelope(&pts, PLOT_POINTS)
+    };
     for (k, name) in FORCE_NAMES.iter().enumerate() {
         let est = lap.force(k);
         let band = lowpass
@@ -459,18 +522,17 @@ fn truth_comparison(
             name.to_string(),
             json!({ "raw": errors(truth[k]), "band_limited": errors(&band) }),
         );
-        plot = plot
-            .with(Series::line(
-                name,
-                idx.iter().map(|&i| (i as f64 / fs, est[i])).collect(),
-            ))
-            .with(Series::points(
-                &format!("{name} truth"),
-                idx.iter().map(|&i| (i as f64 / fs, truth[k][i])).collect(),
-            ));
+        let panel = if k < 2 { &mut normal } else { &mut tangential };
+        let colour = if k < 2 { k } else { k - 2 };
+        panel
+            .series
+            .push(Series::band(&format!("{name} true"), along(truth[k])).colored(colour));
+        panel
+            .series
+            .push(Series::line(name, along(&est)).colored(colour));
     }
     ctx.dir
-        .write_text("truth.svg", &plot.to_svg()?)
+        .write_text("truth.svg", &stack_svg(&[normal, tangential], 400)?)
         .map_err(|e| e.to_string())?;
     Ok(Some(serde_json::Value::Object(out)))
 }
