@@ -460,8 +460,40 @@ pub fn pearson_matrix(columns: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
     Ok(r)
 }
 
+/// `v` rounded to `digits` significant decimal digits (for compact, compressible logs: the
+/// `virtual-experiment` kind writes its channels so). Divides or multiplies by an exact power
+/// of ten, so the result is the double nearest the shortest decimal for `digits` <= 15.
+/// Zero, non-finite values and `digits >= 17` (every double already has at most 17) are
+/// returned as they are.
+pub fn round_significant(v: f64, digits: i32) -> f64 {
+    if v == 0.0 || !v.is_finite() || digits >= 17 {
+        return v;
+    }
+    let e = v.abs().log10().floor() as i32;
+    let k = digits - 1 - e;
+    if k >= 0 {
+        let scale = 10f64.powi(k);
+        (v * scale).round() / scale
+    } else {
+        let scale = 10f64.powi(-k);
+        (v / scale).round() * scale
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    // Known answers: the shortest decimals, as printed.
+    #[test]
+    fn round_significant_known_answers() {
+        assert_eq!(round_significant(123.456789, 6), 123.457);
+        assert_eq!(round_significant(-0.000123456789, 3), -0.000123);
+        assert_eq!(round_significant(987654321.0, 2), 990000000.0);
+        assert_eq!(round_significant(0.0, 3), 0.0);
+        assert!(round_significant(f64::NAN, 3).is_nan());
+        assert_eq!(round_significant(1.0 / 3.0, 17), 1.0 / 3.0);
+        assert_eq!(format!("{}", round_significant(9.81234, 3)), "9.81");
+    }
+
     use super::*;
 
     #[test]

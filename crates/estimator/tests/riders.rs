@@ -291,11 +291,7 @@ fn jump() {
         let [a, b, _] = c.n_peak[k];
         assert!((a / b - 1.0).abs() < 0.10, "peak N {k}: A {a} B {b}");
     }
-    assert!(
-        c.d_rider_vs_d_total[1] < c.d_rider_vs_d_total[0],
-        "{:?}",
-        c.d_rider_vs_d_total
-    );
+    vertical_sum_compensated(&c);
 }
 
 /// Whoops: every crest an impact. Rider A's vertical peak at the impacts at least 3
@@ -309,9 +305,17 @@ fn whoops() {
     c.print();
     common_findings(&c);
     assert!(c.impact_ratio[0] > 3.0, "{:?}", c.impact_ratio);
+    vertical_sum_compensated(&c);
+}
+
+/// The overdetermined system absorbs part of the rider-force change in the vertical sum:
+/// the RMS change of $N_f + N_r$ between the riders is below that of the rider's vertical
+/// force (thesis 4.4's compensation).
+fn vertical_sum_compensated(c: &Comparison) {
     assert!(
         c.d_rider_vs_d_total[1] < c.d_rider_vs_d_total[0],
-        "{:?}",
+        "{}: {:?}",
+        c.fixture.name(),
         c.d_rider_vs_d_total
     );
 }
@@ -340,11 +344,7 @@ fn braking_zone() {
     c.print();
     common_findings(&c);
     corner_findings(&c);
-    assert!(
-        c.d_rider_vs_d_total[1] < c.d_rider_vs_d_total[0],
-        "{:?}",
-        c.d_rider_vs_d_total
-    );
+    vertical_sum_compensated(&c);
 }
 
 /// Driving out of a corner (7.2 -> 11.1 m/s on class C): common and corner findings. Not

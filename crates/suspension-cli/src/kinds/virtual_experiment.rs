@@ -558,30 +558,15 @@ impl Settings {
     }
 }
 
-/// Rounds to `digits` significant digits (for compact, compressible truth channels).
-fn round_sig(v: f64, digits: i32) -> f64 {
-    if v == 0.0 || !v.is_finite() || digits >= 17 {
-        return v;
-    }
-    let e = v.abs().log10().floor() as i32;
-    let k = digits - 1 - e;
-    // divide or multiply by an exact power of ten, so the result is the shortest decimal
-    if k >= 0 {
-        let scale = 10f64.powi(k);
-        (v * scale).round() / scale
-    } else {
-        let scale = 10f64.powi(-k);
-        (v / scale).round() * scale
-    }
-}
-
 fn truth_channels(r: &ExperimentResult, digits: i32, set: TruthSet) -> Vec<Channel> {
     let tr = &r.truth;
     let col = |name: &str, unit: &str, f: &dyn Fn(&bike_planar::experiment::TruthSample) -> f64| {
         Channel::new(
             format!("truth/{name}"),
             unit,
-            tr.iter().map(|s| round_sig(f(s), digits)).collect(),
+            tr.iter()
+                .map(|s| core_math::stats::round_significant(f(s), digits))
+                .collect(),
         )
     };
     let mut c = Vec::new();
@@ -690,7 +675,7 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
                 id.unit(),
                 r.measured[id.index()]
                     .iter()
-                    .map(|v| round_sig(*v, digits))
+                    .map(|v| core_math::stats::round_significant(*v, digits))
                     .collect(),
             ));
         }
@@ -701,7 +686,7 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
                     id.unit(),
                     r.ideal[id.index()]
                         .iter()
-                        .map(|v| round_sig(*v, 7))
+                        .map(|v| core_math::stats::round_significant(*v, 7))
                         .collect(),
                 ));
             }
@@ -867,9 +852,15 @@ mod tests {
 
     #[test]
     fn round_sig_keeps_seven_digits() {
-        assert_eq!(round_sig(1234.56789, 7), 1234.568);
-        assert_eq!(round_sig(-0.000123456789, 7), -0.0001234568);
-        assert_eq!(round_sig(0.0, 7), 0.0);
-        assert_eq!(round_sig(123_456_789.0, 3), 123_000_000.0);
+        assert_eq!(core_math::stats::round_significant(1234.56789, 7), 1234.568);
+        assert_eq!(
+            core_math::stats::round_significant(-0.000123456789, 7),
+            -0.0001234568
+        );
+        assert_eq!(core_math::stats::round_significant(0.0, 7), 0.0);
+        assert_eq!(
+            core_math::stats::round_significant(123_456_789.0, 3),
+            123_000_000.0
+        );
     }
 }
