@@ -135,7 +135,7 @@ impl RiderB {
             None => self.forces_from(x_dd, airborne),
             Some(g) => {
                 let (s, c) = sin_cos_mu;
-                // ground-axes z and x of a chassis vector (crate docs, "Frames")
+                // ground-axes (x, z) of a chassis-frame vector (crate docs, "Frames")
                 let rot = |v: [f64; 2]| [v[0] * c + v[1] * s, -v[0] * s + v[1] * c];
                 let d = rot([g[0] - peg[0], g[1] - peg[1]]);
                 let h = rot([bar[0] - peg[0], bar[1] - peg[1]])[1];
