@@ -316,14 +316,7 @@ impl Bike {
     /// [`Point::RearAxle`] and [`Point::FrontAxle`] together (one $\sin/\cos$ of $\mu$ and
     /// of the swingarm angle for both; the same values as two [`Bike::point`] calls).
     pub fn axles(&self, q: &Q, qd: &Q) -> [PointKinematics; 2] {
-        self.axles_with(q[MU].sin_cos(), q, qd)
-    }
-
-    /// As [`Bike::axles`] with $(\sin\mu, \cos\mu)$ of `q` given by the caller (who
-    /// needs them too).
-    pub fn axles_with(&self, (s, c): (f64, f64), q: &Q, qd: &Q) -> [PointKinematics; 2] {
-        let (sb, cb) = (self.c.swingarm_angle0 - q[AR]).sin_cos();
-        self.axles_sc(s, c, sb, cb, q, qd)
+        self.axles_trig(&self.trig(q), q, qd)
     }
 
     /// The [`Trig`] of `q`: one $\sin/\cos$ of the pitch and one of the swingarm angle.

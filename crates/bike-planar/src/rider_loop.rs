@@ -108,6 +108,17 @@ impl RiderBLoop {
         self
     }
 
+    /// The pitch's sine and cosine when the rider needs them (a centre of mass), else a
+    /// placeholder eq. 4.3.11 ignores: no trigonometry in the loop of the thesis' rider B.
+    #[inline]
+    fn sin_cos_mu(&self, state: &State) -> (f64, f64) {
+        if self.rider.com().is_some() {
+            state.q[MU].sin_cos()
+        } else {
+            (0.0, 1.0)
+        }
+    }
+
     fn weight_part(&self, airborne: bool, sin_cos_mu: (f64, f64)) -> RiderForces {
         let f = self
             .rider
@@ -124,12 +135,12 @@ impl Rider for RiderBLoop {
     /// $[0, m_r g, 0, 0]$ \[N\]. The forward model calls [`Rider::loop_forces`] instead,
     /// which adds the inertial term and the airborne switch.
     fn forces(&mut self, _t: f64, state: &State) -> RiderForces {
-        self.weight_part(false, state.q[MU].sin_cos())
+        self.weight_part(false, self.sin_cos_mu(state))
     }
 
     fn loop_forces(&mut self, _t: f64, state: &State, contact: &ContactForces) -> LoopForces {
         let airborne = contact.airborne();
-        let sc = state.q[MU].sin_cos();
+        let sc = self.sin_cos_mu(state);
         let acceleration_gain = (!airborne).then(|| {
             // the inertial term -m_r x_dd, split between legs and arms (rider B's docs)
             let (share, _) = self.rider.leg_share(sc, self.peg, self.bar);

@@ -66,7 +66,7 @@
 //! 23.1 %). With rider B in the loop of those tests it brings the front braking force of
 //! test 1 from 13.7 % to 9.6 %. `docs/validation/estimator.md` has the numbers.
 
-use bike_planar::kinematics::{AR, Jacobian, MU, Q, Trig};
+use bike_planar::kinematics::{Jacobian, Q, Trig};
 use bike_planar::params::Bike;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -121,14 +121,7 @@ fn normal_of_axles(af: Vector2<f64>, ar: Vector2<f64>, rf: f64, rr: f64) -> Vect
 
 /// The contacts `[front, rear]` of `model` at `q`.
 pub fn contacts(bike: &Bike, q: &Q, model: ContactModel) -> [Contact; 2] {
-    contacts_with(bike, q[MU].sin_cos(), q, model)
-}
-
-/// As [`contacts`] with $(\sin\mu, \cos\mu)$ of `q` given (the tyre projection needs
-/// them too: one evaluation per sample).
-pub fn contacts_with(bike: &Bike, (s, cs): (f64, f64), q: &Q, model: ContactModel) -> [Contact; 2] {
-    let beta = (bike.config().swingarm_angle0 - q[AR]).sin_cos();
-    contacts_trig(bike, &Trig { mu: (s, cs), beta }, q, model)
+    contacts_trig(bike, &bike.trig(q), q, model)
 }
 
 /// As [`contacts`] with both angles' sines and cosines `t` = `bike.trig(q)` given.
@@ -168,7 +161,7 @@ const REAR_CARRIER: Q = Q::new(0.0, 0.0, 1.0, 0.0, -1.0);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bike_planar::kinematics::{AR, Body, Point, XS, ZF, ZS};
+    use bike_planar::kinematics::{AR, Body, MU, Point, XS, ZF, ZS};
     use bike_planar::params::BikeConfig;
 
     fn bikes() -> Vec<Bike> {

@@ -468,11 +468,8 @@ impl<'a> Estimator<'a> {
     /// Errors: a non-finite input (named by field and index), auxiliary weights outside
     /// \[0, 1\]. Allocation-free for [`Method::WeightedNnls`].
     pub fn estimate(&mut self, s: &Sample, aux: AuxWeights) -> Result<Estimate> {
-        // b1_checked has checked q with every other input
-        let b1 = self.bike.b1_checked(s)?;
-        aux.check()?;
-        core_math::error::check_finite("estimate b1", b1.as_slice())?;
-        self.solve(&s.q, &b1, aux, &self.bike.trig(&s.q))
+        let t = self.bike.trig(&s.q);
+        self.estimate_trig(s, aux, &t)
     }
 
     /// [`Estimator::estimate`] with `t` = `bike.trig(&s.q)` given (the lap loop evaluates the

@@ -28,6 +28,7 @@ mod fixtures;
 
 use bike_planar::dynamics::{RiderForces, Sample};
 use estimator::pipeline::{LapEstimate, LapOptions, RiderModel};
+use estimator::preprocess::PreprocessConfig;
 use estimator::solve::{EstimatorConfig, Thresholds, quarter_car_normal_forces};
 use fixtures::{FS, Fixture, Run, runs};
 
@@ -495,4 +496,50 @@ fn min_contact_option_on_the_fixtures() {
         err[0][0], err[0][1], err[1][0], err[1][1]
     );
     assert!(err[1][0] < err[0][0] && err[1][1] < err[0][1], "{err:?}");
+}
+
+/// The fixture laps rebuilt by `tests/fixtures` are the committed files: the lap summary of
+/// the rebuilt run (every setting the default, as the golden test runs the `estimate`
+/// kind: rider B, the default preprocessing) equals the summary
+/// the CLI wrote from the MCAP file, `fixtures/laps/golden/<lap>.json`, in every number
+/// (1e-6 relative plus 1e-6 absolute, the golden test's own tolerance). A change to
+/// `configs/virtual-fixtures.toml` that is not made in `tests/fixtures` too fails here.
+#[test]
+fn rebuilt_fixtures_are_the_committed_files() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/laps/golden");
+    let mut moved = Vec::new();
+    for f in Fixture::ALL {
+        let run = f.run_with(&PreprocessConfig::default());
+        let lap = run.estimate(&RiderModel::default(), &EstimatorConfig::default());
+        let ours =
+            serde_json::to_value(lap.summary(&run.kin, &LapOptions::default()).unwrap()).unwrap();
+        let text = std::fs::read_to_string(dir.join(format!("{}.json", f.name()))).unwrap();
+        let golden: serde_json::Value = serde_json::from_str(&text).unwrap();
+        compare(f.name(), &ours, &golden["summary"], &mut moved);
+    }
+    assert!(moved.is_empty(), "{moved:#?}");
+}
+
+/// Every number of `ours` against the same key of `golden` (keys only in `golden`, such
+/// as the CLI's `truth_comparison`, are not the library's summary).
+fn compare(at: &str, ours: &serde_json::Value, golden: &serde_json::Value, out: &mut Vec<String>) {
+    use serde_json::Value;
+    match (ours, golden) {
+        (Value::Object(o), Value::Object(g)) => {
+            for (k, v) in o {
+                match g.get(k) {
+                    Some(gv) => compare(&format!("{at}.{k}"), v, gv, out),
+                    None => out.push(format!("{at}.{k}: not in the golden")),
+                }
+            }
+        }
+        (Value::Number(a), Value::Number(b)) => {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            if (a - b).abs() > 1e-6 * b.abs() + 1e-6 {
+                out.push(format!("{at}: rebuilt {a}, file {b}"));
+            }
+        }
+        (a, b) if a != b => out.push(format!("{at}: rebuilt {a}, file {b}")),
+        _ => {}
+    }
 }

@@ -37,10 +37,6 @@ use rider::RiderBConfig;
 
 const FS: f64 = 1600.0;
 
-fn rms(x: &[f64]) -> f64 {
-    (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
-}
-
 /// Per test: (force index, steady phase start, end) of the single wheels.
 fn phases(test: u8) -> Vec<(usize, f64, f64)> {
     if test == 1 {
@@ -81,7 +77,7 @@ fn err(run: &Run, est: &LapEstimate, k: usize, a: usize, b: usize) -> f64 {
         .map(|i| est.estimates[i].forces[k] - run.r.truth[i].f_t[k])
         .collect();
     let t: Vec<f64> = (a..b).map(|i| run.r.truth[i].f_t[k]).collect();
-    rms(&e) / rms(&t)
+    common::rms(&e) / common::rms(&t)
 }
 
 /// The errors of one run: the single-wheel braking forces of `phases`, then N_f, N_r over

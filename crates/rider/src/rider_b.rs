@@ -95,10 +95,21 @@ pub struct RiderB {
 const MIN_BAR_HEIGHT: f64 = 1e-3;
 
 /// $(1 - d_z/h,\; d_x/h)$: the legs' share of the horizontal resultant and their horizontal
-/// force per newton of weight (module docs).
+/// force per newton of weight (module docs), for the centre of mass at `d` = G - P from the
+/// peg and a handlebar at the height `h` = H_z - P_z over it (ground axes); `None` below
+/// [`MIN_BAR_HEIGHT`].
 #[inline]
-fn leg_split(d: [f64; 2], h: f64) -> (f64, f64) {
-    (1.0 - d[1] / h, d[0] / h)
+fn leg_split(d: [f64; 2], h: f64) -> Option<(f64, f64)> {
+    (h.abs() >= MIN_BAR_HEIGHT).then(|| (1.0 - d[1] / h, d[0] / h))
+}
+
+/// Moves the legs' share of eq. 4.3.11's horizontal force (all at the handlebar in `f`) to
+/// the peg, with their force from the weight: the resultant is unchanged.
+#[inline]
+fn apply_split(f: &mut RiderForces, (share, per_weight): (f64, f64)) {
+    let r_x = f.a_x;
+    f.l_x = share * r_x + per_weight * f.l_z;
+    f.a_x = r_x - f.l_x;
 }
 
 impl RiderB {
@@ -131,29 +142,9 @@ impl RiderB {
         bar: [f64; 2],
         airborne: bool,
     ) -> RiderForces {
-        match self.com {
-            None => self.forces_from(x_dd, airborne),
-            Some(g) => {
-                let (s, c) = sin_cos_mu;
-                // ground-axes (x, z) of a chassis-frame vector (crate docs, "Frames")
-                let rot = |v: [f64; 2]| [v[0] * c + v[1] * s, -v[0] * s + v[1] * c];
-                let d = rot([g[0] - peg[0], g[1] - peg[1]]);
-                let h = rot([bar[0] - peg[0], bar[1] - peg[1]])[1];
-                self.through(x_dd, d, h, airborne)
-            }
-        }
-    }
-
-    /// The forces with the resultant through a centre of mass at `d` = G - P from the peg,
-    /// ground axes, for a handlebar at the height `h` = H_z - P_z over the peg.
-    #[inline]
-    fn through(&self, x_dd: f64, d: [f64; 2], h: f64, airborne: bool) -> RiderForces {
         let mut f = self.forces_from(x_dd, airborne);
-        if !airborne && h.abs() >= MIN_BAR_HEIGHT {
-            let (share, per_weight) = leg_split(d, h);
-            let r_x = f.a_x;
-            f.l_x = share * r_x + per_weight * f.l_z;
-            f.a_x = r_x - f.l_x;
+        if let (Some(split), false) = (self.split_at(sin_cos_mu, peg, bar), airborne) {
+            apply_split(&mut f, split);
         }
         f
     }
@@ -163,10 +154,23 @@ impl RiderB {
     /// for eq. 4.3.11. For a forward model that solves the inertial term with the
     /// acceleration.
     pub fn leg_share(&self, sin_cos_mu: (f64, f64), peg: [f64; 2], bar: [f64; 2]) -> (f64, f64) {
-        let f = self.forces_at(0.0, sin_cos_mu, peg, bar, false);
-        let g = self.forces_at(1.0, sin_cos_mu, peg, bar, false);
-        // linear in x_dd: L_x(x_dd) = -m x_dd share + weight part
-        ((f.l_x - g.l_x) / self.mass, f.l_x)
+        match self.split_at(sin_cos_mu, peg, bar) {
+            Some((share, per_weight)) => (share, per_weight * self.mass * self.gravity),
+            None => (0.0, 0.0),
+        }
+    }
+
+    /// The moment balance's split (module docs) at a pitch with sine and cosine `sin_cos_mu`,
+    /// `None` for eq. 4.3.11 (no centre of mass, or a handlebar within 1 mm of the peg's
+    /// height).
+    #[inline]
+    fn split_at(&self, (s, c): (f64, f64), peg: [f64; 2], bar: [f64; 2]) -> Option<(f64, f64)> {
+        let g = self.com?;
+        // ground-axes (x, z) of a chassis-frame vector (crate docs, "Frames")
+        let rot = |v: [f64; 2]| [v[0] * c + v[1] * s, -v[0] * s + v[1] * c];
+        let d = rot([g[0] - peg[0], g[1] - peg[1]]);
+        let h = rot([bar[0] - peg[0], bar[1] - peg[1]])[1];
+        leg_split(d, h)
     }
 
     /// The rider's centre of mass in the chassis frame, when the resultant acts through it.
@@ -191,16 +195,16 @@ impl Rider for RiderB {
 
     #[inline]
     fn forces(&self, _state: &RiderState, motion: &ChassisMotion) -> RiderForces {
-        match self.com {
-            None => self.forces_from(motion.x_dd, motion.airborne()),
-            Some(g) => {
-                let (s, c) = motion.mu.sin_cos();
-                let (p, h) = (motion.peg.pos, motion.bar.pos);
-                let og = [g[0] * c + g[1] * s, -g[0] * s + g[1] * c];
-                let d = [og[0] - p[0], og[1] - p[1]];
-                self.through(motion.x_dd, d, h[1] - p[1], motion.airborne())
+        let mut f = self.forces_from(motion.x_dd, motion.airborne());
+        if let (Some(g), false) = (self.com, motion.airborne()) {
+            let (s, c) = motion.mu.sin_cos();
+            let (p, h) = (motion.peg.pos, motion.bar.pos);
+            let og = [g[0] * c + g[1] * s, -g[0] * s + g[1] * c];
+            if let Some(split) = leg_split([og[0] - p[0], og[1] - p[1]], h[1] - p[1]) {
+                apply_split(&mut f, split);
             }
         }
+        f
     }
 
     fn derivative(&self, _state: &RiderState, _motion: &ChassisMotion) -> RiderState {
