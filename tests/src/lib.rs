@@ -5,6 +5,7 @@
 //! under `crates/` is in its layer table and marked as existing, every crate marked as
 //! existing is there, and every member opts into the workspace lints and package settings.
 //! Cross-crate integration tests join here as the crates they join land.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 #[cfg(test)]
 mod architecture {

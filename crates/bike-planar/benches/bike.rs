@@ -14,6 +14,7 @@
 //!   states).
 //!
 //! Run: `cargo bench -p bike-planar --bench bike`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 

@@ -8,6 +8,7 @@
 //!   sensors per sample, no noise).
 //!
 //! Run: `cargo bench -p bike-planar --bench experiment`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 

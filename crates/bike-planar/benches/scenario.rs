@@ -8,6 +8,7 @@
 //!   (4.2 s).
 //!
 //! Run: `cargo bench -p bike-planar --bench scenario`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 

@@ -1,6 +1,7 @@
 //! Invariants of the equations of motion (issue 5, "Invariants as tests"; thesis-notes
 //! erratum 9): static equilibrium on level ground and steady braking, solved from eq. 3.1.2
 //! for the contact and suspension forces.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use bike_planar::dynamics::RiderForces;
 use bike_planar::kinematics::{Body, MU, Point, Q};

@@ -1,5 +1,6 @@
 //! Invariants of the forward model: energy conservation without dissipation, static
 //! equilibrium after settling, speed tracking.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use bike_planar::forward::*;
 use bike_planar::params::BikeConfig;

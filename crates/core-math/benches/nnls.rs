@@ -11,6 +11,7 @@
 //!   (half zeros, as `test_nnls_tall` / `test_nnls_wide`): 50 x 10 and 100 x 120.
 //!
 //! Run: `cargo bench -p core-math --bench nnls`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 #[path = "../tests/nnls_support/mod.rs"]
 mod nnls_support;

@@ -4,6 +4,7 @@
 //! bodies, over 5 s with output at 1600 Hz (8001 samples written into a preallocated buffer).
 //!
 //! `CARGO_TARGET_DIR=/work/main/target cargo bench -p core-math --bench ode`
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use core_math::ode::{
     Direction, Dopri5, EventSpec, Events, Grid, NoOutput, Rk4, Settings, Solution, System,

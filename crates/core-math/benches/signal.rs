@@ -7,6 +7,7 @@
 //! `fir_differentiator_88k`, `leaky_integrator_88k`, and `design` (the one-off designs).
 //!
 //! Run: `CARGO_TARGET_DIR=/work/main/target cargo bench -p core-math --bench signal`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use core_math::rng::RandomStream;
 use core_math::signal::{

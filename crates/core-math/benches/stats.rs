@@ -3,6 +3,7 @@
 //! log of thesis App. C), a Pearson matrix of 100 x 12 (a Pareto front of thesis 5.3),
 //! lookup-table evaluation, a degree-5 polynomial fit, and the Lyapunov / H2 solve of the
 //! single-wheel station (n = 4, thesis 5.1.2).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 

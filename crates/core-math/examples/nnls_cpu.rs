@@ -7,6 +7,7 @@
 //! solves, which is what a solve costs when it has the core.
 //!
 //! Run: `cargo run --release -p core-math --example nnls_cpu`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 #[path = "../tests/nnls_support/mod.rs"]
 mod nnls_support;

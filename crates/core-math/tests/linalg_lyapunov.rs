@@ -1,5 +1,7 @@
 //! Known answers, residuals, error cases and properties of `core_math::linalg::{lyapunov,
 //! h2_norm}`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+// tests: a panic is a failed check
 
 // Index loops over small matrices read more clearly than iterator chains here.
 #![allow(clippy::needless_range_loop)]

@@ -1,4 +1,5 @@
 //! Known answers and properties of `core_math::linalg::{polyfit, Polynomial}`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use approx::assert_relative_eq;
 use core_math::Error;

@@ -1,6 +1,7 @@
 //! The ten problems of SciPy's `scipy/optimize/tests/test_nnls.py` (data and provenance:
 //! `shared/data/nnls/README.md`; inputs and `x`, `rnorm` recorded from SciPy 1.17.1, whose
 //! `nnls` is a C translation of Lawson & Hanson's Fortran `NNLS`).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 mod nnls_support;
 
 use std::path::{Path, PathBuf};

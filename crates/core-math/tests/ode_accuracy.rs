@@ -2,6 +2,7 @@
 //! tolerance, observed orders of convergence, dense output between steps, a stiff spring,
 //! energy of a conservative oscillator, and random linear systems against the matrix
 //! exponential.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use core_math::ode::{Dopri5, Grid, NoOutput, Rk4, Settings, Solution, Status, System};
 use nalgebra::{SMatrix, SVector};

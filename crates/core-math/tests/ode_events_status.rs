@@ -1,5 +1,6 @@
 //! Events (location, direction, terminal or not, ordering, restarts) and the statuses of runs
 //! that cannot continue (non-finite values, step-size underflow, step cap), plus bad input.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use core_math::Error;
 use core_math::ode::{

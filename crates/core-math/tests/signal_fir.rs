@@ -1,6 +1,8 @@
 //! FIR design and application: the designed filters' responses against their specifications
 //! (checked here by an independent direct evaluation), the differentiator against closed
 //! forms, and the causal / aligned / zero-phase / streaming paths against each other.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+// tests: a panic is a failed check
 
 // Sample indices enter the closed forms (t = k T), so index loops read best here.
 #![allow(clippy::needless_range_loop)]

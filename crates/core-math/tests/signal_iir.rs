@@ -1,5 +1,7 @@
 //! IIR sections: bilinear transform against closed forms and SciPy values, responses and
 //! group delays, causal / streaming / zero-phase filtering, and the thesis leaky integrators.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+// tests: a panic is a failed check
 
 // Sample indices enter the closed forms (t = k T), so index loops read best here.
 #![allow(clippy::needless_range_loop)]

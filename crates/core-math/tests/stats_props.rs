@@ -2,6 +2,8 @@
 //!
 //! Reference values marked "numpy 2.4" were computed with numpy 2.4.6
 //! (`np.quantile`, `np.var`, `np.corrcoef`); the others are worked by hand in the comments.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+// tests: a panic is a failed check
 
 // Index loops over small matrices read more clearly than iterator chains here.
 #![allow(clippy::needless_range_loop)]

@@ -3,6 +3,7 @@
 //! (one second of data, 1600 samples, in at most 1 ms).
 //!
 //! `cargo bench -p estimator --bench estimator`
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 

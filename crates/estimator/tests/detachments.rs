@@ -23,6 +23,7 @@
 //! and each truth interval is **found** (an estimated run overlaps it) or **missed**.
 //!
 //! Run `cargo test -p estimator --test detachments -- --nocapture` for the tables.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 mod fixtures;
 

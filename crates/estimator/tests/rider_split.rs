@@ -25,6 +25,7 @@
 //!
 //! then the sensitivity of the split to the centre of mass of rider B, and the matched
 //! configuration with the typical sensor noise.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 mod common;
 use bike_planar::experiment::{ExperimentResult, Scenario, thesis_passive_rider};

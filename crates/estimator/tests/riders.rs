@@ -17,6 +17,7 @@
 //! forces band-limited by the preprocessing's lowpass (the CLI's `truth_comparison`).
 //! The fluctuation is the RMS of the force about its centred 0.25 s moving average: what
 //! oscillates faster than 4 Hz ("more oscillatory", thesis 4.4).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 mod fixtures;
 

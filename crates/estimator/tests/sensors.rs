@@ -5,7 +5,7 @@
 //! chassis axes, with both contact models of `estimator::contact` (`z3`, the thesis' and
 //! the default; `ground-line`). Prints the truth table and the split's error budget of
 //! `docs/validation/estimator.md` (run with `--nocapture --test-threads=1`).
-
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 #![allow(clippy::needless_range_loop)]
 
 mod common;

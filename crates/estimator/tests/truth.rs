@@ -6,7 +6,7 @@
 //! Both contact models of `estimator::contact`: the thesis' `z3` (R below the axle along
 //! the chassis axis) and `ground-line` (R below the axle along the normal of the common
 //! lower tangent of the wheels, which on level ground is the forward model's own contact).
-
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 #![allow(clippy::needless_range_loop)]
 
 mod common;

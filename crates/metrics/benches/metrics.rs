@@ -10,6 +10,7 @@
 //! rms4 0.13 ms, W_k `sosfilt` 0.65 ms.
 //!
 //! Run: `CARGO_TARGET_DIR=/work/main/target cargo bench -p metrics --bench metrics`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use core_math::rng::RandomStream;
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -10,6 +10,7 @@
 //! 0.2 dB from the analogue formula over each band (module docs of `metrics::weighting`:
 //! the bilinear error is largest at the top band's upper edge, 89 Hz: 0.18 dB at 1000 Hz,
 //! 0.07 dB at 1600 Hz; below 1000 Hz the filter runs at an internal rate >= 1000 Hz).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::collections::BTreeMap;
 use std::f64::consts::TAU;

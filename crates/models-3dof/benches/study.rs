@@ -2,6 +2,7 @@
 //! tolerances (rtol 1e-6, atol 1e-8, 1600 Hz output, elastic rider, zeta 0.42), and the
 //! whole default study (4 excitations x 20 ratios x 2 rider variants) end to end on one
 //! thread, including the road synthesis of `check()`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 

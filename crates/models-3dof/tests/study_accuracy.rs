@@ -1,6 +1,7 @@
 //! The indices do not depend on the integrator's tolerance at the study's settings:
 //! rtol 1e-6 (the study, and the scipy reference) against rtol 1e-9, atol 1e-11, for every
 //! excitation at a low and the nominal damping ratio.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use models_3dof::study::{IndexKey, RiderVariant, StudySettings, run_one};
 

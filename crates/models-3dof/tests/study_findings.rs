@@ -5,6 +5,7 @@
 //! reproduce (comfort minima of the weak road at 0.15-0.2, rms8 of the strong impulse at
 //! ~0.30, accelerations peaking at 7-10 g at the comfort optimum) are documented there, not
 //! asserted. Index values are compared on the sweep's grid (step 0.05).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::sync::OnceLock;
 

@@ -1,5 +1,6 @@
 //! The index study's sweep: deterministic for any thread count, finite indices, the
 //! settings round-trip through TOML with documented defaults.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use models_3dof::study::{IndexKey, RatioSweep, RiderVariant, StudySettings, run_study};
 

@@ -8,6 +8,7 @@
 //! Targets: ZDT1 at 25,000 evaluations on one thread <= 50 ms (pymoo 0.6.2 takes about 1.2 s
 //! on the same machine). The evaluation-overhead check (1 ms evaluations, 2 threads) is the
 //! example `eval_overhead`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 use std::time::Duration;

@@ -13,6 +13,7 @@
 //! measurement less, but the timer's slack adds to every call). The time of the same run
 //! with free evaluations (the loop alone) is printed too. Timings on a machine shared with
 //! other jobs are upper bounds.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::time::{Duration, Instant};
 

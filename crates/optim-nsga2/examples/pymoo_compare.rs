@@ -8,6 +8,7 @@
 //! ```sh
 //! cargo run --release -p optim-nsga2 --example pymoo_compare [seeds [first_seed]]
 //! ```
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::path::Path;
 use std::time::Instant;

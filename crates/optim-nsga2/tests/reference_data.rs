@@ -1,6 +1,7 @@
 //! Tests against third-party data in `../shared/data/nsga2/` (skipped, saying so, when the
 //! folder is absent): hypervolume known answers of the jMetal reference fronts, and NSGA-II
 //! against pymoo 0.6.2 at pymoo's budget over 11 seeds.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::path::{Path, PathBuf};
 

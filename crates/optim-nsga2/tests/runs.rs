@@ -1,6 +1,7 @@
 //! Whole runs: reproducibility for any thread count, checkpoint/resume equal to the
 //! uninterrupted run, failing evaluations, constraint domination on problems with known
 //! fronts, termination reasons, initial designs, and the errors a run can return.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};

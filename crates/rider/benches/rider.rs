@@ -7,6 +7,7 @@
 //! 1600 Hz [`ChassisSeries`]).
 //!
 //! Run: `CARGO_TARGET_DIR=/work/target-wt-rider cargo bench -p rider --bench rider`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use core_math::rng::RandomStream;
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -1,4 +1,5 @@
 //! Invariants and known answers of the rider models (thesis chapter 4).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use approx::assert_relative_eq;
 use core_math::ode::{Dopri5, Grid, Settings, Status};

@@ -2,6 +2,7 @@
 //!
 //! Targets (issue 3): a 2 km class-D profile at 0.05 m in at most 1 ms (numpy inverse FFT
 //! 0.4-0.8 ms; the direct sum of sinusoids 2 s).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use road::features::{Jump, Ramp, WhoopShape, Whoops};

@@ -5,6 +5,7 @@
 //!   304.8 m of course; each header's `$CT` prints the detrended course RMS in inches.
 //! - Belgian block (DaimlerChrysler 2005 via OpenCRG, Apache-2.0): `KRBI`, 0.01 m grid,
 //!   341 long sections; the data README gives the centre-track RMS after a linear detrend.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use road::csv_profile::parse_xz;
 use road::opencrg::parse_opencrg;

@@ -1,4 +1,5 @@
 //! Known answers on synthetic roads, over many seeds (not one lucky realisation).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use road::iso8608::{IsoClass, Psd};
 use road::spectrum::{FitOptions, WelchOptions, fit_class, welch_profile};

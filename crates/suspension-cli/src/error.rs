@@ -45,12 +45,13 @@ pub enum CliError {
         message: String,
     },
     /// An experiment failed while running.
-    #[error("experiment `{experiment}`: {message}")]
+    #[error("experiment `{experiment}`: {source}")]
     Run {
         /// The experiment name.
         experiment: String,
-        /// What failed.
-        message: String,
+        /// What failed, with the library's typed error as its cause.
+        #[source]
+        source: KindError,
     },
     /// Writing results failed.
     #[error("{path}: cannot write: {source}")]
@@ -64,10 +65,67 @@ pub enum CliError {
 
 impl CliError {
     /// A run-time failure of experiment `experiment`.
-    pub fn run(experiment: &str, message: impl std::fmt::Display) -> Self {
+    pub fn run(experiment: &str, source: impl Into<KindError>) -> Self {
         Self::Run {
             experiment: experiment.to_string(),
-            message: message.to_string(),
+            source: source.into(),
         }
+    }
+}
+
+/// Why a kind's run failed: the library crate's own error (kept whole, so its cause chain
+/// and fields survive), a write of an output file, or a message of the shell itself.
+#[derive(Debug, thiserror::Error)]
+pub enum KindError {
+    /// From `core-math`.
+    #[error(transparent)]
+    Math(#[from] core_math::Error),
+    /// From `metrics`.
+    #[error(transparent)]
+    Metrics(#[from] metrics::Error),
+    /// From `road`.
+    #[error(transparent)]
+    Road(#[from] road::Error),
+    /// From `telemetry` (reading or writing a log).
+    #[error(transparent)]
+    Telemetry(#[from] telemetry::Error),
+    /// From `models-3dof`.
+    #[error(transparent)]
+    ThreeDof(#[from] models_3dof::Error),
+    /// From `rider`.
+    #[error(transparent)]
+    Rider(#[from] rider::Error),
+    /// From `bike-planar`.
+    #[error(transparent)]
+    Bike(#[from] bike_planar::Error),
+    /// From `estimator`.
+    #[error(transparent)]
+    Estimator(#[from] estimator::Error),
+    /// From `optim-nsga2`.
+    #[error(transparent)]
+    Optimiser(#[from] optim_nsga2::Error),
+    /// Writing an output file.
+    #[error(transparent)]
+    Output(#[from] Box<CliError>),
+    /// A rule of the shell itself (an input file that does not fit the kind, ...).
+    #[error("{0}")]
+    Message(String),
+}
+
+impl From<CliError> for KindError {
+    fn from(e: CliError) -> Self {
+        Self::Output(Box::new(e))
+    }
+}
+
+impl From<String> for KindError {
+    fn from(m: String) -> Self {
+        Self::Message(m)
+    }
+}
+
+impl From<&str> for KindError {
+    fn from(m: &str) -> Self {
+        Self::Message(m.to_string())
     }
 }

@@ -1,4 +1,5 @@
 //! End-to-end tests of the `suspension` binary: configs in, files out, errors located.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

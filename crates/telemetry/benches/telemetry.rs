@@ -1,6 +1,7 @@
 //! Benchmarks of the log formats (issue 3 target: an SST file of 500 k records decoded in
 //! under 20 ms). Seeded synthetic inputs; run with
 //! `cargo bench -p telemetry --bench telemetry`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
 

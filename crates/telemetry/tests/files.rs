@@ -1,4 +1,5 @@
 //! The path-based entry points: atomic writes, and errors that name the file.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::path::PathBuf;
 

@@ -1,6 +1,7 @@
 //! Acceptance tests on the real Sufni recordings in `../shared/data/sufni_sst/` (sghctoma/sst
 //! @ 9026f29c, `test_utils/sample_sst/`, MIT). Skipped, with a message, when the folder is
 //! absent; the data is never copied into the repository.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::path::{Path, PathBuf};
 

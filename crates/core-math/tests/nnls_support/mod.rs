@@ -1,6 +1,7 @@
 //! Shared by the NNLS integration tests and `benches/nnls.rs` (included there by `#[path]`):
 //! the estimator-shaped problem generator and the KKT check.
 #![allow(dead_code)]
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use core_math::nnls::NnlsSolution;
 use core_math::rng::RandomStream;

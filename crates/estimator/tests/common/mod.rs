@@ -2,6 +2,7 @@
 //! manoeuvres of thesis 3.2 (Table 3.2.2 bike), sampled at 1600 Hz with its exact
 //! kinematics and true tyre forces, with a standing rider as a constant peg load.
 #![allow(dead_code)]
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use bike_planar::dynamics::{RiderForces, Sample};
 use bike_planar::forward::*;

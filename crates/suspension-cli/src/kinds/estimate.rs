@@ -242,7 +242,10 @@ fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, String> {
 }
 
 /// Runs the experiment, writes the outputs, returns the summary.
-pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
     let path = if s.file.is_absolute() {
         s.file.clone()
     } else {
@@ -260,7 +263,8 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
         return Err(format!(
             "{}: sample rate {fs} Hz, expected_rate_hz = {r}",
             path.display()
-        ));
+        )
+        .into());
     }
     let data = sensor_data(s, &log)?;
     let bike = BikeConfig::virtual_experiment()

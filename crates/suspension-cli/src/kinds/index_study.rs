@@ -20,7 +20,10 @@ pub fn check(s: &Settings) -> Result<(), (String, String)> {
 }
 
 /// Runs the study, writes the table, the index plots and the traces at the minima.
-pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
     let params = s.check().map_err(|e| e.to_string())?;
     let result = run_study(&params).map_err(|e| e.to_string())?;
 

@@ -126,9 +126,16 @@ impl Settings {
 
 /// Runs (or resumes) the optimisation, writes the population, front, log, plot; returns
 /// the summary.
-pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
     if s.problem == "suspension" {
-        return suspension::run(&s.suspension.clone().unwrap_or_default(), &s.nsga2, ctx);
+        return Ok(suspension::run(
+            &s.suspension.clone().unwrap_or_default(),
+            &s.nsga2,
+            ctx,
+        )?);
     }
     let problem = s.problem()?;
     let m = problem.num_objectives();
@@ -205,7 +212,7 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
         }
         Some(p) => {
             if s.reference_front.is_some() {
-                return Err(format!("reference front {} not found", p.display()));
+                return Err(format!("reference front {} not found", p.display()).into());
             }
             eprintln!(
                 "note: no reference front at {} - IGD and the reference curve are left out",

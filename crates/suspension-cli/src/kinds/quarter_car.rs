@@ -120,7 +120,10 @@ impl Settings {
 }
 
 /// Runs the experiment, writes the sweep table and plot, returns the summary.
-pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
     let e = |e: models_3dof::Error| e.to_string();
     let (m_c, m_w, k_t) = (s.m_c, s.m_w, s.k_t);
     let c_com = qc::c_opt_comfort(m_c, m_w, k_t, s.k_s);

@@ -236,7 +236,10 @@ fn load_profile(s: &Settings, config_dir: &Path) -> Result<(Profile, String), St
 }
 
 /// Runs the experiment, writes profile and PSD tables and plots, returns the summary.
-pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
     let (mut profile, origin) = load_profile(s, &ctx.config_dir)?;
     if let Some((a, b)) = s.range_m {
         profile = profile.slice(a, b).map_err(|e| e.to_string())?;

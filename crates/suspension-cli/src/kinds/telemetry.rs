@@ -182,7 +182,10 @@ impl Settings {
 }
 
 /// Runs the experiment, writes tables and plots, returns the summary.
-pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
     let path = if s.file.is_absolute() {
         s.file.clone()
     } else {
@@ -234,7 +237,8 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Stri
                 .map(|c| c.name.as_str())
                 .collect::<Vec<_>>()
                 .join(", ")
-        ));
+        )
+        .into());
     }
     let fs = log.sample_rate_hz();
     let diff = kaiser_differentiator(&DifferentiatorSpec {

@@ -655,7 +655,10 @@ fn detachments(r: &ExperimentResult, k: usize) -> (usize, f64) {
 }
 
 /// Runs the experiment and writes its outputs.
-pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, String> {
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
     s.check().map_err(|(k, m)| format!("{k}: {m}"))?;
     let scenario = s.scenario().map_err(|(k, m)| format!("{k}: {m}"))?;
     let r = scenario.run().map_err(|e| e.to_string())?;
