@@ -7,6 +7,38 @@
 //! Cross-crate integration tests join here as the crates they join land.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
+use std::path::{Path, PathBuf};
+
+/// The folder or file `../shared/data/<relative>` beside the workspace, for tests that use
+/// third-party reference data (never committed). `manifest_dir` is the calling crate's
+/// `env!("CARGO_MANIFEST_DIR")`.
+///
+/// When it is absent the test is skipped, saying so - except under `CI=true`, where CI has
+/// the data and a missing folder means a broken set-up: then this panics, so the test fails
+/// instead of passing silently.
+pub fn shared_data(manifest_dir: &str, relative: &str) -> Option<PathBuf> {
+    let mut root = Path::new(manifest_dir);
+    // The workspace root is the first ancestor with a `crates/` folder.
+    while !root.join("crates").is_dir() {
+        match root.parent() {
+            Some(p) => root = p,
+            None => break,
+        }
+    }
+    let path = root.join("../shared/data").join(relative);
+    if path.exists() {
+        return Some(path);
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!(
+            "{} is missing, and CI=true: CI has ../shared/data, so this test must not skip",
+            path.display()
+        );
+    }
+    eprintln!("skipped: {} not found (outside CI)", path.display());
+    None
+}
+
 #[cfg(test)]
 mod architecture {
     use std::collections::BTreeSet;
@@ -109,6 +141,87 @@ mod architecture {
                 "{} does not opt into [workspace.lints]",
                 m.display()
             );
+        }
+    }
+
+    /// One row of the layer table: name, layer number, the "may depend on" names.
+    struct Row {
+        name: String,
+        layer: u32,
+        may: Vec<String>,
+    }
+
+    fn rows_with_dependencies() -> Vec<Row> {
+        let text = std::fs::read_to_string(root().join("docs/architecture.md"))
+            .expect("docs/architecture.md exists");
+        text.lines()
+            .filter_map(|l| {
+                let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+                // ["", "`name`", layer, status, owns, may depend on, ""]
+                if cells.len() < 7 || cells[3] != "exists" {
+                    return None;
+                }
+                let name = cells[1].strip_prefix('`')?.strip_suffix('`')?.to_string();
+                let layer = cells[2].split_whitespace().next()?.parse().ok()?;
+                let may = cells[5]
+                    .split(',')
+                    .map(|d| d.trim().trim_matches('`').to_string())
+                    .filter(|d| !d.is_empty())
+                    .collect();
+                Some(Row { name, layer, may })
+            })
+            .collect()
+    }
+
+    /// The names in a manifest's `[dependencies]` table (not dev- or build-dependencies).
+    fn normal_dependencies(manifest: &Path) -> Vec<String> {
+        let text = std::fs::read_to_string(manifest).expect("manifest readable");
+        let value: toml::Table = text.parse().expect("manifest is TOML");
+        value
+            .get("dependencies")
+            .and_then(|d| d.as_table())
+            .map(|t| t.keys().cloned().collect())
+            .unwrap_or_default()
+    }
+
+    #[test]
+    fn dependencies_match_the_may_depend_on_column_and_the_layers() {
+        let rows = rows_with_dependencies();
+        assert!(
+            rows.len() >= 10,
+            "layer table not parsed: {} rows",
+            rows.len()
+        );
+        let layer_of = |n: &str| rows.iter().find(|r| r.name == n).map(|r| r.layer);
+        for row in &rows {
+            let manifest = root().join("crates").join(&row.name).join("Cargo.toml");
+            // "every crate above" admits every crate of a lower layer.
+            let any_lower = row.may.iter().any(|m| m == "every crate above");
+            for dep in normal_dependencies(&manifest) {
+                match layer_of(&dep) {
+                    Some(l) => {
+                        assert!(
+                            l < row.layer,
+                            "{} (layer {}) depends on {dep} (layer {l}): not a lower layer",
+                            row.name,
+                            row.layer
+                        );
+                        assert!(
+                            any_lower || row.may.contains(&dep),
+                            "{} depends on the crate {dep}, which its \"may depend on\" \
+                             column in docs/architecture.md does not list",
+                            row.name
+                        );
+                    }
+                    None => assert!(
+                        row.may.contains(&dep),
+                        "{} depends on {dep}, which its \"may depend on\" column in \
+                         docs/architecture.md does not list ({:?})",
+                        row.name,
+                        row.may
+                    ),
+                }
+            }
         }
     }
 }

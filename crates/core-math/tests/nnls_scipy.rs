@@ -25,11 +25,11 @@ fn data_dir() -> PathBuf {
 
 /// The cases, or `None` (with a message) when the shared data folder is absent.
 fn load() -> Option<Vec<Case>> {
-    let path = data_dir().join("scipy_test_nnls_cases.json");
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        println!("skipped: {} not found", path.display());
-        return None;
-    };
+    let path = workspace_tests::shared_data(
+        env!("CARGO_MANIFEST_DIR"),
+        "nnls/scipy_test_nnls_cases.json",
+    )?;
+    let text = std::fs::read_to_string(&path).expect("readable");
     let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
     let floats = |v: &serde_json::Value| -> Vec<f64> {
         v.as_array()

@@ -34,12 +34,11 @@ fn half_unit(s: &str) -> f64 {
 }
 
 fn load() -> Option<Vec<Band>> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/iso2631/iso2631_1_Wk_Wd_band_factors.csv");
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        println!("skipped: {} not found", path.display());
-        return None;
-    };
+    let path = workspace_tests::shared_data(
+        env!("CARGO_MANIFEST_DIR"),
+        "iso2631/iso2631_1_Wk_Wd_band_factors.csv",
+    )?;
+    let text = std::fs::read_to_string(&path).expect("readable");
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
     let bands = lines

@@ -516,12 +516,11 @@ mod tests {
     /// they agree to rounding: 1e-12 relative.
     #[test]
     fn sweep_matches_slicing_on_dtlz_fronts() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/data/nsga2/reference_fronts");
-        if !dir.is_dir() {
-            println!("skipped: {} not found", dir.display());
+        let Some(dir) =
+            workspace_tests::shared_data(env!("CARGO_MANIFEST_DIR"), "nsga2/reference_fronts")
+        else {
             return;
-        }
+        };
         for (file, r) in [("DTLZ1.3D.csv", [1.0; 3]), ("DTLZ2.3D.csv", [1.1; 3])] {
             let text = std::fs::read_to_string(dir.join(file)).unwrap();
             let pts = crate::problems::parse_front_csv(&text).unwrap();

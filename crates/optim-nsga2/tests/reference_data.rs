@@ -11,13 +11,7 @@ use optim_nsga2::{Nsga2, Nsga2Settings};
 use rayon::prelude::*;
 
 fn data_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nsga2");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: {} not found", dir.display());
-        None
-    }
+    workspace_tests::shared_data(env!("CARGO_MANIFEST_DIR"), "nsga2")
 }
 
 fn front(dir: &Path, file: &str) -> Vec<Vec<f64>> {

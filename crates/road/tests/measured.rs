@@ -13,13 +13,7 @@ use road::spectrum::{FitOptions, WelchOptions, fit_class, welch_profile};
 use std::path::{Path, PathBuf};
 
 fn data_dir() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/road_profiles");
-    if d.is_dir() {
-        Some(d)
-    } else {
-        eprintln!("skipped: {} not found", d.display());
-        None
-    }
+    workspace_tests::shared_data(env!("CARGO_MANIFEST_DIR"), "road_profiles")
 }
 
 /// "Detrended RMS = 0.96944 in" in the `$CT` text, in metres.

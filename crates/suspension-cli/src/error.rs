@@ -51,7 +51,18 @@ pub enum CliError {
         experiment: String,
         /// What failed, with the library's typed error as its cause.
         #[source]
-        source: KindError,
+        source: Box<KindError>,
+    },
+    /// An output file could not be written (the telemetry writer's error names the file).
+    #[error(transparent)]
+    Output(#[from] telemetry::Error),
+    /// A summary could not be serialised as JSON (a map key that is not a string, ...).
+    #[error("{path}: cannot serialise JSON: {message}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// serde_json's message.
+        message: String,
     },
     /// Writing results failed.
     #[error("{path}: cannot write: {source}")]
@@ -68,7 +79,7 @@ impl CliError {
     pub fn run(experiment: &str, source: impl Into<KindError>) -> Self {
         Self::Run {
             experiment: experiment.to_string(),
-            source: source.into(),
+            source: Box::new(source.into()),
         }
     }
 }

@@ -6,31 +6,23 @@ use std::path::{Path, PathBuf};
 
 use crate::error::CliError;
 
-/// Writes `bytes` to `path` atomically: a sibling temporary file is written, flushed to disk
-/// and renamed over `path`. Creates the parent directory if needed.
+/// Writes `bytes` to `path` atomically with the workspace's one atomic writer,
+/// [`telemetry::atomic::write_atomic`] (a sibling temporary file is written, synced and
+/// renamed over `path`). Creates the parent directory if needed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    let err = |source| CliError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(err)?;
+        std::fs::create_dir_all(dir).map_err(|source| CliError::Write {
+            path: dir.to_path_buf(),
+            source,
+        })?;
     }
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = path.with_file_name(format!(".{file_name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(err)
+    telemetry::atomic::write_atomic(path, |w| {
+        w.write_all(bytes).map_err(|source| telemetry::Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    })?;
+    Ok(())
 }
 
 /// The output folder of one experiment, `DIR/<name>/`.
@@ -66,7 +58,10 @@ impl ExperimentDir {
 
     /// Writes pretty-printed JSON atomically (keys in sorted order: deterministic).
     pub fn write_json(&self, name: &str, value: &serde_json::Value) -> Result<PathBuf, CliError> {
-        let mut text = serde_json::to_string_pretty(value).expect("a JSON value serialises");
+        let mut text = serde_json::to_string_pretty(value).map_err(|e| CliError::Json {
+            path: self.file(name),
+            message: e.to_string(),
+        })?;
         text.push('\n');
         self.write_text(name, &text)
     }

@@ -253,8 +253,7 @@ fn telemetry_kind_on_a_csv_log_gives_the_closed_form_knees() {
 #[test]
 fn telemetry_kind_on_the_real_sst_files() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    if !root.join("../shared/data/sufni_sst/00642.SST").is_file() {
-        eprintln!("skipped: ../shared/data/sufni_sst is absent");
+    if workspace_tests::shared_data(env!("CARGO_MANIFEST_DIR"), "sufni_sst/00642.SST").is_none() {
         return;
     }
     let d = scratch("sst");

@@ -13,16 +13,8 @@ use telemetry::sufni::{
 use telemetry::{Error, LeverageRatio, SstRecording, SufniSetup, SufniSetupConfig};
 
 fn data_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/sufni_sst");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!(
-            "skipped: {} is absent (real Sufni recordings are not part of the repository)",
-            dir.display()
-        );
-        None
-    }
+    // Real Sufni recordings are not part of the repository.
+    workspace_tests::shared_data(env!("CARGO_MANIFEST_DIR"), "sufni_sst")
 }
 
 /// Known answers from `../shared/data/README.md` (counted from the files with Python's

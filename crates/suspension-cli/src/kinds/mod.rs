@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::RunContext;
 use crate::config::Loaded;
-use crate::error::CliError;
+use crate::error::{CliError, KindError};
 
 pub mod estimate;
 pub mod index_study;
@@ -26,113 +26,146 @@ pub(crate) fn finite_pos(key: &str, v: f64) -> Result<(), (String, String)> {
     }
 }
 
-/// The kind of an experiment (`kind = "..."` in the config).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Kind {
-    /// Single-wheel-station H2 optimum (thesis 5.1.2) and in-plane coupling indices (5.1.3).
-    QuarterCar,
-    /// Generate or load a road profile; PSD, ISO class and waviness (2.2.2, A.2).
-    Road,
-    /// Load a suspension log; histograms, velocity CDF and knees, bottom-outs, airtime.
-    Telemetry,
-    /// Multi-objective optimisation with NSGA-II (test problems; chapter 5 later).
-    Optimise,
-    /// The index study of thesis chapter 2 (2.2.2-2.3) on the 3-DOF model.
-    IndexStudy,
-    /// Contact forces from a sensor log (thesis chapter 3).
-    Estimate,
-    /// A virtual experiment of thesis 3.2 (sensors and ground truth as MCAP).
-    VirtualExperiment,
+/// What every experiment kind provides: its settings section `[experiment.<KEY>]` (a serde
+/// type with documented defaults, usually the domain crate's own config type), a check of
+/// those settings, and a runner that writes the kind's outputs into the experiment folder
+/// and returns the headline numbers for `summary.json`.
+///
+/// Each kind is a zero-sized marker implementing this trait; [`kinds!`] lists them once and
+/// generates the `kind` enum, the config struct and every dispatch from that one list.
+pub trait ExperimentKind {
+    /// The `[experiment.<KEY>]` settings.
+    type Settings: Default + Clone + std::fmt::Debug + Serialize + serde::de::DeserializeOwned;
+    /// Problems with the settings, as (dotted key within the section, message); `Ok` when
+    /// the experiment can run. Checks every nested config (bike, road, preprocessing, ...).
+    fn check(s: &Self::Settings) -> Result<(), (String, String)>;
+    /// Runs the experiment.
+    fn run(s: &Self::Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, KindError>;
 }
 
-impl Kind {
-    /// The name used in configs.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Kind::QuarterCar => "quarter-car",
-            Kind::Road => "road",
-            Kind::Telemetry => "telemetry",
-            Kind::Optimise => "optimise",
-            Kind::IndexStudy => "index-study",
-            Kind::Estimate => "estimate",
-            Kind::VirtualExperiment => "virtual-experiment",
+/// The one list of kinds: `Variant = "key" => marker type, settings field;`. Generates [`Kind`],
+/// [`ExperimentConfig`] (one optional settings section per kind, named by the kind's key)
+/// and the dispatch of `validate`, `resolved` and `run`.
+macro_rules! kinds {
+    ($( $(#[$doc:meta])* $variant:ident = $key:literal => $marker:ty, $field:ident; )*) => {
+        /// The kind of an experiment (`kind = "..."` in the config).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        pub enum Kind {
+            $( $(#[$doc])* #[serde(rename = $key)] $variant, )*
         }
-    }
+
+        impl Kind {
+            /// The name used in configs.
+            pub fn as_str(&self) -> &'static str {
+                match self {
+                    $( Kind::$variant => $key, )*
+                }
+            }
+        }
+
+        /// One `[[experiment]]` table. The kind's settings live in the sub-table named after
+        /// the kind; a missing sub-table means all defaults.
+        #[derive(Debug, Clone, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct ExperimentConfig {
+            /// Unique name; the output folder.
+            pub name: String,
+            /// What to run.
+            pub kind: Kind,
+            $(
+                #[doc = concat!("Settings of `kind = \"", $key, "\"` (see `docs/config.md`).")]
+                #[serde(default, rename = $key, skip_serializing_if = "Option::is_none")]
+                pub $field: Option<<$marker as ExperimentKind>::Settings>,
+            )*
+        }
+
+        impl ExperimentConfig {
+            /// The settings sections given, as (config key, kind) pairs.
+            fn sections(&self) -> Vec<(&'static str, Kind)> {
+                let mut s = Vec::new();
+                $( if self.$field.is_some() { s.push(($key, Kind::$variant)); } )*
+                s
+            }
+
+            /// The check of the kind's settings (defaults when the section is absent).
+            fn check_kind(&self) -> Result<(), (String, String)> {
+                match self.kind {
+                    $( Kind::$variant => <$marker as ExperimentKind>::check(
+                        &self.$field.clone().unwrap_or_default()), )*
+                }
+            }
+
+            /// The config with the kind's section filled with its defaults (for
+            /// `config.resolved.toml`).
+            pub fn resolved(&self) -> Self {
+                let mut r = self.clone();
+                match self.kind {
+                    $( Kind::$variant => { r.$field.get_or_insert_with(Default::default); } )*
+                }
+                r
+            }
+
+            /// Runs the kind on its settings (defaults when the section is absent).
+            fn run_kind(&self, ctx: &RunContext<'_>) -> Result<serde_json::Value, KindError> {
+                match self.kind {
+                    $( Kind::$variant => <$marker as ExperimentKind>::run(
+                        &self.$field.clone().unwrap_or_default(), ctx), )*
+                }
+            }
+        }
+    };
 }
 
-/// One `[[experiment]]` table. The kind's settings live in the sub-table named after the
-/// kind; a missing sub-table means all defaults.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ExperimentConfig {
-    /// Unique name; the output folder.
-    pub name: String,
-    /// What to run.
-    pub kind: Kind,
-    /// Settings of `kind = "quarter-car"`.
-    #[serde(
-        default,
-        rename = "quarter-car",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub quarter_car: Option<quarter_car::Settings>,
-    /// Settings of `kind = "road"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub road: Option<road::Settings>,
-    /// Settings of `kind = "telemetry"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub telemetry: Option<telemetry::Settings>,
-    /// Settings of `kind = "optimise"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub optimise: Option<optimise::Settings>,
-    /// Settings of `kind = "index-study"`.
-    #[serde(
-        default,
-        rename = "index-study",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub index_study: Option<index_study::Settings>,
-    /// Settings of `kind = "estimate"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub estimate: Option<estimate::Settings>,
-    /// Settings of `kind = "virtual-experiment"`.
-    #[serde(
-        default,
-        rename = "virtual-experiment",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub virtual_experiment: Option<virtual_experiment::Settings>,
+kinds! {
+    /// Single-wheel-station H2 optimum (thesis 5.1.2) and in-plane coupling indices (5.1.3).
+    QuarterCar = "quarter-car" => QuarterCarKind, quarter_car;
+    /// Generate or load a road profile; PSD, ISO class and waviness (2.2.2, A.2).
+    Road = "road" => RoadKind, road;
+    /// Load a suspension log; histograms, velocity CDF and knees, bottom-outs, airtime.
+    Telemetry = "telemetry" => TelemetryKind, telemetry;
+    /// Multi-objective optimisation with NSGA-II (test problems and the chapter-5 suspension).
+    Optimise = "optimise" => OptimiseKind, optimise;
+    /// The index study of thesis chapter 2 (2.2.2-2.3) on the 3-DOF model.
+    IndexStudy = "index-study" => IndexStudyKind, index_study;
+    /// Contact forces from a sensor log (thesis chapter 3).
+    Estimate = "estimate" => EstimateKind, estimate;
+    /// A virtual experiment of thesis 3.2 (sensors and ground truth as MCAP).
+    VirtualExperiment = "virtual-experiment" => VirtualExperimentKind, virtual_experiment;
 }
+
+/// `impl ExperimentKind` for a marker whose module has `Settings`, `check` and `run`.
+macro_rules! marker {
+    ($marker:ident, $module:ident, $check:expr) => {
+        #[doc = concat!("The `", stringify!($module), "` kind (module [`", stringify!($module), "`]).")]
+        pub struct $marker;
+        impl ExperimentKind for $marker {
+            type Settings = $module::Settings;
+            fn check(s: &Self::Settings) -> Result<(), (String, String)> {
+                ($check)(s)
+            }
+            fn run(
+                s: &Self::Settings,
+                ctx: &RunContext<'_>,
+            ) -> Result<serde_json::Value, KindError> {
+                $module::run(s, ctx)
+            }
+        }
+    };
+}
+
+marker!(QuarterCarKind, quarter_car, quarter_car::Settings::check);
+marker!(RoadKind, road, road::Settings::check);
+marker!(TelemetryKind, telemetry, telemetry::Settings::check);
+marker!(OptimiseKind, optimise, optimise::Settings::check);
+marker!(IndexStudyKind, index_study, index_study::check);
+marker!(EstimateKind, estimate, estimate::Settings::check);
+marker!(
+    VirtualExperimentKind,
+    virtual_experiment,
+    virtual_experiment::Settings::check
+);
 
 impl ExperimentConfig {
-    /// The settings sections given, as (config key, kind) pairs.
-    fn sections(&self) -> Vec<(&'static str, Kind)> {
-        let mut s = Vec::new();
-        if self.quarter_car.is_some() {
-            s.push(("quarter-car", Kind::QuarterCar));
-        }
-        if self.road.is_some() {
-            s.push(("road", Kind::Road));
-        }
-        if self.telemetry.is_some() {
-            s.push(("telemetry", Kind::Telemetry));
-        }
-        if self.optimise.is_some() {
-            s.push(("optimise", Kind::Optimise));
-        }
-        if self.index_study.is_some() {
-            s.push(("index-study", Kind::IndexStudy));
-        }
-        if self.estimate.is_some() {
-            s.push(("estimate", Kind::Estimate));
-        }
-        if self.virtual_experiment.is_some() {
-            s.push(("virtual-experiment", Kind::VirtualExperiment));
-        }
-        s
-    }
-
     /// Every problem with this experiment's settings (empty when it can run).
     pub fn validate(&self, l: &Loaded) -> Vec<CliError> {
         let mut errors = Vec::new();
@@ -147,16 +180,7 @@ impl ExperimentConfig {
                 ));
             }
         }
-        let found = match self.kind {
-            Kind::QuarterCar => self.quarter_car.clone().unwrap_or_default().check(),
-            Kind::Road => self.road.clone().unwrap_or_default().check(),
-            Kind::Telemetry => self.telemetry.clone().unwrap_or_default().check(),
-            Kind::Optimise => self.optimise.clone().unwrap_or_default().check(),
-            Kind::IndexStudy => index_study::check(&self.index_study.clone().unwrap_or_default()),
-            Kind::Estimate => self.estimate.clone().unwrap_or_default().check(),
-            Kind::VirtualExperiment => self.virtual_experiment.clone().unwrap_or_default().check(),
-        };
-        if let Err((key, message)) = found {
+        if let Err((key, message)) = self.check_kind() {
             let key = if key.is_empty() {
                 self.kind.as_str().to_string()
             } else {
@@ -166,54 +190,13 @@ impl ExperimentConfig {
         }
         errors
     }
-
-    /// The config with the kind's section filled with its defaults (for
-    /// `config.resolved.toml`).
-    pub fn resolved(&self) -> Self {
-        let mut r = self.clone();
-        match self.kind {
-            Kind::QuarterCar => {
-                r.quarter_car.get_or_insert_with(Default::default);
-            }
-            Kind::Road => {
-                r.road.get_or_insert_with(Default::default);
-            }
-            Kind::Telemetry => {
-                r.telemetry.get_or_insert_with(Default::default);
-            }
-            Kind::Optimise => {
-                r.optimise.get_or_insert_with(Default::default);
-            }
-            Kind::IndexStudy => {
-                r.index_study.get_or_insert_with(Default::default);
-            }
-            Kind::Estimate => {
-                r.estimate.get_or_insert_with(Default::default);
-            }
-            Kind::VirtualExperiment => {
-                r.virtual_experiment.get_or_insert_with(Default::default);
-            }
-        }
-        r
-    }
 }
 
 /// Runs one experiment: the kind's runner, then `summary.json` and `config.resolved.toml`.
 pub fn run_experiment(l: &Loaded, ctx: &RunContext<'_>) -> Result<(), CliError> {
     let cfg = l.config.resolved();
     let name = &cfg.name;
-    let mut summary = match cfg.kind {
-        Kind::QuarterCar => quarter_car::run(cfg.quarter_car.as_ref().expect("resolved"), ctx),
-        Kind::Road => road::run(cfg.road.as_ref().expect("resolved"), ctx),
-        Kind::Telemetry => telemetry::run(cfg.telemetry.as_ref().expect("resolved"), ctx),
-        Kind::Optimise => optimise::run(cfg.optimise.as_ref().expect("resolved"), ctx),
-        Kind::IndexStudy => index_study::run(cfg.index_study.as_ref().expect("resolved"), ctx),
-        Kind::Estimate => estimate::run(cfg.estimate.as_ref().expect("resolved"), ctx),
-        Kind::VirtualExperiment => {
-            virtual_experiment::run(cfg.virtual_experiment.as_ref().expect("resolved"), ctx)
-        }
-    }
-    .map_err(|m| CliError::run(name, m))?;
+    let mut summary = cfg.run_kind(ctx).map_err(|m| CliError::run(name, m))?;
     if let serde_json::Value::Object(map) = &mut summary {
         map.insert("name".into(), serde_json::Value::String(name.clone()));
         map.insert(
