@@ -32,3 +32,8 @@ figures:
     for t in test1 test2 test3 test4; do cp target/figures/estimate-$t/truth.svg docs/validation/figures/$t-forces.svg && cp target/figures/estimate-$t/residuals.svg docs/validation/figures/$t-residuals.svg; done
     cp target/figures/estimate-lap-minimal/truth.svg docs/validation/figures/lap-minimal-forces.svg
     cp target/figures/estimate-lap-minimal/residuals.svg docs/validation/figures/lap-minimal-residuals.svg
+
+# Every output of every config in configs/ against fixtures/outputs.sha256 (a refactor
+# changes no result); `scripts/check-outputs.sh mint fixtures/outputs.sha256` re-mints it.
+check-outputs:
+    scripts/check-outputs.sh check fixtures/outputs.sha256

@@ -224,4 +224,45 @@ mod architecture {
             }
         }
     }
+
+    /// With `autotests = false` (one integration-test binary per crate), a file in `tests/`
+    /// that the test root does not declare would silently never run.
+    #[test]
+    fn every_integration_test_file_is_compiled() {
+        for d in crate_dirs() {
+            let dir = root().join("crates").join(&d);
+            let manifest = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
+            if !manifest.contains("autotests = false") {
+                continue;
+            }
+            let roots: Vec<String> = manifest
+                .lines()
+                .filter_map(|l| l.trim().strip_prefix("path = \"tests/"))
+                .filter_map(|l| l.strip_suffix('"'))
+                .map(str::to_string)
+                .collect();
+            assert!(
+                !roots.is_empty(),
+                "crates/{d}: autotests = false but no [[test]] path"
+            );
+            let declared: String = roots
+                .iter()
+                .map(|r| std::fs::read_to_string(dir.join("tests").join(r)).unwrap())
+                .collect();
+            for e in std::fs::read_dir(dir.join("tests")).unwrap() {
+                let name = e.unwrap().file_name().to_string_lossy().into_owned();
+                let Some(stem) = name.strip_suffix(".rs") else {
+                    continue;
+                };
+                if roots.contains(&name) {
+                    continue;
+                }
+                assert!(
+                    declared.contains(&format!("mod {stem};")),
+                    "crates/{d}/tests/{name} is not a module of the crate's test binary \
+                     ({roots:?}): add `mod {stem};` there"
+                );
+            }
+        }
+    }
 }

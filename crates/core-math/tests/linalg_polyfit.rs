@@ -180,7 +180,7 @@ fn derivatives_of_scaled_polynomial_by_hand() {
     assert_eq!(p.derivative(3).coefficients(), &[0.0]);
     assert_eq!(p.derivative(7).eval(5.0), 0.0);
     assert_eq!(p.eval_derivatives::<4>(5.0), [4.0, 2.0, 0.5, 0.0]);
-    assert_eq!(p.eval_derivatives::<0>(5.0), []);
+    assert_eq!(p.eval_derivatives::<0>(5.0), [0.0_f64; 0]);
     assert_eq!(p.to_monomial(), vec![0.25, -0.5, 0.25]);
     assert_eq!(p.degree(), 2);
 }

@@ -2,7 +2,7 @@
 //! cold start, fixed-size versus general, and optimality against Clarabel's interior-point
 //! solution of the same problem written as a QP.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
-mod nnls_support;
+use crate::nnls_support;
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{

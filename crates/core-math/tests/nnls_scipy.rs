@@ -2,9 +2,7 @@
 //! `shared/data/nnls/README.md`; inputs and `x`, `rnorm` recorded from SciPy 1.17.1, whose
 //! `nnls` is a C translation of Lawson & Hanson's Fortran `NNLS`).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
-mod nnls_support;
-
-use std::path::{Path, PathBuf};
+use crate::nnls_support;
 
 use core_math::nnls::{NnlsOptions, NnlsSolution, NnlsStatus, nnls, nnls_fixed};
 use nnls_support::{check_kkt, column_norms};
@@ -17,10 +15,6 @@ struct Case {
     b: Vec<f64>,
     x_scipy: Vec<f64>,
     rnorm_scipy: f64,
-}
-
-fn data_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nnls")
 }
 
 /// The cases, or `None` (with a message) when the shared data folder is absent.

@@ -22,10 +22,10 @@
 //!
 //! and each truth interval is **found** (an estimated run overlaps it) or **missed**.
 //!
-//! Run `cargo test -p estimator --test detachments -- --nocapture` for the tables.
+//! Run `cargo test -p estimator --test integration detachments:: -- --nocapture` for the tables.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
-mod fixtures;
+use crate::fixtures;
 
 use bike_planar::dynamics::{RiderForces, Sample};
 use estimator::pipeline::{LapEstimate, LapOptions, RiderModel};

@@ -27,7 +27,7 @@
 //! configuration with the typical sensor noise.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
-mod common;
+use crate::common;
 use bike_planar::experiment::{ExperimentResult, Scenario, thesis_passive_rider};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::{Bike, BikeConfig};

@@ -19,7 +19,7 @@
 //! oscillates faster than 4 Hz ("more oscillatory", thesis 4.4).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
-mod fixtures;
+use crate::fixtures;
 
 use bike_planar::dynamics::RiderForces;
 use estimator::pipeline::{LapEstimate, RiderModel};

@@ -8,7 +8,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 use bike_planar::dynamics::Sample;
 use bike_planar::experiment::{ExperimentResult, RunStatus, Scenario};
 use bike_planar::forward::ForwardConfig;

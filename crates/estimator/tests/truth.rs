@@ -9,7 +9,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 
 use bike_planar::kinematics::Q;
 use common::*;

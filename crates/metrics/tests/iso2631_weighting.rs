@@ -14,7 +14,6 @@
 
 use std::collections::BTreeMap;
 use std::f64::consts::TAU;
-use std::path::Path;
 
 use metrics::weighting::{Weighting, WeightingFilter};
 

@@ -10,7 +10,7 @@
 use road::csv_profile::parse_xz;
 use road::opencrg::parse_opencrg;
 use road::spectrum::{FitOptions, WelchOptions, fit_class, welch_profile};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn data_dir() -> Option<PathBuf> {
     workspace_tests::shared_data(env!("CARGO_MANIFEST_DIR"), "road_profiles")
