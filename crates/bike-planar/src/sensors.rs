@@ -193,6 +193,24 @@ impl SensorId {
         Self::ALL.into_iter().find(|s| s.name() == name)
     }
 
+    /// The thesis symbol of Table 3.3.3 as written in config files (`a1`, `gamma2`, `v3`,
+    /// ..., `w12`, `w13`; the estimator's channel map is keyed by it).
+    pub fn symbol(self) -> &'static str {
+        [
+            "a1", "gamma2", "v3", "a4", "a5", "l6", "a7", "a8", "l9", "a10", "a11", "w12", "w13",
+        ][self as usize]
+    }
+
+    /// The sensor with symbol `symbol` ([`SensorId::symbol`]).
+    pub fn from_symbol(symbol: &str) -> Option<SensorId> {
+        Self::ALL.into_iter().find(|s| s.symbol() == symbol)
+    }
+
+    /// Whether the sensor belongs to the minimal set ([`SensorId::MINIMAL`]).
+    pub fn in_minimal_set(self) -> bool {
+        Self::MINIMAL.contains(&self)
+    }
+
     /// SI unit of the channel.
     pub fn unit(self) -> &'static str {
         match self.kind() {

@@ -11,8 +11,9 @@ use bike_planar::experiment::Scenario;
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
 use criterion::{Criterion, criterion_group, criterion_main};
+use estimator::SensorId;
 use estimator::pipeline::{OnlineEstimator, RiderModel, estimate_lap};
-use estimator::preprocess::{PreprocessConfig, Preprocessor, Sensor, SensorData, SensorSet};
+use estimator::preprocess::{PreprocessConfig, Preprocessor, SensorData, SensorSet};
 use estimator::solve::EstimatorConfig;
 
 /// A 55 s run of the virtual experiment (thesis test 1 - rear then front braking - then
@@ -23,7 +24,7 @@ fn lap() -> SensorData {
     s.sensors.typical_noise = true;
     let r = s.run().unwrap();
     let mut d = SensorData::new(1600.0, r.len());
-    for (k, sensor) in Sensor::ALL.into_iter().enumerate() {
+    for (k, sensor) in SensorId::ALL.into_iter().enumerate() {
         d.set(sensor, r.measured[k].clone()).unwrap();
     }
     d
@@ -66,7 +67,7 @@ fn benches(c: &mut Criterion) {
     let raw: Vec<[f64; 13]> = (0..1600)
         .map(|i| {
             let mut r = [0.0; 13];
-            for s in Sensor::ALL {
+            for s in SensorId::ALL {
                 r[s as usize] = data.get(s).unwrap()[i];
             }
             r

@@ -8,6 +8,7 @@
 //!
 //! - [`solve`]: the per-sample problem, activation weights (Table 3.1.2, eq. 3.3.6),
 //!   equation weights $B_d$, $B_c$, warm-started NNLS, the exact-constraint QP alternative
+//!   (Clarabel, cargo feature `exact-qp`, off by default)
 //!   and the simple methods of eq. 3.4.1-3.4.5;
 //! - [`contact`]: where the tyre forces are applied (the thesis' point $R$ below the axle
 //!   along $z_3$, or on the common lower tangent of the wheels) and the contact Jacobians;
@@ -17,7 +18,8 @@
 //!   every path delayed to the same latency);
 //! - [`pipeline`]: suspension and rider forces, the estimate along a lap, and the lap
 //!   summary (rms4 of the chassis acceleration, rms8 of the normal forces, detachments,
-//!   flying time, braking and driving impulses).
+//!   flying time, braking and driving impulses);
+//! - [`truth`]: the estimate against the true forces of a virtual-experiment log.
 //!
 //! Units SI; frames of App. B (x forward, z down, pitch $\mu$ nose-up positive). See
 //! `docs/models/estimator.md` for the equations and every choice made where the thesis is
@@ -38,15 +40,22 @@
 // NaN must fail the test.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
-/// The bike model the estimator runs on (re-exported for callers that only depend on
-/// `estimator`).
-pub use bike_planar;
-
 pub mod contact;
 mod fastfir;
 pub mod pipeline;
 pub mod preprocess;
 pub mod solve;
+pub mod truth;
+
+// What a caller needs to estimate a lap: the bike and suspension types the estimator takes
+// (from `bike-planar`, the one sensor id included), and this crate's entry points.
+pub use bike_planar::forward::ForwardConfig;
+pub use bike_planar::params::{Bike, BikeConfig};
+pub use bike_planar::sensors::{SensorId, SensorLayout};
+pub use pipeline::{LapEstimate, LapOptions, LapSummary, NamedSeries, RiderModel, estimate_lap};
+pub use preprocess::{Kinematics, PreprocessConfig, Preprocessor, SensorData, SensorSet};
+pub use solve::{Estimate, Estimator, EstimatorConfig, FORCE_NAMES, Method};
+pub use truth::{ForceError, TruthError, compare_with_truth, truth_errors};
 
 /// Errors of `estimator`: bad parameters or bad input data, each naming what was wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -61,6 +70,14 @@ pub enum Error {
         value: f64,
         /// The rule broken.
         reason: &'static str,
+    },
+    /// A setting that needs a cargo feature this build was made without.
+    #[error("{name}: needs the cargo feature `{feature}` of estimator")]
+    FeatureOff {
+        /// Config key.
+        name: &'static str,
+        /// The cargo feature.
+        feature: &'static str,
     },
     /// Bad input data (missing channel, NaN, mismatched lengths, ...).
     #[error("{0}")]
@@ -77,6 +94,17 @@ pub enum Error {
     /// An error of the metrics.
     #[error(transparent)]
     Metrics(#[from] metrics::Error),
+}
+
+impl Error {
+    /// The config key (dotted, relative to the settings table checked) of a parameter
+    /// error, `None` for the others.
+    pub fn key(&self) -> Option<&'static str> {
+        match self {
+            Error::Parameter { name, .. } | Error::FeatureOff { name, .. } => Some(name),
+            _ => None,
+        }
+    }
 }
 
 /// Result alias of `estimator`.

@@ -40,7 +40,10 @@ use rider::{ChassisMotion, ChassisSeries, RiderAConfig, RiderBConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::preprocess::{Kinematics, Motion, Preprocessor, Streamer};
-use crate::solve::{Estimate, Estimator, EstimatorConfig, quarter_car_trig, simple_methods_from};
+use crate::solve::{
+    Estimate, Estimator, EstimatorConfig, FORCE_NAMES, RESIDUAL_NAMES, quarter_car_trig,
+    simple_methods_from,
+};
 use crate::{Error, Result};
 
 /// Which rider model supplies the rider forces.
@@ -348,10 +351,57 @@ fn count_runs(x: &[f64], thr: f64, min_len: usize, min_gap: usize) -> usize {
     count
 }
 
+/// One named series of a [`LapEstimate`] (for a log writer).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedSeries {
+    /// Name, `group/field` (`estimate/N_f`, `residual/r_mu`, `weights/W_11`, `status/code`,
+    /// `simple/B_r`).
+    pub name: String,
+    /// Unit (`N`, `N m`, or empty for the dimensionless ones).
+    pub unit: &'static str,
+    /// One value per sample.
+    pub samples: Vec<f64>,
+}
+
 impl LapEstimate {
     /// Column `k` of the forces (0..5: N_f, N_r, B_f, B_r, D_r) \[N\].
     pub fn force(&self, k: usize) -> Vec<f64> {
         self.estimates.iter().map(|e| e.forces[k]).collect()
+    }
+
+    /// Every per-sample output as a named series, in this order: the five forces
+    /// (`estimate/`), the ten residuals (`residual/`, [`crate::solve::RESIDUAL_NAMES`]; the
+    /// moment equations $\mu$, $\alpha_r$ in N m), the five activation weights $W_{ii}$
+    /// (`weights/W_11` ...), the solve status code (`status/code`,
+    /// [`crate::solve::Status::code`]) and the simple methods (`simple/`).
+    pub fn series(&self) -> Vec<NamedSeries> {
+        let col = |name: String, unit, f: &dyn Fn(&Estimate) -> f64| NamedSeries {
+            name,
+            unit,
+            samples: self.estimates.iter().map(f).collect(),
+        };
+        let mut out = Vec::with_capacity(26);
+        for (k, name) in FORCE_NAMES.iter().enumerate() {
+            out.push(col(format!("estimate/{name}"), "N", &|e| e.forces[k]));
+        }
+        for (k, name) in RESIDUAL_NAMES.iter().enumerate() {
+            let unit = if k == 2 || k == 4 { "N m" } else { "N" };
+            out.push(col(format!("residual/{name}"), unit, &|e| e.residual[k]));
+        }
+        for k in 0..5 {
+            out.push(col(format!("weights/W_{0}{0}", k + 1), "", &|e| {
+                e.activation[k]
+            }));
+        }
+        out.push(col("status/code".into(), "", &|e| e.status.code() as f64));
+        for (k, name) in FORCE_NAMES.iter().enumerate() {
+            out.push(NamedSeries {
+                name: format!("simple/{name}"),
+                unit: "N",
+                samples: self.simple.iter().map(|f| f[k]).collect(),
+            });
+        }
+        out
     }
 
     /// The lap summary (module docs) with the chassis acceleration of `kin`. Errors: an

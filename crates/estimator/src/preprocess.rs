@@ -2,7 +2,7 @@
 //! the fifteen kinematic inputs of the estimator ($q$, $\dot q$, $\ddot q$ and the wheel
 //! spin accelerations).
 //!
-//! # Sensors ([`Sensor`], Table 3.3.3)
+//! # Sensors ([`SensorId`], Table 3.3.3)
 //!
 //! The sensors and their conventions are those of `bike-planar`'s virtual sensors
 //! ([`bike_planar::sensors`], whose module docs hold the table): accelerometers give the
@@ -76,14 +76,14 @@
 //!
 //! ```
 //! use bike_planar::{params::BikeConfig, kinematics::Q, sensors::{Sensors, SensorLayout}};
-//! use estimator::preprocess::{Preprocessor, PreprocessConfig, SensorData, Sensor};
+//! use estimator::preprocess::{Preprocessor, PreprocessConfig, SensorData, SensorId};
 //! let bike = BikeConfig::default().check().unwrap();
 //! // a bike at rest in its nominal attitude: the ideal readings, held for 2 s
 //! let r = Sensors::new(&bike, &SensorLayout::default()).unwrap()
 //!     .measure(&Q::zeros(), &Q::zeros(), &Q::zeros(), [0.0; 2]);
 //! let n = 3200;
 //! let mut d = SensorData::new(1600.0, n);
-//! for (k, s) in Sensor::ALL.into_iter().enumerate() {
+//! for (k, s) in SensorId::ALL.into_iter().enumerate() {
 //!     d.set(s, vec![r.0[k]; n]).unwrap();
 //! }
 //! let p = Preprocessor::new(&PreprocessConfig::default(), &bike).unwrap();
@@ -94,7 +94,7 @@
 
 use bike_planar::kinematics::Q;
 use bike_planar::params::Bike;
-use bike_planar::sensors::{SensorLayout, Sensors};
+use bike_planar::sensors::{SensorId, SensorLayout, Sensors};
 use core_math::linalg::{Polynomial, polyfit};
 use core_math::signal::{
     AnalogBiquad, DifferentiatorSpec, Fir, FirStream, LeakyIntegrator, LowpassSpec, Sos, SosStream,
@@ -103,97 +103,6 @@ use core_math::signal::{
 use serde::{Deserialize, Serialize};
 
 use crate::{Error, Result};
-
-/// The sensors of Table 3.3.3 (module docs for axes and places).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Sensor {
-    /// Specific force along $z_3$ at the chassis centre of mass \[m/s^2\].
-    A1,
-    /// Pitch angle \[rad\].
-    Gamma2,
-    /// Forward speed \[m/s\].
-    V3,
-    /// Specific force along $z_3$ at the steering head \[m/s^2\].
-    A4,
-    /// Specific force along $z_3$ at the tail \[m/s^2\].
-    A5,
-    /// Fork compression \[m\].
-    L6,
-    /// Specific force along the fork axis at the steering head \[m/s^2\].
-    A7,
-    /// Specific force along the fork axis at the front axle \[m/s^2\].
-    A8,
-    /// Shock compression \[m\].
-    L9,
-    /// Specific force along the shock axis at the upper mount \[m/s^2\].
-    A10,
-    /// Specific force along the shock axis at the lower mount \[m/s^2\].
-    A11,
-    /// Front wheel spin rate relative to the fork \[rad/s\].
-    W12,
-    /// Rear wheel spin rate relative to the swingarm \[rad/s\].
-    W13,
-}
-
-impl Sensor {
-    /// All sensors in table order.
-    pub const ALL: [Sensor; 13] = [
-        Sensor::A1,
-        Sensor::Gamma2,
-        Sensor::V3,
-        Sensor::A4,
-        Sensor::A5,
-        Sensor::L6,
-        Sensor::A7,
-        Sensor::A8,
-        Sensor::L9,
-        Sensor::A10,
-        Sensor::A11,
-        Sensor::W12,
-        Sensor::W13,
-    ];
-
-    /// Short name (`a1`, `gamma2`, ...), as in config files.
-    pub fn name(self) -> &'static str {
-        [
-            "a1", "gamma2", "v3", "a4", "a5", "l6", "a7", "a8", "l9", "a10", "a11", "w12", "w13",
-        ][self as usize]
-    }
-
-    /// The channel name of `bike-planar`'s virtual sensors (`a1_seat_z`, `gamma2_pitch`,
-    /// ...; [`bike_planar::sensors::SensorId::name`]): the default channel of the sensor.
-    pub fn channel(self) -> &'static str {
-        bike_planar::sensors::SensorId::ALL[self as usize].name()
-    }
-
-    /// From the short name.
-    pub fn from_name(name: &str) -> Option<Sensor> {
-        Sensor::ALL.into_iter().find(|s| s.name() == name)
-    }
-
-    /// SI unit of the channel the preprocessing expects.
-    pub fn unit(self) -> &'static str {
-        match self {
-            Sensor::Gamma2 => "rad",
-            Sensor::V3 => "m/s",
-            Sensor::L6 | Sensor::L9 => "m",
-            Sensor::W12 | Sensor::W13 => "rad/s",
-            _ => "m/s^2",
-        }
-    }
-
-    /// Whether the sensor belongs to `set`.
-    pub fn in_set(self, set: SensorSet) -> bool {
-        match set {
-            SensorSet::Redundant => true,
-            SensorSet::Minimal => matches!(
-                self,
-                Sensor::Gamma2 | Sensor::V3 | Sensor::A7 | Sensor::A8 | Sensor::A10 | Sensor::A11
-            ),
-        }
-    }
-}
 
 /// The two sensor layouts of thesis 3.3.1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -204,6 +113,16 @@ pub enum SensorSet {
     Redundant,
     /// Six sensors, Table 3.3.6.
     Minimal,
+}
+
+impl SensorSet {
+    /// Whether `sensor` belongs to the set ([`SensorId::REDUNDANT`], [`SensorId::MINIMAL`]).
+    pub fn contains(self, sensor: SensorId) -> bool {
+        match self {
+            SensorSet::Redundant => true,
+            SensorSet::Minimal => sensor.in_minimal_set(),
+        }
+    }
 }
 
 /// Raw sensor channels in SI units, uniformly sampled.
@@ -224,12 +143,12 @@ impl SensorData {
         }
     }
 
-    /// Sets a channel (SI units, [`Sensor::unit`]); `Err` if the length differs.
-    pub fn set(&mut self, sensor: Sensor, samples: Vec<f64>) -> Result<()> {
+    /// Sets a channel (SI units, [`SensorId::unit`]); `Err` if the length differs.
+    pub fn set(&mut self, sensor: SensorId, samples: Vec<f64>) -> Result<()> {
         if samples.len() != self.len {
             return Err(Error::Input(format!(
                 "sensor {}: {} samples, the log has {}",
-                sensor.name(),
+                sensor.symbol(),
                 samples.len(),
                 self.len
             )));
@@ -239,7 +158,7 @@ impl SensorData {
     }
 
     /// The channel of `sensor`, if present.
-    pub fn get(&self, sensor: Sensor) -> Option<&[f64]> {
+    pub fn get(&self, sensor: SensorId) -> Option<&[f64]> {
         self.channels[sensor as usize].as_deref()
     }
 
@@ -262,9 +181,9 @@ impl SensorData {
     /// for runs of at most `max_gap` samples; returns the number of samples repaired per
     /// sensor. `Err` naming the sensor and first sample of a longer run, of a run at either
     /// end, or of a channel without any finite sample.
-    pub fn repair_gaps(&mut self, max_gap: usize) -> Result<Vec<(Sensor, usize)>> {
+    pub fn repair_gaps(&mut self, max_gap: usize) -> Result<Vec<(SensorId, usize)>> {
         let mut report = Vec::new();
-        for s in Sensor::ALL {
+        for s in SensorId::ALL {
             let Some(x) = self.channels[s as usize].as_mut() else {
                 continue;
             };
@@ -283,7 +202,7 @@ impl SensorData {
                 if start == 0 || i == x.len() || run > max_gap {
                     return Err(Error::Input(format!(
                         "sensor {}: {run} non-finite samples from sample {start} (repair allows at most {max_gap}, inside the log)",
-                        s.name()
+                        s.symbol()
                     )));
                 }
                 let (a, b) = (x[start - 1], x[i]);
@@ -301,23 +220,23 @@ impl SensorData {
     }
 
     /// The channel of `s`, or an error naming it when it is missing.
-    fn present(&self, s: Sensor) -> Result<&[f64]> {
+    fn present(&self, s: SensorId) -> Result<&[f64]> {
         self.get(s).ok_or_else(|| {
             Error::Input(format!(
                 "sensor {} ({}) is missing from the data",
-                s.name(),
+                s.symbol(),
                 s.unit()
             ))
         })
     }
 
     /// The channel of `s`, checked to be present and finite.
-    fn need(&self, s: Sensor) -> Result<&[f64]> {
+    fn need(&self, s: SensorId) -> Result<&[f64]> {
         let x = self.present(s)?;
-        match core_math::error::check_finite(s.name(), x) {
+        match core_math::error::check_finite(s.symbol(), x) {
             Err(core_math::Error::NonFinite { index, value, .. }) => Err(Error::Input(format!(
                 "sensor {}: sample {index} is {value} (repair gaps first or fix the log)",
-                s.name(),
+                s.symbol(),
             ))),
             _ => Ok(x),
         }
@@ -414,6 +333,76 @@ impl Default for PreprocessConfig {
             streaming_cutoff_hz: 20.0,
             streaming_order: 4,
         }
+    }
+}
+
+impl PreprocessConfig {
+    /// Checks the settings that do not depend on the sample rate or the bike (those are
+    /// checked by [`Preprocessor::for_rate`]: the cutoffs below half the sample rate, the
+    /// layout on the bike). Errors: [`Error::Parameter`] naming the key.
+    pub fn check(&self) -> Result<()> {
+        let bad = |name: &'static str, value: f64, reason: &'static str| {
+            Err(Error::Parameter {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.pass_edge_hz.is_finite() && self.pass_edge_hz > 0.0) {
+            return bad("pass_edge_hz", self.pass_edge_hz, "must be finite and > 0");
+        }
+        if !(self.stop_edge_hz.is_finite() && self.stop_edge_hz > self.pass_edge_hz) {
+            return bad(
+                "stop_edge_hz",
+                self.stop_edge_hz,
+                "must be finite and above pass_edge_hz",
+            );
+        }
+        if !(self.leak.is_finite() && self.leak.abs() < 1.0) {
+            return bad("leak", self.leak, "must be finite with |a| < 1");
+        }
+        for (name, v) in [
+            ("static_compression[0]", self.static_compression[0]),
+            ("static_compression[1]", self.static_compression[1]),
+        ] {
+            if !v.is_finite() {
+                return bad(name, v, "must be finite");
+            }
+        }
+        if !(self.running_mean_s.is_finite() && self.running_mean_s > 0.0) {
+            return bad(
+                "running_mean_s",
+                self.running_mean_s,
+                "must be finite and > 0",
+            );
+        }
+        if let Some(fc) = self.speed_lowpass_hz
+            && !(fc.is_finite() && fc > 0.0)
+        {
+            return bad("speed_lowpass_hz", fc, "must be finite and > 0");
+        }
+        if !(1..=8).contains(&self.linkage_degree) {
+            return bad(
+                "linkage_degree",
+                self.linkage_degree as f64,
+                "must be 1..=8",
+            );
+        }
+        let [a0, a1] = self.alpha_range;
+        if !(a0.is_finite() && a1.is_finite() && a0 < a1) {
+            return bad("alpha_range", a1 - a0, "must be finite and increasing");
+        }
+        if self.streaming_filter == StreamingFilter::Butterworth {
+            let n = self.streaming_order;
+            if !(2..=8).contains(&n) || !n.is_multiple_of(2) {
+                return bad("streaming_order", n as f64, "must be even, 2 to 8");
+            }
+            let fc = self.streaming_cutoff_hz;
+            if !(fc.is_finite() && fc > 0.0) {
+                return bad("streaming_cutoff_hz", fc, "must be finite and > 0");
+            }
+        }
+        Ok(())
     }
 }
 
@@ -759,8 +748,8 @@ impl Preprocessor {
                 d.len()
             )));
         }
-        for s in Sensor::ALL {
-            if s.in_set(self.cfg.set) {
+        for s in SensorId::ALL {
+            if self.cfg.set.contains(s) {
                 d.need(s)?;
             }
         }
@@ -775,7 +764,7 @@ impl Preprocessor {
         // FFT convolution: the output of Fir::filter_aligned with odd padding, O(n log n)
         let bank = crate::fastfir::FftBank::new(d.len(), &[&self.lowpass, &self.diff])?;
         // check_data has scanned every channel of the set for non-finite samples
-        let lp = |s: Sensor| -> Result<Vec<f64>> { bank.apply(0, d.present(s)?) };
+        let lp = |s: SensorId| -> Result<Vec<f64>> { bank.apply(0, d.present(s)?) };
         let dt_of = |x: &[f64]| -> Result<Vec<f64>> { bank.apply(1, x) };
         let mc = self.cfg.mean_correction;
         let integ = |x: &mut Vec<f64>| -> Result<Vec<f64>> {
@@ -792,10 +781,10 @@ impl Preprocessor {
         let g = self.gravity;
         let geo = &self.geo;
         let v3 = match &self.speed_filter {
-            Some(f) => f.filtfilt(&lp(Sensor::V3)?)?,
-            None => lp(Sensor::V3)?,
+            Some(f) => f.filtfilt(&lp(SensorId::V3GpsSpeed)?)?,
+            None => lp(SensorId::V3GpsSpeed)?,
         };
-        let mu = lp(Sensor::Gamma2)?;
+        let mu = lp(SensorId::Gamma2Pitch)?;
         // sin and cos of the pitch, once per sample for every geometric relation below
         let sc: Vec<(f64, f64)> = mu.iter().map(|m| m.sin_cos()).collect();
         let fwd = mc && self.cfg.zero_mean_forward_acceleration;
@@ -806,8 +795,8 @@ impl Preprocessor {
                 // of a 55 s lap) are freed before the next stage allocates: the process
                 // then touches less fresh memory (page faults were a third of the time).
                 (mudd, mud) = {
-                    let a4 = lp(Sensor::A4)?;
-                    let a5 = lp(Sensor::A5)?;
+                    let a4 = lp(SensorId::A4HeadZ)?;
+                    let a5 = lp(SensorId::A5TailZ)?;
                     let mut m0: Vec<f64> =
                         (0..n).map(|i| geo.mudd_pair(a4[i], a5[i], 0.0)).collect();
                     let mud0 = integ(&mut m0)?;
@@ -829,20 +818,20 @@ impl Preprocessor {
                     zero_mean(&mut xdd);
                 }
                 zdd = {
-                    let a1 = lp(Sensor::A1)?;
+                    let a1 = lp(SensorId::A1SeatZ)?;
                     (0..n)
                         .map(|i| geo.zdd_seat(a1[i], g, sc[i], mud[i], mudd[i], xdd[i]))
                         .collect::<Vec<_>>()
                 };
-                zf = lp(Sensor::L6)?;
+                zf = lp(SensorId::L6ForkTravel)?;
                 let mut v = dt_of(&zf)?;
                 if mc {
                     zero_mean(&mut v);
                 }
                 zfd = v;
                 let mut a = {
-                    let a7 = lp(Sensor::A7)?;
-                    let a8 = lp(Sensor::A8)?;
+                    let a7 = lp(SensorId::A7HeadFork)?;
+                    let a8 = lp(SensorId::A8AxleFork)?;
                     (0..n)
                         .map(|i| geo.zfdd_pair(a7[i], a8[i], mud[i], zf[i]))
                         .collect::<Vec<_>>()
@@ -852,7 +841,7 @@ impl Preprocessor {
                 }
                 zfdd = a;
                 (alpha, sd) = {
-                    let s = lp(Sensor::L9)?;
+                    let s = lp(SensorId::L9ShockTravel)?;
                     let sd = dt_of(&s)?;
                     let alpha = s
                         .iter()
@@ -861,8 +850,8 @@ impl Preprocessor {
                     (alpha, sd)
                 };
                 sdd = {
-                    let a10 = lp(Sensor::A10)?;
-                    let a11 = lp(Sensor::A11)?;
+                    let a10 = lp(SensorId::A10ShockUpper)?;
+                    let a11 = lp(SensorId::A11ShockLower)?;
                     (0..n)
                         .map(|i| {
                             let [ar, dar, _] = alpha[i];
@@ -870,11 +859,14 @@ impl Preprocessor {
                         })
                         .collect::<Vec<_>>()
                 };
-                spin = (dt_of(&lp(Sensor::W13)?)?, dt_of(&lp(Sensor::W12)?)?);
+                spin = (
+                    dt_of(&lp(SensorId::W13RearWheel)?)?,
+                    dt_of(&lp(SensorId::W12FrontWheel)?)?,
+                );
             }
             SensorSet::Minimal => {
-                let a7 = lp(Sensor::A7)?;
-                let a10 = lp(Sensor::A10)?;
+                let a7 = lp(SensorId::A7HeadFork)?;
+                let a10 = lp(SensorId::A10ShockUpper)?;
                 let xdd0 = dt_of(&v3)?;
                 // pass 1: pitch rate without the centripetal and speed corrections
                 let mut m0: Vec<f64> = (0..n)
@@ -898,8 +890,8 @@ impl Preprocessor {
                 zdd = zz;
                 mudd = mm;
                 mud = integ(&mut mudd)?;
-                let a8 = lp(Sensor::A8)?;
-                let a11 = lp(Sensor::A11)?;
+                let a8 = lp(SensorId::A8AxleFork)?;
+                let a11 = lp(SensorId::A11ShockLower)?;
                 let mut a: Vec<f64> = (0..n)
                     .map(|i| -(a8[i] + g * (mu[i] + self.caster).cos()))
                     .collect();
@@ -1206,24 +1198,24 @@ impl Streamer {
     /// (named).
     pub fn push(&mut self, raw: &[f64; 13]) -> Result<Motion> {
         let set = self.pre.cfg.set;
-        for s in Sensor::ALL {
-            if s.in_set(set) && !raw[s as usize].is_finite() {
+        for s in SensorId::ALL {
+            if set.contains(s) && !raw[s as usize].is_finite() {
                 return Err(Error::Input(format!(
                     "streaming sample {}: sensor {} is {}",
                     self.count,
-                    s.name(),
+                    s.symbol(),
                     raw[s as usize]
                 )));
             }
         }
         let mut f = [0.0; 13];
-        for s in Sensor::ALL {
-            if s.in_set(set) {
+        for s in SensorId::ALL {
+            if set.contains(s) {
                 f[s as usize] = self.lp[s as usize].process(raw[s as usize])?;
             }
         }
         if let Some(sp) = self.speed.as_mut() {
-            f[Sensor::V3 as usize] = sp.process(f[Sensor::V3 as usize])?;
+            f[SensorId::V3GpsSpeed as usize] = sp.process(f[SensorId::V3GpsSpeed as usize])?;
         }
         let g = self.pre.gravity;
         let mc = self.pre.cfg.mean_correction;
@@ -1234,16 +1226,18 @@ impl Streamer {
             if on { x - means[k].update(x) } else { x }
         };
         // stage A (delay D_l): pitch rate for the speed correction
-        let mu_a = f[Sensor::Gamma2 as usize];
+        let mu_a = f[SensorId::Gamma2Pitch as usize];
         let sc_a = mu_a.sin_cos();
         let mudd_a = match set {
-            SensorSet::Redundant => {
-                geo.mudd_pair(f[Sensor::A4 as usize], f[Sensor::A5 as usize], 0.0)
-            }
+            SensorSet::Redundant => geo.mudd_pair(
+                f[SensorId::A4HeadZ as usize],
+                f[SensorId::A5TailZ as usize],
+                0.0,
+            ),
             SensorSet::Minimal => {
                 geo.chassis_pair(
-                    f[Sensor::A7 as usize],
-                    f[Sensor::A10 as usize],
+                    f[SensorId::A7HeadFork as usize],
+                    f[SensorId::A10ShockUpper as usize],
                     g,
                     sc_a,
                     0.0,
@@ -1254,7 +1248,7 @@ impl Streamer {
         };
         let c0 = centre(0, mudd_a, mc);
         let mud_a = centre(1, self.int[0].process(c0)?, mc);
-        let xd_a = geo.forward_speed(f[Sensor::V3 as usize], sc_a, mud_a);
+        let xd_a = geo.forward_speed(f[SensorId::V3GpsSpeed as usize], sc_a, mud_a);
         // stage B (delay D_l + D_d)
         let xdd = centre(2, self.d[0].process(xd_a)?, fwd);
         let mut y = [0.0; 13];
@@ -1262,7 +1256,7 @@ impl Streamer {
             y[k] = self.delay[k].push(f[k]);
         }
         let mud_prev = self.delay[13].push(mud_a);
-        let mu = y[Sensor::Gamma2 as usize];
+        let mu = y[SensorId::Gamma2Pitch as usize];
         // sin / cos of the delayed pitch: the stage-A values, delayed with it
         let sc_mu = (self.delay[14].push(sc_a.0), self.delay[15].push(sc_a.1));
         let (zdd, mudd, zf, zfd, zfdd, sd, sdd, spin, alpha3);
@@ -1270,38 +1264,59 @@ impl Streamer {
             SensorSet::Redundant => {
                 mudd = centre(
                     3,
-                    geo.mudd_pair(y[Sensor::A4 as usize], y[Sensor::A5 as usize], mud_prev),
+                    geo.mudd_pair(
+                        y[SensorId::A4HeadZ as usize],
+                        y[SensorId::A5TailZ as usize],
+                        mud_prev,
+                    ),
                     mc,
                 );
-                let a1 = y[Sensor::A1 as usize];
+                let a1 = y[SensorId::A1SeatZ as usize];
                 zdd = centre(4, geo.zdd_seat(a1, g, sc_mu, mud_prev, mudd, xdd), mc);
-                zf = y[Sensor::L6 as usize];
-                zfd = centre(5, self.d[1].process(f[Sensor::L6 as usize])?, mc);
+                zf = y[SensorId::L6ForkTravel as usize];
+                zfd = centre(
+                    5,
+                    self.d[1].process(f[SensorId::L6ForkTravel as usize])?,
+                    mc,
+                );
                 zfdd = centre(
                     6,
-                    geo.zfdd_pair(y[Sensor::A7 as usize], y[Sensor::A8 as usize], mud_prev, zf),
+                    geo.zfdd_pair(
+                        y[SensorId::A7HeadFork as usize],
+                        y[SensorId::A8AxleFork as usize],
+                        mud_prev,
+                        zf,
+                    ),
                     mc,
                 );
-                let s = y[Sensor::L9 as usize];
-                sd = self.d[2].process(f[Sensor::L9 as usize])?;
+                let s = y[SensorId::L9ShockTravel as usize];
+                sd = self.d[2].process(f[SensorId::L9ShockTravel as usize])?;
                 alpha3 = self.pre.alpha_of_s.eval_derivatives::<3>(s);
                 let [ar, dar, _] = alpha3;
                 sdd = geo.sdd_pair(
-                    y[Sensor::A10 as usize],
-                    y[Sensor::A11 as usize],
+                    y[SensorId::A10ShockUpper as usize],
+                    y[SensorId::A11ShockLower as usize],
                     ar,
                     dar * sd,
                     mud_prev,
                 );
                 spin = [
-                    centre(7, self.d[4].process(f[Sensor::W13 as usize])?, fwd),
-                    centre(8, self.d[3].process(f[Sensor::W12 as usize])?, fwd),
+                    centre(
+                        7,
+                        self.d[4].process(f[SensorId::W13RearWheel as usize])?,
+                        fwd,
+                    ),
+                    centre(
+                        8,
+                        self.d[3].process(f[SensorId::W12FrontWheel as usize])?,
+                        fwd,
+                    ),
                 ];
             }
             SensorSet::Minimal => {
                 let (z, m) = geo.chassis_pair(
-                    y[Sensor::A7 as usize],
-                    y[Sensor::A10 as usize],
+                    y[SensorId::A7HeadFork as usize],
+                    y[SensorId::A10ShockUpper as usize],
                     g,
                     sc_mu,
                     mud_prev,
@@ -1311,12 +1326,12 @@ impl Streamer {
                 mudd = centre(3, m, mc);
                 zfdd = centre(
                     6,
-                    -(y[Sensor::A8 as usize] + g * (mu + self.pre.caster).cos()),
+                    -(y[SensorId::A8AxleFork as usize] + g * (mu + self.pre.caster).cos()),
                     mc,
                 );
                 sdd = centre(
                     9,
-                    -(y[Sensor::A11 as usize] + geo.gravity_along_shock(g, sc_mu)),
+                    -(y[SensorId::A11ShockLower as usize] + geo.gravity_along_shock(g, sc_mu)),
                     mc,
                 );
                 let v = self.int[3].process(zfdd)?;
@@ -1339,7 +1354,7 @@ impl Streamer {
         let zd = centre(13, self.int[2].process(zdd)?, mc);
         let mud = centre(14, self.int[1].process(mudd)?, mc);
         let [ar, dar, ddar] = alpha3;
-        let v = geo.forward_speed(y[Sensor::V3 as usize], sc_mu, mud);
+        let v = geo.forward_speed(y[SensorId::V3GpsSpeed as usize], sc_mu, mud);
         let m = Motion {
             q: Q::new(self.x, 0.0, mu, zf, ar),
             qd: Q::new(v, zd, mud, zfd, dar * sd),
@@ -1406,57 +1421,145 @@ mod tests {
         let mut x: Vec<f64> = (0..10).map(|i| i as f64).collect();
         x[3] = f64::NAN;
         x[4] = f64::NAN;
-        d.set(Sensor::V3, x).unwrap();
+        d.set(SensorId::V3GpsSpeed, x).unwrap();
         assert!(
-            d.need(Sensor::V3)
+            d.need(SensorId::V3GpsSpeed)
                 .unwrap_err()
                 .to_string()
                 .contains("sample 3")
         );
         let rep = d.repair_gaps(2).unwrap();
-        assert_eq!(rep, vec![(Sensor::V3, 2)]);
-        let y = d.get(Sensor::V3).unwrap();
+        assert_eq!(rep, vec![(SensorId::V3GpsSpeed, 2)]);
+        let y = d.get(SensorId::V3GpsSpeed).unwrap();
         assert!((y[3] - 3.0).abs() < 1e-12 && (y[4] - 4.0).abs() < 1e-12);
         let mut x: Vec<f64> = (0..10).map(|i| i as f64).collect();
         x[3..6].fill(f64::NAN);
-        d.set(Sensor::A1, x).unwrap();
+        d.set(SensorId::A1SeatZ, x).unwrap();
         let e = d.clone().repair_gaps(2).unwrap_err().to_string();
         assert!(e.contains("a1") && e.contains("3 non-finite"), "{e}");
         let mut x = vec![1.0; 10];
         x[0] = f64::INFINITY;
-        d.set(Sensor::A1, x).unwrap();
+        d.set(SensorId::A1SeatZ, x).unwrap();
         assert!(d.repair_gaps(5).is_err());
         assert!(
-            d.set(Sensor::A4, vec![0.0; 3])
+            d.set(SensorId::A4HeadZ, vec![0.0; 3])
                 .unwrap_err()
                 .to_string()
                 .contains("a4")
         );
         assert!(
-            d.need(Sensor::L9)
+            d.need(SensorId::L9ShockTravel)
                 .unwrap_err()
                 .to_string()
                 .contains("missing")
         );
     }
 
+    /// The key of the first rule `cfg` breaks.
+    fn broken(cfg: PreprocessConfig) -> &'static str {
+        cfg.check().unwrap_err().key().unwrap()
+    }
+
     #[test]
-    fn sensor_names_round_trip_and_match_the_virtual_sensors() {
-        for s in Sensor::ALL {
-            assert_eq!(Sensor::from_name(s.name()), Some(s));
-            assert_eq!(
-                bike_planar::sensors::SensorId::ALL[s as usize].unit(),
-                s.unit(),
-                "{}",
-                s.name()
-            );
-        }
-        assert_eq!(Sensor::A1.channel(), "a1_seat_z");
-        assert_eq!(Sensor::W13.channel(), "w13_rear_wheel");
+    fn check_accepts_the_defaults() {
+        PreprocessConfig::default().check().unwrap();
+    }
+
+    #[test]
+    fn check_rules_one_per_key() {
+        let d = PreprocessConfig::default;
         assert_eq!(
-            Sensor::ALL
+            broken(PreprocessConfig {
+                pass_edge_hz: 0.0,
+                ..d()
+            }),
+            "pass_edge_hz"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                stop_edge_hz: 10.0,
+                ..d()
+            }),
+            "stop_edge_hz"
+        );
+        assert_eq!(broken(PreprocessConfig { leak: -1.0, ..d() }), "leak");
+        assert_eq!(
+            broken(PreprocessConfig {
+                static_compression: [f64::NAN, 0.0],
+                ..d()
+            }),
+            "static_compression[0]"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                static_compression: [0.0, f64::INFINITY],
+                ..d()
+            }),
+            "static_compression[1]"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                running_mean_s: 0.0,
+                ..d()
+            }),
+            "running_mean_s"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                speed_lowpass_hz: Some(-1.0),
+                ..d()
+            }),
+            "speed_lowpass_hz"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                linkage_degree: 0,
+                ..d()
+            }),
+            "linkage_degree"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                alpha_range: [0.5, 0.1],
+                ..d()
+            }),
+            "alpha_range"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                streaming_order: 3,
+                ..d()
+            }),
+            "streaming_order"
+        );
+        assert_eq!(
+            broken(PreprocessConfig {
+                streaming_cutoff_hz: 0.0,
+                ..d()
+            }),
+            "streaming_cutoff_hz"
+        );
+        // the streaming Butterworth settings are not read by the linear-phase streamer
+        PreprocessConfig {
+            streaming_filter: StreamingFilter::LinearPhase,
+            streaming_order: 3,
+            ..d()
+        }
+        .check()
+        .unwrap();
+    }
+
+    #[test]
+    fn sensor_symbols_round_trip_and_the_minimal_set_has_six() {
+        for s in SensorId::ALL {
+            assert_eq!(SensorId::from_symbol(s.symbol()), Some(s));
+        }
+        assert_eq!(SensorId::A1SeatZ.symbol(), "a1");
+        assert_eq!(SensorId::W13RearWheel.name(), "w13_rear_wheel");
+        assert_eq!(
+            SensorId::ALL
                 .iter()
-                .filter(|s| s.in_set(SensorSet::Minimal))
+                .filter(|s| SensorSet::Minimal.contains(**s))
                 .count(),
             6
         );

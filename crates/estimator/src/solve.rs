@@ -64,7 +64,9 @@ use crate::contact::contacts_trig;
 use bike_planar::dynamics::Sample;
 use bike_planar::kinematics::{AR, Q, Trig, ZF};
 use bike_planar::params::Bike;
+#[cfg(feature = "exact-qp")]
 use clarabel::algebra::CscMatrix;
+#[cfg(feature = "exact-qp")]
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
 };
@@ -269,7 +271,9 @@ pub enum Method {
     /// The thesis' weighted form (eq. 3.1.9-3.1.10), Lawson-Hanson NNLS, warm-started.
     #[default]
     WeightedNnls,
-    /// Hard equalities $f_i = 0$ where $W_{ii} \ge 1/2$, Clarabel QP (module docs).
+    /// Hard equalities $f_i = 0$ where $W_{ii} \ge 1/2$, Clarabel QP (module docs). Needs
+    /// the cargo feature `exact-qp` (off by default: no config of the project uses it);
+    /// without it [`EstimatorConfig::check`] rejects it with the key `method`.
     ExactQp,
 }
 
@@ -326,6 +330,12 @@ impl EstimatorConfig {
                     reason: "must be finite and >= 0",
                 });
             }
+        }
+        if self.method == Method::ExactQp && !cfg!(feature = "exact-qp") {
+            return Err(Error::FeatureOff {
+                name: "method",
+                feature: "exact-qp",
+            });
         }
         self.thresholds.check()
     }
@@ -526,7 +536,11 @@ impl<'a> Estimator<'a> {
                 };
                 (sol.x, st)
             }
+            #[cfg(feature = "exact-qp")]
             Method::ExactQp => exact_qp(&at, b1, bd, &act),
+            // rejected by `EstimatorConfig::check`, which `Estimator::new` runs
+            #[cfg(not(feature = "exact-qp"))]
+            Method::ExactQp => ([0.0; 5], Status::QpFailed),
         };
         self.previous = forces;
         let mut residual = [0.0; 10];
@@ -549,6 +563,7 @@ impl<'a> Estimator<'a> {
 }
 
 /// The exact-constraint QP (module docs) with Clarabel.
+#[cfg(feature = "exact-qp")]
 fn exact_qp(at: &SMatrix<f64, 5, 5>, b1: &Q, bd: &[f64; 5], act: &[f64; 5]) -> ([f64; 5], Status) {
     let n = 5;
     let mut p = vec![vec![0.0; n]; n];
@@ -846,6 +861,7 @@ mod tests {
     /// NNLS and the QP give the same forces: b1 is built as A_t f for a known f > 0
     /// (1e-9 relative for NNLS; 1e-5 for Clarabel's interior point at its default 1e-8
     /// gaps on forces of ~1e3 N). Both contact models, each with its own A_t.
+    #[cfg(feature = "exact-qp")]
     #[test]
     fn nnls_and_qp_agree_on_a_known_answer() {
         for contact in [ContactModel::Z3, ContactModel::GroundLine] {
@@ -853,6 +869,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "exact-qp")]
     fn nnls_and_qp_agree_with(contact: ContactModel) {
         let bike = BikeConfig::default().check().unwrap();
         let q = Q::new(0.0, 0.01, 0.03, 0.08, 0.09);

@@ -31,8 +31,9 @@ mod common;
 use bike_planar::experiment::{ExperimentResult, Scenario, thesis_passive_rider};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::{Bike, BikeConfig};
+use estimator::SensorId;
 use estimator::pipeline::{LapEstimate, RiderModel, estimate_lap};
-use estimator::preprocess::{Kinematics, Preprocessor, Sensor, SensorData, SensorSet};
+use estimator::preprocess::{Kinematics, Preprocessor, SensorData, SensorSet};
 use estimator::solve::{ContactModel, EstimatorConfig};
 use rider::RiderBConfig;
 
@@ -62,7 +63,7 @@ fn run(bike: &Bike, test: u8, noise: bool) -> Run {
     let n = r.len();
     let pc = common::manoeuvre_preprocess(&r, SensorSet::Redundant, noise);
     let mut d = SensorData::new(FS, n);
-    for (k, s) in Sensor::ALL.into_iter().enumerate() {
+    for (k, s) in SensorId::ALL.into_iter().enumerate() {
         d.set(s, r.measured[k].clone()).unwrap();
     }
     let kin = Preprocessor::for_rate(&pc, FS, bike)

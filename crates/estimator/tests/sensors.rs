@@ -13,9 +13,10 @@ use bike_planar::dynamics::Sample;
 use bike_planar::experiment::{ExperimentResult, RunStatus, Scenario};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
+use estimator::SensorId;
 use estimator::pipeline::{RiderModel, estimate_lap};
 use estimator::preprocess::{
-    PreprocessConfig, Preprocessor, Sensor, SensorData, SensorSet, StreamingFilter,
+    PreprocessConfig, Preprocessor, SensorData, SensorSet, StreamingFilter,
 };
 use estimator::solve::{ContactModel, Detachment, EstimatorConfig};
 
@@ -91,7 +92,7 @@ fn lap_of(
 ) -> estimator::pipeline::LapEstimate {
     let bike = BikeConfig::default().check().unwrap();
     let mut d = SensorData::new(FS, r.len());
-    for (k, s) in Sensor::ALL.into_iter().enumerate() {
+    for (k, s) in SensorId::ALL.into_iter().enumerate() {
         d.set(s, r.measured[k].clone()).unwrap();
     }
     let pre = Preprocessor::for_rate(pc, FS, &bike).unwrap();
@@ -475,7 +476,7 @@ fn streaming_matches_batch_after_its_latency() {
     let n = r.len();
     let (pre, online, streamed) = stream(&bike, &r, StreamingFilter::LinearPhase);
     let mut d = SensorData::new(FS, n);
-    for (k, s) in Sensor::ALL.into_iter().enumerate() {
+    for (k, s) in SensorId::ALL.into_iter().enumerate() {
         d.set(s, r.measured[k].clone()).unwrap();
     }
     let kin = pre.run(&d).unwrap();

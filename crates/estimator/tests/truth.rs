@@ -341,7 +341,13 @@ fn static_equilibrium_gives_the_total_weight() {
     let w = (bike.mass() + RIDER_MASS) * bike.config().gravity;
     let vertical = |f: [f64; 5]| (f[0] + f[1]) * cs + (f[4] - f[2] - f[3]) * sn;
     for contact in CONTACTS {
-        for method in [Method::WeightedNnls, Method::ExactQp] {
+        // the exact QP only in a build with the `exact-qp` feature
+        let methods: &[Method] = if cfg!(feature = "exact-qp") {
+            &[Method::WeightedNnls, Method::ExactQp]
+        } else {
+            &[Method::WeightedNnls]
+        };
+        for &method in methods {
             let mut est = Estimator::new(
                 &bike,
                 EstimatorConfig {
@@ -385,6 +391,7 @@ fn static_equilibrium_gives_the_total_weight() {
 /// The exact-constraint QP agrees with the weighted NNLS where the constraints are
 /// satisfied by the truth anyway (test 1), both contact models: normal forces within 1 %
 /// RMS of each other.
+#[cfg(feature = "exact-qp")]
 #[test]
 fn exact_qp_agrees_with_weighted_form() {
     let bike = bike();

@@ -82,6 +82,25 @@ pub enum Error {
         /// The rule it breaks.
         reason: &'static str,
     },
+    /// A unit the channel map cannot convert to the quantity's SI unit
+    /// ([`crate::units::si_factor`]).
+    #[error("unit `{unit}` cannot be converted to `{si}`")]
+    UnitConversion {
+        /// The unit given.
+        unit: String,
+        /// The SI unit wanted.
+        si: String,
+    },
+    /// A channel logged in another unit than its channel map declares.
+    #[error("channel `{channel}` is logged in `{logged}` but the channel map says `{declared}`")]
+    UnitMismatch {
+        /// Channel name.
+        channel: String,
+        /// The unit in the log.
+        logged: String,
+        /// The unit of the map.
+        declared: String,
+    },
     /// A configuration (column map, setup) that cannot be used, with an explanation.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),

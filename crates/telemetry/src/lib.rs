@@ -10,6 +10,7 @@
 //! | [`mcap_log`] | MCAP: one topic per channel group, one JSON message per sample holding the group's channels, `jsonschema` schemas Foxglove plots, zstd chunks, metadata record | yes | yes (atomic) |
 //! | [`csv_log`] | CSV with a header row; a column map (channel <- column, unit, scale) and a time column or a given rate | yes | yes (atomic) |
 //! | [`sst`] | Sufni SST v3 binary (fork and shock AS5600 counts) | yes | (bytes, for tests) |
+//! | [`units`] | unit factors to SI and the channel map (channel, unit, scale) of a quantity | - | - |
 //! | [`sufni`] | Sufni counts to fork, shock and wheel travel: calibration methods and leverage-ratio table | - | - |
 //!
 //! Every entry point exists for paths (errors then name the file) and for in-memory bytes
@@ -42,8 +43,10 @@ pub mod log;
 pub mod mcap_log;
 pub mod sst;
 pub mod sufni;
+pub mod units;
 
 pub use error::{Error, Result};
 pub use log::{CONFIG_KEY, Channel, Log};
 pub use sst::SstRecording;
 pub use sufni::{LeverageRatio, SensorCalibration, SufniSetup, SufniSetupConfig};
+pub use units::ChannelMap;

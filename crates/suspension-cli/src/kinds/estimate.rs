@@ -17,15 +17,16 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use estimator::bike_planar::forward::ForwardConfig;
-use estimator::bike_planar::params::BikeConfig;
-use estimator::pipeline::{LapOptions, RiderModel, estimate_lap};
-use estimator::preprocess::{PreprocessConfig, Preprocessor, Sensor, SensorData};
-use estimator::solve::{EstimatorConfig, FORCE_NAMES, RESIDUAL_NAMES};
+use estimator::preprocess::SensorData;
+use estimator::solve::FORCE_NAMES;
+use estimator::{
+    BikeConfig, EstimatorConfig, ForwardConfig, LapEstimate, LapOptions, PreprocessConfig,
+    Preprocessor, RiderModel, SensorId, estimate_lap,
+};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use telemetry::csv_log::CsvConfig;
-use telemetry::{Channel, Log};
+use telemetry::{Channel, ChannelMap, Log};
 
 use crate::RunContext;
 use crate::output::{Table, json_number};
@@ -48,24 +49,6 @@ pub enum Format {
     Csv,
 }
 
-/// Which log channel is a sensor, and in which unit it is logged.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ChannelMap {
-    /// Log channel name.
-    pub channel: String,
-    /// Unit of the logged values: one of `m/s^2`, `g`, `rad`, `deg`, `m/s`, `km/h`, `m`,
-    /// `mm`, `rad/s`, `rpm`, compatible with the sensor.
-    pub unit: String,
-    /// Extra factor applied after the unit conversion (sign flips, calibration), default 1.
-    #[serde(default = "one")]
-    pub scale: f64,
-}
-
-fn one() -> f64 {
-    1.0
-}
-
 /// `[experiment.estimate]` settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -79,10 +62,11 @@ pub struct Settings {
     pub csv: Option<CsvConfig>,
     /// Bike preset: `virtual-experiment` (thesis Table 3.2.2, the only preset so far).
     pub bike: String,
-    /// Sensor name (`a1`, `gamma2`, `v3`, ...) -> channel; a sensor without an entry is
-    /// read in SI units from the channel name of `bike-planar`'s virtual sensors
-    /// (`a1_seat_z`, `gamma2_pitch`, `v3_gps_speed`, ..., also as `sensors/a1_seat_z` on
-    /// the `/sensors` topic), so the logs of the `virtual-experiment` kind need no map.
+    /// Sensor symbol (`a1`, `gamma2`, `v3`, ..., [`SensorId::symbol`]) -> channel; a sensor
+    /// without an entry is read in SI units from the channel name of `bike-planar`'s
+    /// virtual sensors (`a1_seat_z`, ..., also as `sensors/a1_seat_z` on the `/sensors`
+    /// topic; [`ChannelMap::default_for`]), so the logs of the `virtual-experiment` kind
+    /// need no map.
     pub channels: BTreeMap<String, ChannelMap>,
     /// The log's sample rate must be this \[Hz\] when given.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -117,27 +101,6 @@ impl Default for Settings {
     }
 }
 
-/// Factor from `unit` to the SI unit of `sensor`, or an error naming both.
-fn unit_factor(sensor: Sensor, unit: &str) -> Result<f64, String> {
-    let f = match (sensor.unit(), unit) {
-        ("m/s^2", "m/s^2") | ("rad", "rad") | ("m/s", "m/s") | ("m", "m") | ("rad/s", "rad/s") => {
-            1.0
-        }
-        ("m/s^2", "g") => 9.80665,
-        ("rad", "deg") => std::f64::consts::PI / 180.0,
-        ("m/s", "km/h") => 1.0 / 3.6,
-        ("m", "mm") => 1e-3,
-        ("rad/s", "rpm") => std::f64::consts::TAU / 60.0,
-        (si, u) => {
-            return Err(format!(
-                "sensor {}: unit `{u}` cannot be converted to `{si}`",
-                sensor.name()
-            ));
-        }
-    };
-    Ok(f)
-}
-
 impl Settings {
     /// Validation: `(key, message)` of the first problem.
     pub fn check(&self) -> Result<(), (String, String)> {
@@ -157,22 +120,26 @@ impl Settings {
             ));
         }
         for (name, m) in &self.channels {
-            let Some(s) = Sensor::from_name(name) else {
+            let Some(s) = SensorId::from_symbol(name) else {
                 return Err((
                     format!("channels.{name}"),
                     format!(
                         "unknown sensor (known: {})",
-                        Sensor::ALL.map(|s| s.name()).join(", ")
+                        SensorId::ALL.map(|s| s.symbol()).join(", ")
                     ),
                 ));
             };
-            unit_factor(s, &m.unit).map_err(|e| (format!("channels.{name}.unit"), e))?;
-            if !m.scale.is_finite() || m.scale == 0.0 {
-                return Err((
+            match m.factor(s.unit()) {
+                Err(telemetry::Error::InvalidParameter { .. }) => Err((
                     format!("channels.{name}.scale"),
                     format!("{} must be finite and non-zero", m.scale),
-                ));
-            }
+                )),
+                Err(e) => Err((
+                    format!("channels.{name}.unit"),
+                    format!("sensor {name}: {e}"),
+                )),
+                Ok(_) => Ok(()),
+            }?;
         }
         if let Some(r) = self.expected_rate_hz {
             super::finite_pos("expected_rate_hz", r)?;
@@ -180,63 +147,38 @@ impl Settings {
         if self.decimate == 0 {
             return Err(("decimate".into(), "must be >= 1".into()));
         }
-        self.estimator
+        let keyed = |table: &str, e: estimator::Error| match e.key() {
+            Some(k) => (format!("{table}.{k}"), e.to_string()),
+            None => (table.to_string(), e.to_string()),
+        };
+        self.preprocess
             .check()
-            .map_err(|e| ("estimator".into(), e.to_string()))?;
+            .map_err(|e| keyed("preprocess", e))?;
+        self.estimator.check().map_err(|e| keyed("estimator", e))?;
         Ok(())
     }
 }
 
-/// The sensors of the set from the log, converted to SI.
-fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, String> {
+/// The sensors of the set from the log, converted to SI by their channel maps.
+fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::KindError> {
     let mut d = SensorData::new(log.sample_rate_hz(), log.len());
-    let names = || {
-        log.channels()
-            .iter()
-            .map(|c| c.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    for sensor in Sensor::ALL {
-        if !sensor.in_set(s.preprocess.set) {
+    for sensor in SensorId::ALL {
+        if !s.preprocess.set.contains(sensor) {
             continue;
         }
-        let m = s.channels.get(sensor.name()).cloned().unwrap_or_else(|| {
-            // the virtual sensors' name, ungrouped or on the `virtual-experiment` kind's
-            // `/sensors` topic
-            let plain = sensor.channel();
-            let grouped = format!("sensors/{plain}");
-            ChannelMap {
-                channel: if log.channel(plain).is_none() && log.channel(&grouped).is_some() {
-                    grouped
-                } else {
-                    plain.into()
-                },
-                unit: sensor.unit().into(),
-                scale: 1.0,
-            }
-        });
-        let ch = log.channel(&m.channel).ok_or_else(|| {
-            format!(
-                "sensor {} ({:?} set): channel `{}` is not in the log (channels: {}); map it in [experiment.estimate.channels]",
-                sensor.name(),
-                s.preprocess.set,
-                m.channel,
-                names()
-            )
+        let sym = sensor.symbol();
+        let m = match s.channels.get(sym) {
+            Some(m) => m.clone(),
+            None => ChannelMap::default_for(log, sensor.name(), sensor.unit()),
+        };
+        let x = m.read(log, sensor.unit()).map_err(|e| match e {
+            telemetry::Error::MissingChannel { name, available } => format!(
+                "sensor {sym} ({:?} set): channel `{name}` is not in the log (channels: {available}); map it in [experiment.estimate.channels]",
+                s.preprocess.set
+            ),
+            e => format!("sensor {sym}: {e}"),
         })?;
-        if !ch.unit.is_empty() && ch.unit != m.unit {
-            return Err(format!(
-                "sensor {}: channel `{}` is logged in `{}` but the channel map says `{}`",
-                sensor.name(),
-                m.channel,
-                ch.unit,
-                m.unit
-            ));
-        }
-        let f = unit_factor(sensor, &m.unit)? * m.scale;
-        d.set(sensor, ch.samples.iter().map(|v| v * f).collect())
-            .map_err(|e| e.to_string())?;
+        d.set(sensor, x)?;
     }
     Ok(d)
 }
@@ -251,11 +193,13 @@ pub fn run(
     } else {
         ctx.config_dir.join(&s.file)
     };
-    let log = match s.format {
-        Format::Mcap => telemetry::mcap_log::read_mcap_file(&path),
-        Format::Csv => telemetry::csv_log::read_csv_file(&path, s.csv.as_ref().expect("checked")),
-    }
-    .map_err(|e| e.to_string())?;
+    let log = match (s.format, &s.csv) {
+        (Format::Csv, Some(csv)) => telemetry::csv_log::read_csv_file(&path, csv)?,
+        (Format::Csv, None) => {
+            return Err("format = \"csv\" needs [experiment.estimate.csv]".into());
+        }
+        (Format::Mcap, _) => telemetry::mcap_log::read_mcap_file(&path)?,
+    };
     let fs = log.sample_rate_hz();
     if let Some(r) = s.expected_rate_hz
         && (fs - r).abs() > 1e-9 * r
@@ -267,107 +211,52 @@ pub fn run(
         .into());
     }
     let data = sensor_data(s, &log)?;
-    let bike = BikeConfig::virtual_experiment()
-        .check()
-        .map_err(|e| e.to_string())?;
+    let bike = BikeConfig::virtual_experiment().check()?;
     let pre = Preprocessor::for_rate(&s.preprocess, fs, &bike)
         .map_err(|e| format!("preprocessing: {e}"))?;
     let kin = pre.run(&data).map_err(|e| format!("preprocessing: {e}"))?;
-    let susp = ForwardConfig::from_bike(&bike)
-        .check()
-        .map_err(|e| e.to_string())?;
-    let lap =
-        estimate_lap(&bike, &susp, &s.rider, &s.estimator, &kin).map_err(|e| e.to_string())?;
-    let summary = lap.summary(&kin, &s.summary).map_err(|e| e.to_string())?;
+    let susp = ForwardConfig::from_bike(&bike).check()?;
+    let lap = estimate_lap(&bike, &susp, &s.rider, &s.estimator, &kin)?;
+    let summary = lap.summary(&kin, &s.summary)?;
 
     // MCAP with forces, residuals, weights, status, simple methods
     let n = lap.estimates.len();
-    let mut channels = Vec::new();
-    for (k, name) in FORCE_NAMES.iter().enumerate() {
-        channels.push(Channel::new(format!("estimate/{name}"), "N", lap.force(k)));
-    }
-    for (k, name) in RESIDUAL_NAMES.iter().enumerate() {
-        let unit = if k == 2 || k == 4 { "N m" } else { "N" };
-        channels.push(Channel::new(
-            format!("residual/{name}"),
-            unit,
-            lap.estimates.iter().map(|e| e.residual[k]).collect(),
-        ));
-    }
-    for k in 0..5 {
-        channels.push(Channel::new(
-            format!("weights/W_{0}{0}", k + 1),
-            "",
-            lap.estimates.iter().map(|e| e.activation[k]).collect(),
-        ));
-    }
-    channels.push(Channel::new(
-        "status/code",
-        "",
-        lap.estimates
-            .iter()
-            .map(|e| e.status.code() as f64)
-            .collect(),
-    ));
-    for (k, name) in FORCE_NAMES.iter().enumerate() {
-        channels.push(Channel::new(
-            format!("simple/{name}"),
-            "N",
-            lap.simple.iter().map(|f| f[k]).collect(),
-        ));
-    }
-    let mut out = Log::new(fs, log.start_time_ns(), channels).map_err(|e| e.to_string())?;
+    let channels = lap.series().into_iter();
+    let channels = channels
+        .map(|c| Channel::new(c.name, c.unit, c.samples))
+        .collect();
+    let mut out = Log::new(fs, log.start_time_ns(), channels)?;
     out.metadata
         .insert("source".into(), path.display().to_string());
     std::fs::create_dir_all(ctx.dir.path())
         .map_err(|e| format!("{}: {e}", ctx.dir.path().display()))?;
-    telemetry::mcap_log::write_mcap_file(
-        &out,
-        &ctx.dir.file("estimate.mcap"),
-        &telemetry::mcap_log::McapOptions::default(),
-    )
-    .map_err(|e| e.to_string())?;
+    let mcap = telemetry::mcap_log::McapOptions::default();
+    telemetry::mcap_log::write_mcap_file(&out, &ctx.dir.file("estimate.mcap"), &mcap)?;
 
     // decimated CSV and the plot
     let idx: Vec<usize> = (0..n).step_by(s.decimate).collect();
-    let t: Vec<f64> = idx.iter().map(|&i| i as f64 / fs).collect();
-    let mut table = Table::new().column("time_s", t.clone());
+    let at = |f: &dyn Fn(usize) -> f64| idx.iter().map(|&i| f(i)).collect::<Vec<f64>>();
+    let mut table = Table::new().column("time_s", at(&|i| i as f64 / fs));
     for (k, name) in FORCE_NAMES.iter().enumerate() {
-        table = table.column(
-            &format!("{name}_N"),
-            idx.iter().map(|&i| lap.estimates[i].forces[k]).collect(),
-        );
+        table = table.column(&format!("{name}_N"), at(&|i| lap.estimates[i].forces[k]));
     }
     for (k, name) in FORCE_NAMES.iter().enumerate() {
-        table = table.column(
-            &format!("simple_{name}_N"),
-            idx.iter().map(|&i| lap.simple[i][k]).collect(),
-        );
+        table = table.column(&format!("simple_{name}_N"), at(&|i| lap.simple[i][k]));
     }
     for k in 0..5 {
-        table = table.column(
-            &format!("W_{0}{0}", k + 1),
-            idx.iter()
-                .map(|&i| lap.estimates[i].activation[k])
-                .collect(),
-        );
+        let w = at(&|i| lap.estimates[i].activation[k]);
+        table = table.column(&format!("W_{0}{0}", k + 1), w);
     }
-    ctx.dir
-        .write_csv("estimate.csv", &table)
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_csv("estimate.csv", &table)?;
     let thr = s.summary.detachment_threshold_n;
     let mut plot = Plot::new(
         "Estimated tyre forces (detachments marked at 0)",
         "time [s]",
         "force [N]",
     );
+    let along = |f: &dyn Fn(usize) -> f64| idx.iter().map(|&i| (i as f64 / fs, f(i))).collect();
     for (k, name) in FORCE_NAMES.iter().enumerate() {
-        plot = plot.with(Series::line(
-            name,
-            idx.iter()
-                .map(|&i| (i as f64 / fs, lap.estimates[i].forces[k]))
-                .collect(),
-        ));
+        plot = plot.with(Series::line(name, along(&|i| lap.estimates[i].forces[k])));
     }
     for (k, name) in [(0, "front detached"), (1, "rear detached")] {
         let pts: Vec<(f64, f64)> = idx
@@ -379,53 +268,23 @@ pub fn run(
             plot = plot.with(Series::points(name, pts));
         }
     }
-    ctx.dir
-        .write_text("forces.svg", &plot.to_svg()?)
-        .map_err(|e| e.to_string())?;
-    ctx.dir
-        .write_text(
-            "residuals.svg",
-            &residual_plot(&lap, bike.config(), fs).to_svg()?,
-        )
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_text("forces.svg", &plot.to_svg()?)?;
+    let residuals = residual_plot(&lap, bike.config(), fs).to_svg()?;
+    ctx.dir.write_text("residuals.svg", &residuals)?;
 
-    // A virtual-experiment log carries the true tyre forces (`truth/N_f` ...): compare.
-    let truth = truth_comparison(&log, &lap, pre.lowpass(), fs, ctx)?;
-
-    let mut summary_json = json!({
-        "file": path.display().to_string(),
-        "records": n,
-        "sample_rate_hz": json_number(fs),
-        "sensor_set": format!("{:?}", s.preprocess.set).to_lowercase(),
-        "duration_s": json_number(summary.duration_s),
-        "rms4_accel_m_s2": json_number(summary.rms4_accel_m_s2),
-        "rms8_normal_n": {
-            "front": json_number(summary.rms8_normal_n.front),
-            "rear": json_number(summary.rms8_normal_n.rear),
-            "total": json_number(summary.rms8_normal_n.total),
-        },
-        "detachments": {
-            "front": summary.detachments.front,
-            "rear": summary.detachments.rear,
-        },
-        "flying_time_s": {
-            "front": json_number(summary.flying_time_s.front),
-            "rear": json_number(summary.flying_time_s.rear),
-            "both": json_number(summary.flying_time_s.both),
-        },
-        "braking_impulse_n_s": {
-            "front": json_number(summary.braking_impulse_n_s.front),
-            "rear": json_number(summary.braking_impulse_n_s.rear),
-        },
-        "driving_impulse_n_s": json_number(summary.driving_impulse_n_s),
-        "not_converged": summary.not_converged,
-        "preprocessing": {
-            "lowpass_taps": pre.lowpass().len(),
-            "differentiator_taps": pre.differentiator().len(),
-            "streaming_latency_s": json_number(pre.streamer().latency_s()),
-        },
+    // the lap summary (`estimator::LapSummary`'s keys) and what this run read and used
+    let mut summary_json = json!(summary);
+    summary_json["file"] = json!(path.display().to_string());
+    summary_json["records"] = json!(n);
+    summary_json["sample_rate_hz"] = json_number(fs);
+    summary_json["sensor_set"] = json!(format!("{:?}", s.preprocess.set).to_lowercase());
+    summary_json["preprocessing"] = json!({
+        "lowpass_taps": pre.lowpass().len(),
+        "differentiator_taps": pre.differentiator().len(),
+        "streaming_latency_s": json_number(pre.streamer().latency_s()),
     });
-    if let Some(t) = truth {
+    // A virtual-experiment log carries the true tyre forces (`truth/N_f` ...): compare.
+    if let Some(t) = truth_comparison(&log, &lap, pre.lowpass(), fs, ctx)? {
         summary_json["truth_comparison"] = t;
     }
     Ok(summary_json)
@@ -439,7 +298,7 @@ pub fn run(
 /// of the thesis, the wheelbase $w$ and the swingarm length $l_r$ of the bike, so that all
 /// five are forces on one scale (labelled `mu/w`, `alpha_r/l_r`, with the lengths in the
 /// legend). With the default $B_d = 1$ they are the unweighted equation errors.
-fn residual_plot(lap: &estimator::pipeline::LapEstimate, bike: &BikeConfig, fs: f64) -> Plot {
+fn residual_plot(lap: &LapEstimate, bike: &BikeConfig, fs: f64) -> Plot {
     let (w, l_r) = (bike.wheelbase, bike.swingarm_length);
     let labels = [
         "x_s".to_string(),
@@ -467,28 +326,27 @@ fn residual_plot(lap: &estimator::pipeline::LapEstimate, bike: &BikeConfig, fs: 
 }
 
 /// When the log holds the true tyre forces (channels `truth/N_f` ... `truth/D_r` of the
-/// `virtual-experiment` kind), the error of each estimated force - RMS error over RMS truth
-/// and peak error \[N\] over the whole log, against the raw truth and against the truth
-/// band-limited by the preprocessing's own lowpass (what a 20/40 Hz preprocessing can
-/// recover at best) - for `summary.json`, and `truth.svg`: estimate (line) and truth (wide
-/// light band, same colour) of each force along the log, the normal forces in the upper
-/// panel and the tangential ones in the lower (the forces of thesis Figs. 3.2.3-3.2.4),
-/// decimated for plotting by [`envelope`] to [`PLOT_POINTS`] points per series.
+/// `virtual-experiment` kind), the error of each estimated force
+/// ([`estimator::truth::compare_with_truth`]) for `summary.json`, and `truth.svg`: estimate
+/// (line) and truth (wide light band, same colour) of each force along the log, the normal
+/// forces in the upper panel and the tangential ones in the lower (the forces of thesis
+/// Figs. 3.2.3-3.2.4), decimated for plotting by [`envelope`] to [`PLOT_POINTS`] points per
+/// series.
 fn truth_comparison(
     log: &Log,
-    lap: &estimator::pipeline::LapEstimate,
+    lap: &LapEstimate,
     lowpass: &core_math::signal::Fir,
     fs: f64,
     ctx: &RunContext<'_>,
-) -> Result<Option<serde_json::Value>, String> {
-    let mut truth = Vec::with_capacity(5);
-    for name in FORCE_NAMES {
+) -> Result<Option<serde_json::Value>, crate::error::KindError> {
+    let mut truth: [&[f64]; 5] = [&[]; 5];
+    for (k, name) in FORCE_NAMES.iter().enumerate() {
         match log.channel(&format!("truth/{name}")) {
-            Some(c) if c.samples.len() == lap.estimates.len() => truth.push(&c.samples),
+            Some(c) if c.samples.len() == lap.estimates.len() => truth[k] = &c.samples,
             _ => return Ok(None),
         }
     }
-    let mut out = serde_json::Map::new();
+    let errors = estimator::truth::compare_with_truth(lap, truth, lowpass)?;
     let mut normal = Plot::new(
         "Normal forces: estimated (line) and true (light band)",
         "time [s]",
@@ -508,24 +366,6 @@ fn truth_comparison(
         envelope(&pts, PLOT_POINTS)
     };
     for (k, name) in FORCE_NAMES.iter().enumerate() {
-        let est = lap.force(k);
-        let band = lowpass
-            .filter_aligned(truth[k], core_math::signal::Padding::Odd)
-            .map_err(|e| format!("truth/{name}: {e}"))?;
-        let errors = |truth: &[f64]| {
-            let (mut se, mut st, mut peak) = (0.0, 0.0, 0.0f64);
-            for (e, t) in est.iter().zip(truth) {
-                se += (e - t) * (e - t);
-                st += t * t;
-                peak = peak.max((e - t).abs());
-            }
-            let rel = if st > 0.0 { (se / st).sqrt() } else { f64::NAN };
-            json!({ "rms_error_over_rms_truth": json_number(rel), "peak_error_n": json_number(peak) })
-        };
-        out.insert(
-            name.to_string(),
-            json!({ "raw": errors(truth[k]), "band_limited": errors(&band) }),
-        );
         let panel = if k < 2 { &mut normal } else { &mut tangential };
         let colour = if k < 2 { k } else { k - 2 };
         panel
@@ -533,10 +373,9 @@ fn truth_comparison(
             .push(Series::band(&format!("{name} true"), along(truth[k])).colored(colour));
         panel
             .series
-            .push(Series::line(name, along(&est)).colored(colour));
+            .push(Series::line(name, along(&lap.force(k))).colored(colour));
     }
     ctx.dir
-        .write_text("truth.svg", &stack_svg(&[normal, tangential], 400)?)
-        .map_err(|e| e.to_string())?;
-    Ok(Some(serde_json::Value::Object(out)))
+        .write_text("truth.svg", &stack_svg(&[normal, tangential], 400)?)?;
+    Ok(Some(json!(errors)))
 }
