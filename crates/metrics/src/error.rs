@@ -34,6 +34,18 @@ pub enum Error {
         /// The offending denominator.
         value: f64,
     },
+    /// An error with what was being computed (`suspension \`rear\`: velocity`).
+    #[error("{context}: {source}")]
+    Context {
+        /// What was being computed, or the offending setting's key.
+        context: String,
+        /// The error.
+        #[source]
+        source: Box<Error>,
+    },
+    /// A setting outside its admissible range, explained.
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// Result alias of `metrics`.

@@ -32,6 +32,9 @@
 //! accelerometers, this is what travel-only loggers can detect; with forces, use
 //! [`crate::contact::flying_time`].)
 //!
+//! **The tuner report** ([`tuner_report`]): all of the above and the travel and velocity
+//! histograms of each suspension of a log, from the travel alone, in one serde struct.
+//!
 //! ```
 //! use metrics::tuning::{SpeedBands, time_shares, BottomOutParams, bottom_outs};
 //! let v = [-1.0, -0.1, 0.0, 0.05, 0.3, 0.8];
@@ -47,6 +50,12 @@
 use serde::{Deserialize, Serialize};
 
 use core_math::stats::Ecdf;
+
+mod report;
+pub use report::{
+    BandShares, DifferentiatorInfo, ShareHistogram, SuspensionReport, SuspensionTravel,
+    TunerReport, TunerReportConfig, tuner_report,
+};
 
 use crate::Accumulator;
 use crate::error::{Error, Result, check_finite, check_finite_param, check_positive, non_finite};

@@ -4,18 +4,13 @@
 //! (eq. 5.2.5-5.2.7) - time shares in low- and high-speed compression and rebound,
 //! bottom-outs and airtime.
 //!
-//! Suspension velocity is the derivative of travel by a band-limited linear-phase FIR
-//! differentiator (`core_math::signal::kaiser_differentiator`), applied delay-aligned.
+//! The report itself is [`metrics::tuning::tuner_report`] (velocity by a band-limited
+//! linear-phase FIR differentiator, CDF and knees, time shares, bottom-outs, histograms,
+//! airtime); this kind reads the log and writes its tables and plots.
 
 use std::path::PathBuf;
 
-use core_math::signal::Padding;
-use core_math::signal::design::{DifferentiatorSpec, kaiser_differentiator};
-use metrics::histogram::{Bins, histogram};
-use metrics::tuning::{
-    AirtimeParams, BottomOutParams, SpeedBands, VelocityCdf, bottom_outs, detect_airtime,
-    time_shares,
-};
+use metrics::tuning::{ShareHistogram, SuspensionTravel, TunerReportConfig, tuner_report};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use telemetry::csv_log::CsvConfig;
@@ -106,6 +101,20 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// The analysis settings of [`metrics::tuning::tuner_report`].
+    fn report_config(&self) -> TunerReportConfig {
+        TunerReportConfig {
+            velocity_band_hz: self.velocity_band_hz,
+            travel_bins: self.travel_bins,
+            velocity_histogram: self.velocity_histogram,
+            speed_split_m_s: self.speed_split_m_s,
+            bottom_out_margin_m: self.bottom_out_margin_m,
+            bottom_out_hysteresis_m: self.bottom_out_hysteresis_m,
+            airtime_travel_m: self.airtime_travel_m,
+            airtime_min_s: self.airtime_min_s,
+        }
+    }
+
     /// Checks every value; returns the offending key and why.
     pub fn check(&self) -> Result<(), (String, String)> {
         if self.file.as_os_str().is_empty() {
@@ -144,39 +153,9 @@ impl Settings {
                 ));
             }
         }
-        let (p, st) = self.velocity_band_hz;
-        if !(p.is_finite() && p > 0.0 && st.is_finite() && st > p) {
-            return Err((
-                "velocity_band_hz".into(),
-                format!("[{p}, {st}] needs 0 < pass < stop"),
-            ));
-        }
-        if self.travel_bins == 0 {
-            return Err(("travel_bins".into(), "must be >= 1".into()));
-        }
-        let (lo, hi, n) = self.velocity_histogram;
-        if !(lo.is_finite() && hi.is_finite() && hi > lo && n >= 1) {
-            return Err((
-                "velocity_histogram".into(),
-                format!("[{lo}, {hi}, {n}] needs low < high and bins >= 1"),
-            ));
-        }
-        let (c, r) = self.speed_split_m_s;
-        if !(c.is_finite() && c > 0.0 && r.is_finite() && r > 0.0) {
-            return Err(("speed_split_m_s".into(), format!("[{c}, {r}] must be > 0")));
-        }
-        for (k, v) in [
-            ("bottom_out_margin_m", self.bottom_out_margin_m),
-            ("bottom_out_hysteresis_m", self.bottom_out_hysteresis_m),
-            ("airtime_min_s", self.airtime_min_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((k.into(), format!("{v} must be finite and >= 0")));
-            }
-        }
-        if !self.airtime_travel_m.is_finite() {
-            return Err(("airtime_travel_m".into(), "must be finite".into()));
-        }
+        self.report_config()
+            .check()
+            .map_err(|(k, m)| (k.to_string(), m))?;
         Ok(())
     }
 }
@@ -193,12 +172,12 @@ pub fn run(
     };
     let (log, suspensions) = match s.format {
         Format::Sst => {
-            let setup_cfg = s.sufni.as_ref().expect("checked");
-            let setup = setup_cfg
-                .check(&ctx.config_dir)
-                .map_err(|e| e.to_string())?;
-            let rec = telemetry::sst::SstRecording::from_path(&path).map_err(|e| e.to_string())?;
-            let log = rec.to_log(&setup).map_err(|e| e.to_string())?;
+            let Some(setup_cfg) = s.sufni.as_ref() else {
+                return Err("an SST log needs [experiment.telemetry.sufni]".into());
+            };
+            let setup = setup_cfg.check(&ctx.config_dir)?;
+            let rec = telemetry::sst::SstRecording::from_path(&path)?;
+            let log = rec.to_log(&setup)?;
             let mut sus = s.suspensions.clone();
             if sus.is_empty() {
                 if setup_cfg.front.is_some() && log.channel("fork_travel").is_some() {
@@ -219,14 +198,16 @@ pub fn run(
             (log, sus)
         }
         Format::Mcap => (
-            telemetry::mcap_log::read_mcap_file(&path).map_err(|e| e.to_string())?,
+            telemetry::mcap_log::read_mcap_file(&path)?,
             s.suspensions.clone(),
         ),
-        Format::Csv => (
-            telemetry::csv_log::read_csv_file(&path, s.csv.as_ref().expect("checked"))
-                .map_err(|e| e.to_string())?,
-            s.suspensions.clone(),
-        ),
+        Format::Csv => {
+            let Some(csv) = s.csv.as_ref() else {
+                return Err("a CSV log needs [experiment.telemetry.csv]".into());
+            };
+            let log = telemetry::csv_log::read_csv_file(&path, csv)?;
+            (log, s.suspensions.clone())
+        }
     };
     if suspensions.is_empty() {
         return Err(format!(
@@ -241,22 +222,18 @@ pub fn run(
         .into());
     }
     let fs = log.sample_rate_hz();
-    let diff = kaiser_differentiator(&DifferentiatorSpec {
-        pass_edge_hz: s.velocity_band_hz.0,
-        stop_edge_hz: s.velocity_band_hz.1,
-        sample_rate_hz: fs,
-        ..DifferentiatorSpec::thesis_preprocessing()
-    })
-    .map_err(|e| format!("velocity differentiator at {fs} Hz: {e}"))?;
-    let bands =
-        SpeedBands::new(s.speed_split_m_s.0, s.speed_split_m_s.1).map_err(|e| e.to_string())?;
-    let airtime =
-        AirtimeParams::new(s.airtime_travel_m, s.airtime_min_s).map_err(|e| e.to_string())?;
-    let (vlo, vhi, vn) = s.velocity_histogram;
-    let vbins = Bins::uniform(vlo, vhi, vn).map_err(|e| e.to_string())?;
-
-    let mut per = serde_json::Map::new();
-    let mut travels: Vec<&[f64]> = Vec::new();
+    let mut input = Vec::with_capacity(suspensions.len());
+    for sus in &suspensions {
+        let travel = log
+            .samples(&sus.travel_channel)
+            .map_err(|e| format!("suspension `{}`: {e}", sus.name))?;
+        input.push(SuspensionTravel {
+            name: &sus.name,
+            travel,
+            stroke_m: sus.stroke_m,
+        });
+    }
+    let report = tuner_report(&input, fs, &s.report_config())?;
     let mut cdf_plot = Plot::new(
         "Suspension velocity CDF (knees at F = 0.25 and 0.75, thesis 5.2.2)",
         "suspension velocity [m/s] (compression > 0)",
@@ -272,152 +249,74 @@ pub fn run(
         "travel [m]",
         "time share [-]",
     );
+    let mut per = serde_json::Map::new();
     for sus in &suspensions {
-        let travel = log
-            .samples(&sus.travel_channel)
-            .map_err(|e| format!("suspension `{}`: {e}", sus.name))?;
-        travels.push(travel);
-        let velocity = diff
-            .fir
-            .filter_aligned(travel, Padding::Odd)
-            .map_err(|e| format!("suspension `{}`: velocity: {e}", sus.name))?;
-        let cdf = VelocityCdf::new(&velocity).map_err(|e| e.to_string())?;
-        let knees = cdf.knees();
-        let q = cdf.quartiles();
-        let shares = time_shares(&velocity, &bands).map_err(|e| e.to_string())?;
-        let bo = bottom_outs(
-            travel,
-            &BottomOutParams::from_stroke(
-                sus.stroke_m,
-                s.bottom_out_margin_m,
-                s.bottom_out_hysteresis_m,
-            )
-            .map_err(|e| e.to_string())?,
-        )
-        .map_err(|e| e.to_string())?;
-        let tbins = Bins::uniform(0.0, sus.stroke_m, s.travel_bins).map_err(|e| e.to_string())?;
-        let th = histogram(travel, &tbins).map_err(|e| e.to_string())?;
-        let vh = histogram(&velocity, &vbins).map_err(|e| e.to_string())?;
-        let n = travel.len() as f64;
-        let tfrac: Vec<f64> = th.counts().iter().map(|c| *c as f64 / n).collect();
-        let vfrac: Vec<f64> = vh.counts().iter().map(|c| *c as f64 / n).collect();
-        ctx.dir
-            .write_csv(
-                &format!("{}_travel_histogram.csv", sus.name),
+        let Some(r) = report.suspensions.get(&sus.name) else {
+            continue;
+        };
+        let (Some(th), Some(vh)) = (&r.travel_histogram, &r.velocity_histogram) else {
+            continue;
+        };
+        for (what, unit, h) in [("travel", "m", th), ("velocity", "m_s", vh)] {
+            ctx.dir.write_csv(
+                &format!("{}_{what}_histogram.csv", sus.name),
                 &Table::new()
                     .column(
-                        "bin_low_m",
-                        tbins.edges()[..tbins.edges().len() - 1].to_vec(),
+                        &format!("bin_low_{unit}"),
+                        h.edges[..h.edges.len() - 1].to_vec(),
                     )
-                    .column("bin_high_m", tbins.edges()[1..].to_vec())
-                    .column("time_share", tfrac.clone()),
-            )
-            .map_err(|e| e.to_string())?;
-        ctx.dir
-            .write_csv(
-                &format!("{}_velocity_histogram.csv", sus.name),
-                &Table::new()
-                    .column(
-                        "bin_low_m_s",
-                        vbins.edges()[..vbins.edges().len() - 1].to_vec(),
-                    )
-                    .column("bin_high_m_s", vbins.edges()[1..].to_vec())
-                    .column("time_share", vfrac.clone()),
-            )
-            .map_err(|e| e.to_string())?;
-        let grid: Vec<f64> = (0..=200)
-            .map(|i| vlo + (vhi - vlo) * i as f64 / 200.0)
-            .collect();
-        let fvals: Vec<f64> = grid.iter().map(|v| cdf.eval(*v)).collect();
-        ctx.dir
-            .write_csv(
-                &format!("{}_velocity_cdf.csv", sus.name),
-                &Table::new()
-                    .column("velocity_m_s", grid.clone())
-                    .column("cdf", fvals.clone()),
-            )
-            .map_err(|e| e.to_string())?;
+                    .column(&format!("bin_high_{unit}"), h.edges[1..].to_vec())
+                    .column("time_share", h.share.clone()),
+            )?;
+        }
+        let (grid, fvals): (Vec<f64>, Vec<f64>) = r.velocity_cdf.iter().copied().unzip();
+        ctx.dir.write_csv(
+            &format!("{}_velocity_cdf.csv", sus.name),
+            &Table::new()
+                .column("velocity_m_s", grid)
+                .column("cdf", fvals),
+        )?;
+        let [rebound, compression] = r.knee_velocities_m_s;
         cdf_plot = cdf_plot
-            .with(Series::line(
-                &sus.name,
-                grid.into_iter().zip(fvals).collect(),
-            ))
+            .with(Series::line(&sus.name, r.velocity_cdf.clone()))
             .with(Series::points(
                 &format!("{} knees", sus.name),
-                vec![(knees.rebound, 0.25), (knees.compression, 0.75)],
+                vec![(rebound, 0.25), (compression, 0.75)],
             ));
-        vel_plot = vel_plot.with(Series::line(&sus.name, vh_points(&vbins, &vfrac)));
-        trav_plot = trav_plot.with(Series::line(&sus.name, vh_points(&tbins, &tfrac)));
-        // This suspension topped out (its wheel off the ground, or unloaded) long enough.
-        let own_air = detect_airtime(&[travel], fs, &airtime).map_err(|e| e.to_string())?;
-        let own_airtime_s: f64 = own_air.iter().map(|a| a.duration_s).sum();
-        let max_travel = travel.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let mean_travel = travel.iter().sum::<f64>() / n;
-        per.insert(
-            sus.name.clone(),
-            json!({
-                "travel_channel": sus.travel_channel,
-                "stroke_m": sus.stroke_m,
-                "max_travel_m": json_number(max_travel),
-                "mean_travel_m": json_number(mean_travel),
-                "knee_velocities_m_s": [json_number(knees.rebound), json_number(knees.compression)],
-                "velocity_quartiles_m_s": q.map(json_number),
-                "bottom_outs": bo.events,
-                "bottomed_s": json_number(bo.samples_bottomed as f64 / fs),
-                "airtime_s": json_number(own_airtime_s),
-                "airtime_events": own_air.len(),
-                "time_shares": {
-                    "high_speed_rebound": json_number(shares.high_speed_rebound),
-                    "low_speed_rebound": json_number(shares.low_speed_rebound),
-                    "zero": json_number(shares.zero),
-                    "low_speed_compression": json_number(shares.low_speed_compression),
-                    "high_speed_compression": json_number(shares.high_speed_compression),
-                },
-            }),
-        );
+        vel_plot = vel_plot.with(Series::line(&sus.name, vh_points(vh)));
+        trav_plot = trav_plot.with(Series::line(&sus.name, vh_points(th)));
+        let mut j = json!(r);
+        j["travel_channel"] = json!(sus.travel_channel);
+        per.insert(sus.name.clone(), j);
     }
-    let airtimes = detect_airtime(&travels, fs, &airtime).map_err(|e| e.to_string())?;
-    let airtime_s: f64 = airtimes.iter().map(|a| a.duration_s).sum();
-    ctx.dir
-        .write_csv(
-            "airtime.csv",
-            &Table::new()
-                .column("start_s", airtimes.iter().map(|a| a.start_s).collect())
-                .column(
-                    "duration_s",
-                    airtimes.iter().map(|a| a.duration_s).collect(),
-                ),
-        )
-        .map_err(|e| e.to_string())?;
+    let (start, duration): (Vec<f64>, Vec<f64>) = report.airtimes.iter().copied().unzip();
+    ctx.dir.write_csv(
+        "airtime.csv",
+        &Table::new()
+            .column("start_s", start)
+            .column("duration_s", duration),
+    )?;
     for (name, plot) in [
         ("velocity_cdf.svg", &cdf_plot),
         ("velocity_histogram.svg", &vel_plot),
         ("travel_histogram.svg", &trav_plot),
     ] {
-        ctx.dir
-            .write_text(name, &plot.to_svg()?)
-            .map_err(|e| e.to_string())?;
+        ctx.dir.write_text(name, &plot.to_svg()?)?;
     }
-    Ok(json!({
-        "file": path.display().to_string(),
-        "records": log.len(),
-        "duration_s": json_number(log.duration_s()),
-        "sample_rate_hz": json_number(fs),
-        "suspensions": per,
-        "airtime_s": json_number(airtime_s),
-        "airtime_events": airtimes.len(),
-        "velocity_differentiator": {
-            "taps": diff.fir.len(),
-            "delay_samples": diff.fir.delay_samples(),
-            "band_hz": [s.velocity_band_hz.0, s.velocity_band_hz.1],
-        },
-    }))
+    let mut summary = json!(report);
+    summary["suspensions"] = serde_json::Value::Object(per);
+    summary["file"] = json!(path.display().to_string());
+    summary["records"] = json!(log.len());
+    summary["duration_s"] = json_number(log.duration_s());
+    summary["sample_rate_hz"] = json_number(fs);
+    Ok(summary)
 }
 
 /// Step-like points of a histogram (bin centres) for plotting.
-fn vh_points(bins: &Bins, fracs: &[f64]) -> Vec<(f64, f64)> {
-    bins.centres()
-        .into_iter()
-        .zip(fracs.iter().copied())
+fn vh_points(h: &ShareHistogram) -> Vec<(f64, f64)> {
+    h.centres
+        .iter()
+        .copied()
+        .zip(h.share.iter().copied())
         .collect()
 }
