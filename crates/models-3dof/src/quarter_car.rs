@@ -42,7 +42,7 @@ pub struct QuarterCar {
 }
 
 /// The three H2 norms for unit-intensity white road velocity.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct H2Norms {
     /// ||H_A||_2, chassis acceleration [m/s^2 per (m/s)/sqrt(Hz)].
     pub acceleration: f64,
@@ -318,6 +318,107 @@ pub fn coupling_indices(
         beta_front: c_sf / k_sf,
         beta_rear: c_sr / k_sr,
     }
+}
+
+/// The numerical minima of the Lyapunov objective that cross-check the closed forms.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NumericalCheck {
+    /// $c_s$ minimising $\|H_A\|_2$ at the station's $k_s$ (eq. 5.1.14's optimum) [Ns/m].
+    pub c_opt_comfort_ns_m: f64,
+    /// $k_s$ minimising $\|H_{TD}\|_2$ over $(k_s, c_s)$ (eq. 5.1.15's optimum) [N/m] ...
+    pub k_opt_road_holding_n_m: f64,
+    /// ... and $c_s$ there [Ns/m] ...
+    pub c_opt_road_holding_at_k_opt_ns_m: f64,
+    /// ... against eq. 5.1.16 at that $k_s$ [Ns/m].
+    pub c_opt_road_holding_at_k_opt_closed_form_ns_m: f64,
+    /// $k_s$ minimising $J$ of eq. 5.1.9 (`None` when $q_2 = 0$) [N/m].
+    pub weighted_k_n_m: Option<f64>,
+    /// $c_s$ minimising $J$ (`None` when $q_2 = 0$) [Ns/m].
+    pub weighted_c_ns_m: Option<f64>,
+}
+
+/// The H2 optimum of a single wheel station (thesis 5.1.2): the closed forms of eq.
+/// 5.1.10-5.1.19 and their numerical cross checks.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct H2Optimum {
+    /// Comfort optimum $c_s$ at the station's $k_s$ ([`c_opt_comfort`]) [Ns/m].
+    pub c_opt_comfort_ns_m: f64,
+    /// Road-holding optimum $k_s$ ([`k_opt_road_holding`]) [N/m].
+    pub k_opt_road_holding_n_m: f64,
+    /// Road-holding optimum $c_s$ at the station's $k_s$ ([`c_opt_road_holding`]) [Ns/m].
+    pub c_opt_road_holding_ns_m: f64,
+    /// Optimum $k_s$ of $J$ with weights $q_1, q_2$ ([`k_opt`]) [N/m].
+    pub k_opt_weighted_n_m: f64,
+    /// Optimum $c_s$ of $J$ at that $k_s$ ([`c_opt`]) [Ns/m].
+    pub c_opt_weighted_ns_m: f64,
+    /// The H2 norms of the station as given.
+    pub h2_norms: H2Norms,
+    /// The numerical cross checks.
+    pub numerical_check: NumericalCheck,
+}
+
+/// [`H2Optimum`] of `station` with the weights `q1`, `q2` of eq. 5.1.9 \[1/s^4\]: the
+/// closed forms, and Nelder-Mead minima ([`minimise`], [`minimise_j`]) of the Lyapunov
+/// objective from the station's $(k_s, c_s)$. Errors: an invalid station, a failed
+/// minimisation.
+pub fn h2_optimum(station: &QuarterCar, q1: f64, q2: f64) -> Result<H2Optimum, Error> {
+    let QuarterCar {
+        m_c,
+        m_w,
+        k_t,
+        k_s,
+        c_s,
+    } = *station;
+    let at = |k_s, c_s| QuarterCar {
+        k_s,
+        c_s,
+        ..*station
+    };
+    let k_rh = k_opt_road_holding(m_c, m_w, k_t);
+    let k_gen = k_opt(m_c, m_w, k_t, q2);
+    let num_com = minimise_j(station, 0.0, 0.0, true)?;
+    let num_rh = minimise(
+        |k, c| Ok(at(k, c).h2_norms()?.tyre_deflection.powi(2)),
+        (k_s, c_s),
+        false,
+    )?;
+    let num_gen = if q2 > 0.0 {
+        Some(minimise_j(station, q1, q2, false)?)
+    } else {
+        None
+    };
+    Ok(H2Optimum {
+        c_opt_comfort_ns_m: c_opt_comfort(m_c, m_w, k_t, k_s),
+        k_opt_road_holding_n_m: k_rh,
+        c_opt_road_holding_ns_m: c_opt_road_holding(m_c, m_w, k_t, k_s),
+        k_opt_weighted_n_m: k_gen,
+        c_opt_weighted_ns_m: c_opt(m_c, m_w, k_t, k_gen.max(f64::MIN_POSITIVE), q1, q2),
+        h2_norms: station.h2_norms()?,
+        numerical_check: NumericalCheck {
+            c_opt_comfort_ns_m: num_com.c_s,
+            k_opt_road_holding_n_m: num_rh.k_s,
+            c_opt_road_holding_at_k_opt_ns_m: num_rh.c_s,
+            c_opt_road_holding_at_k_opt_closed_form_ns_m: c_opt_road_holding(m_c, m_w, k_t, k_rh),
+            weighted_k_n_m: num_gen.map(|m| m.k_s),
+            weighted_c_ns_m: num_gen.map(|m| m.c_s),
+        },
+    })
+}
+
+/// The H2 norms of `station` over a damping sweep: `n` values of $c_s$ from `lo` to `hi`
+/// [Ns/m], evenly spaced in the logarithm, as `(c_s, norms)`. Errors: an invalid station.
+pub fn h2_sweep(
+    station: &QuarterCar,
+    lo: f64,
+    hi: f64,
+    n: usize,
+) -> Result<Vec<(f64, H2Norms)>, Error> {
+    (0..n)
+        .map(|i| {
+            let c = lo * (hi / lo).powf(i as f64 / (n.max(2) - 1) as f64);
+            Ok((c, QuarterCar { c_s: c, ..*station }.h2_norms()?))
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -124,72 +124,36 @@ pub fn run(
     s: &Settings,
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
-    let e = |e: models_3dof::Error| e.to_string();
-    let (m_c, m_w, k_t) = (s.m_c, s.m_w, s.k_t);
-    let c_com = qc::c_opt_comfort(m_c, m_w, k_t, s.k_s);
-    let k_rh = qc::k_opt_road_holding(m_c, m_w, k_t);
-    let c_rh = qc::c_opt_road_holding(m_c, m_w, k_t, s.k_s);
-    let k_gen = qc::k_opt(m_c, m_w, k_t, s.q2);
-    let c_gen = qc::c_opt(m_c, m_w, k_t, k_gen.max(f64::MIN_POSITIVE), s.q1, s.q2);
-    let norms = s.station(s.k_s, s.c_s).h2_norms().map_err(e)?;
-
-    // Numerical cross-checks of the closed forms on the Lyapunov objective.
-    let num_com = qc::minimise_j(&s.station(s.k_s, s.c_s), 0.0, 0.0, true).map_err(e)?;
-    let num_rh = qc::minimise(
-        |k, c| Ok(s.station(k, c).h2_norms()?.tyre_deflection.powi(2)),
-        (s.k_s, s.c_s),
-        false,
-    )
-    .map_err(e)?;
-    let num_gen = if s.q2 > 0.0 {
-        Some(qc::minimise_j(&s.station(s.k_s, s.c_s), s.q1, s.q2, false).map_err(e)?)
-    } else {
-        None
-    };
-
+    let station = s.station(s.k_s, s.c_s);
+    let opt = qc::h2_optimum(&station, s.q1, s.q2)?;
     let (lo, hi, n) = s.sweep_c_s;
-    let mut c_col = Vec::with_capacity(n);
-    let mut a_col = Vec::with_capacity(n);
-    let mut sd_col = Vec::with_capacity(n);
-    let mut td_col = Vec::with_capacity(n);
-    for i in 0..n {
-        let c = lo * (hi / lo).powf(i as f64 / (n - 1) as f64);
-        let h = s.station(s.k_s, c).h2_norms().map_err(e)?;
-        c_col.push(c);
-        a_col.push(h.acceleration);
-        sd_col.push(h.suspension_deflection);
-        td_col.push(h.tyre_deflection);
-    }
+    let sweep = qc::h2_sweep(&station, lo, hi, n)?;
+    let col = |f: &dyn Fn(&qc::H2Norms) -> f64| sweep.iter().map(|(_, h)| f(h)).collect();
+    let c_col: Vec<f64> = sweep.iter().map(|(c, _)| *c).collect();
+    let a_col: Vec<f64> = col(&|h| h.acceleration);
+    let sd_col: Vec<f64> = col(&|h| h.suspension_deflection);
+    let td_col: Vec<f64> = col(&|h| h.tyre_deflection);
     let table = Table::new()
         .column("c_s_ns_m", c_col.clone())
         .column("h2_acceleration", a_col.clone())
         .column("h2_suspension_deflection", sd_col.clone())
         .column("h2_tyre_deflection", td_col.clone());
-    ctx.dir
-        .write_csv("h2_sweep.csv", &table)
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_csv("h2_sweep.csv", &table)?;
+    let min = |v: &[f64]| v.iter().cloned().fold(f64::INFINITY, f64::min);
     let norm = |v: &[f64]| {
-        let m = v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let m = min(v);
         c_col
             .iter()
             .zip(v)
             .map(|(c, x)| (*c, x / m))
             .collect::<Vec<_>>()
     };
-    let at = |c: f64, f: &dyn Fn(f64) -> f64, v: &[f64]| {
-        let m = v.iter().cloned().fold(f64::INFINITY, f64::min);
-        (c, f(c) / m)
+    // the closed-form optimum on its curve, over the sweep's minimum
+    let at = |c: f64, f: fn(qc::H2Norms) -> f64, v: &[f64]| {
+        let h = s.station(s.k_s, c).h2_norms().map_or(f64::NAN, f);
+        (c, h / min(v))
     };
-    let acc_at = |c: f64| {
-        s.station(s.k_s, c)
-            .h2_norms()
-            .map_or(f64::NAN, |h| h.acceleration)
-    };
-    let td_at = |c: f64| {
-        s.station(s.k_s, c)
-            .h2_norms()
-            .map_or(f64::NAN, |h| h.tyre_deflection)
-    };
+    let (c_com, c_rh) = (opt.c_opt_comfort_ns_m, opt.c_opt_road_holding_ns_m);
     let plot = Plot::new(
         &format!(
             "Single-wheel station, k_s = {} N/m: H2 norms / their minimum",
@@ -204,16 +168,13 @@ pub fn run(
     .with(Series::line("tyre deflection", norm(&td_col)))
     .with(Series::points(
         "c_opt comfort (5.1.14)",
-        vec![at(c_com, &acc_at, &a_col)],
+        vec![at(c_com, |h| h.acceleration, &a_col)],
     ))
     .with(Series::points(
         "c_opt road holding (5.1.16)",
-        vec![at(c_rh, &td_at, &td_col)],
+        vec![at(c_rh, |h| h.tyre_deflection, &td_col)],
     ));
-    let svg = plot.to_svg()?;
-    ctx.dir
-        .write_text("h2_sweep.svg", &svg)
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_text("h2_sweep.svg", &plot.to_svg()?)?;
 
     let (kf, kr) = s.coupling_k_front_rear;
     let (cf, cr) = s.coupling_c_front_rear;
@@ -225,33 +186,14 @@ pub fn run(
         (kf, cf),
         (kr, cr),
     );
-    Ok(json!({
-        "c_opt_comfort_ns_m": json_number(c_com),
-        "k_opt_road_holding_n_m": json_number(k_rh),
-        "c_opt_road_holding_ns_m": json_number(c_rh),
-        "k_opt_weighted_n_m": json_number(k_gen),
-        "c_opt_weighted_ns_m": json_number(c_gen),
-        "weights": { "q1": s.q1, "q2": s.q2 },
-        "h2_norms": {
-            "acceleration": json_number(norms.acceleration),
-            "suspension_deflection": json_number(norms.suspension_deflection),
-            "tyre_deflection": json_number(norms.tyre_deflection),
-        },
-        "numerical_check": {
-            "c_opt_comfort_ns_m": json_number(num_com.c_s),
-            "k_opt_road_holding_n_m": json_number(num_rh.k_s),
-            "c_opt_road_holding_at_k_opt_ns_m": json_number(num_rh.c_s),
-            "c_opt_road_holding_at_k_opt_closed_form_ns_m":
-                json_number(qc::c_opt_road_holding(m_c, m_w, k_t, k_rh)),
-            "weighted_k_n_m": num_gen.map(|m| json_number(m.k_s)),
-            "weighted_c_ns_m": num_gen.map(|m| json_number(m.c_s)),
-        },
-        "coupling": {
-            "dynamic_index": json_number(coupling.dynamic_index),
-            "coupling_mass_kg": json_number(coupling.coupling_mass),
-            "stiffness_ratio": json_number(coupling.stiffness_ratio),
-            "beta_front_s": json_number(coupling.beta_front),
-            "beta_rear_s": json_number(coupling.beta_rear),
-        },
-    }))
+    let mut summary = json!(opt);
+    summary["weights"] = json!({ "q1": s.q1, "q2": s.q2 });
+    summary["coupling"] = json!({
+        "dynamic_index": json_number(coupling.dynamic_index),
+        "coupling_mass_kg": json_number(coupling.coupling_mass),
+        "stiffness_ratio": json_number(coupling.stiffness_ratio),
+        "beta_front_s": json_number(coupling.beta_front),
+        "beta_rear_s": json_number(coupling.beta_rear),
+    });
+    Ok(summary)
 }
