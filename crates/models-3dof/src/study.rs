@@ -85,6 +85,8 @@
 //! # Ok::<(), models_3dof::Error>(())
 //! ```
 
+use std::collections::BTreeMap;
+
 use nalgebra::{Complex, Matrix2, Matrix3, Vector2, Vector3};
 use rayon::prelude::*;
 use road::iso8608::{ClassBound, IsoClass, Psd};
@@ -763,6 +765,66 @@ impl StudyResult {
         self.rows
             .iter()
             .filter(move |r| r.excitation == excitation && r.rider == rider)
+    }
+}
+
+/// The headline numbers of one (excitation, rider) group: the minimising damping ratio and
+/// the minimum of each index of [`IndexKey::ARGMIN`] (keyed by [`IndexKey::as_str`]), and
+/// the largest chassis acceleration and tyre force over the sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupSummary {
+    /// Damping ratio minimising each index \[-\].
+    pub argmin_damping_ratio: BTreeMap<&'static str, f64>,
+    /// The minimum of each index (units of the index).
+    pub minimum_value: BTreeMap<&'static str, f64>,
+    /// Largest peak chassis acceleration over the sweep \[m/s^2\] (NaN for no run).
+    pub max_a_m_s2: f64,
+    /// Largest peak normalised tyre force over the sweep \[-\] (NaN for no run).
+    pub max_n: f64,
+}
+
+/// The headline numbers of the study ([`StudyResult::summary`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudySummary {
+    /// Number of runs.
+    pub runs: usize,
+    /// Runs that did not finish.
+    pub unfinished_runs: usize,
+    /// Runs whose landing had not settled by the end of the window.
+    pub unsettled_landings: usize,
+    /// Per excitation, per rider variant ([`RiderVariant::as_str`]).
+    pub excitations: BTreeMap<String, BTreeMap<&'static str, GroupSummary>>,
+}
+
+impl StudyResult {
+    /// The headline numbers: run counts, and per group the minima and the peak values.
+    pub fn summary(&self) -> StudySummary {
+        let mut excitations: BTreeMap<String, BTreeMap<&'static str, GroupSummary>> =
+            BTreeMap::new();
+        for g in &self.minima {
+            let rows: Vec<&IndexRow> = self.rows_of(&g.excitation, g.rider).collect();
+            let peak = |f: fn(&IndexRow) -> f64| rows.iter().map(|r| f(r)).fold(f64::NAN, f64::max);
+            let group = GroupSummary {
+                argmin_damping_ratio: g
+                    .minima
+                    .iter()
+                    .map(|m| (m.key.as_str(), m.damping_ratio))
+                    .collect(),
+                minimum_value: g.minima.iter().map(|m| (m.key.as_str(), m.value)).collect(),
+                max_a_m_s2: peak(|r| r.max_a),
+                max_n: peak(|r| r.max_n),
+            };
+            excitations
+                .entry(g.excitation.clone())
+                .or_default()
+                .insert(g.rider.as_str(), group);
+        }
+        StudySummary {
+            runs: self.rows.len(),
+            unfinished_runs: self.rows.iter().filter(|r| !r.finished).count(),
+            unsettled_landings: self.rows.iter().filter(|r| !r.settled).count(),
+            excitations,
+        }
     }
 }
 

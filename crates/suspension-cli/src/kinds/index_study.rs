@@ -6,7 +6,7 @@ use models_3dof::study::{IndexKey, StudySettings, run_study};
 use serde_json::json;
 
 use crate::RunContext;
-use crate::output::{Table, format_number, json_number};
+use crate::output::{Table, format_number};
 use crate::plot::{Plot, Series};
 
 /// `[experiment.index-study]` settings: the library's own settings type.
@@ -14,9 +14,10 @@ pub type Settings = StudySettings;
 
 /// Checks the settings; returns the offending key and why.
 pub fn check(s: &Settings) -> Result<(), (String, String)> {
-    s.check()
-        .map(|_| ())
-        .map_err(|e| (String::new(), e.to_string()))
+    s.check().map(|_| ()).map_err(|e| match e {
+        models_3dof::Error::Parameter { name, .. } => (name.to_string(), e.to_string()),
+        e => (String::new(), e.to_string()),
+    })
 }
 
 /// Runs the study, writes the table, the index plots and the traces at the minima.
@@ -24,8 +25,8 @@ pub fn run(
     s: &Settings,
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
-    let params = s.check().map_err(|e| e.to_string())?;
-    let result = run_study(&params).map_err(|e| e.to_string())?;
+    let params = s.check()?;
+    let result = run_study(&params)?;
 
     // The full table, one row per run (excitation, rider, ratio).
     let rows = &result.rows;
@@ -54,10 +55,7 @@ pub fn run(
             r.steps
         ));
     }
-    ctx.dir
-        .write_text("indices.csv", &csv)
-        .map_err(|e| e.to_string())?;
-    let mut summary = serde_json::Map::new();
+    ctx.dir.write_text("indices.csv", &csv)?;
     for g in &result.minima {
         let tag = format!("{}_{}", g.excitation, g.rider.as_str());
         let group_rows: Vec<_> = result.rows_of(&g.excitation, g.rider).collect();
@@ -73,9 +71,7 @@ pub fn run(
                 group_rows.iter().map(|r| r.index(key)).collect(),
             );
         }
-        ctx.dir
-            .write_csv(&format!("indices_{tag}.csv"), &t)
-            .map_err(|e| e.to_string())?;
+        ctx.dir.write_csv(&format!("indices_{tag}.csv"), &t)?;
 
         // Index against damping ratio, each normalised by its minimum (Figs. 2.3.1-2.3.4).
         let mut plot = Plot::new(
@@ -104,24 +100,7 @@ pub fn run(
         }
         plot = plot.with(Series::points("minima", marks));
         ctx.dir
-            .write_text(&format!("indices_{tag}.svg"), &plot.to_svg()?)
-            .map_err(|e| e.to_string())?;
-
-        let mut argmin = serde_json::Map::new();
-        let mut values = serde_json::Map::new();
-        for m in &g.minima {
-            argmin.insert(m.key.as_str().into(), json_number(m.damping_ratio));
-            values.insert(m.key.as_str().into(), json_number(m.value));
-        }
-        let entry = summary
-            .entry(g.excitation.clone())
-            .or_insert_with(|| json!({}));
-        entry[g.rider.as_str()] = json!({
-            "argmin_damping_ratio": argmin,
-            "minimum_value": values,
-            "max_a_m_s2": json_number(group_rows.iter().map(|r| r.max_a).fold(f64::NAN, f64::max)),
-            "max_n": json_number(group_rows.iter().map(|r| r.max_n).fold(f64::NAN, f64::max)),
-        });
+            .write_text(&format!("indices_{tag}.svg"), &plot.to_svg()?)?;
     }
     // Traces at the minima: chassis acceleration and tyre force (Figs. 2.3.x).
     for tr in &result.traces {
@@ -132,16 +111,14 @@ pub fn run(
             tr.damping_ratio
         );
         let sig = &tr.signals;
-        ctx.dir
-            .write_csv(
-                &format!("trace_{tag}.csv"),
-                &Table::new()
-                    .column("t_s", sig.t.clone())
-                    .column("a_m_s2", sig.a.clone())
-                    .column("a_w_m_s2", sig.a_w.clone())
-                    .column("n", sig.n.clone()),
-            )
-            .map_err(|e| e.to_string())?;
+        ctx.dir.write_csv(
+            &format!("trace_{tag}.csv"),
+            &Table::new()
+                .column("t_s", sig.t.clone())
+                .column("a_m_s2", sig.a.clone())
+                .column("a_w_m_s2", sig.a_w.clone())
+                .column("n", sig.n.clone()),
+        )?;
         let keys: Vec<&str> = tr.minimises.iter().map(|k| k.as_str()).collect();
         let plot = Plot::new(
             &format!(
@@ -167,13 +144,7 @@ pub fn run(
             sig.t.iter().copied().zip(sig.n.iter().copied()).collect(),
         ));
         ctx.dir
-            .write_text(&format!("trace_{tag}.svg"), &plot.to_svg()?)
-            .map_err(|e| e.to_string())?;
+            .write_text(&format!("trace_{tag}.svg"), &plot.to_svg()?)?;
     }
-    Ok(json!({
-        "runs": rows.len(),
-        "unfinished_runs": rows.iter().filter(|r| !r.finished).count(),
-        "unsettled_landings": rows.iter().filter(|r| !r.settled).count(),
-        "excitations": summary,
-    }))
+    Ok(json!(result.summary()))
 }
