@@ -136,6 +136,18 @@ impl IsoClass {
         Some(f64::from(1u32 << exponent) * 1e-6)
     }
 
+    /// The class's band of $G_d(n_0)$ \[m³\] to draw, `(lower, upper)`: its limits of
+    /// Table 2.2.4, the open ends of A (below) and H (above) drawn one class wide (half and
+    /// twice the geometric mean).
+    pub fn drawn_band(self) -> (f64, f64) {
+        (
+            self.gd_n0(ClassBound::Lower)
+                .unwrap_or(self.geometric_mean() / 2.0),
+            self.gd_n0(ClassBound::Upper)
+                .unwrap_or(self.geometric_mean() * 2.0),
+        )
+    }
+
     /// Geometric mean $G_d(n_0)$ \[m³\] of the class.
     pub fn geometric_mean(self) -> f64 {
         f64::from(1u32 << (4 + 2 * self.index())) * 1e-6

@@ -289,6 +289,14 @@ impl Profile {
         (self.z.iter().map(|v| v * v).sum::<f64>() / self.len() as f64).sqrt()
     }
 
+    /// Root mean square of the samples about their mean \[m\]:
+    /// $\sqrt{\frac1N\sum_i (z_i - \bar z)^2}$.
+    pub fn rms_about_mean(&self) -> f64 {
+        let n = self.len() as f64;
+        let mean = self.z.iter().sum::<f64>() / n;
+        (self.z.iter().map(|z| (z - mean).powi(2)).sum::<f64>() / n).sqrt()
+    }
+
     /// The profile minus its least-squares straight line $a + b x$ (fitted on the samples).
     pub fn detrended(&self) -> Profile {
         let n = self.len() as f64;

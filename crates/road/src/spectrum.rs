@@ -248,6 +248,46 @@ pub struct ClassFit {
     pub log_residual_rms: f64,
 }
 
+impl ClassFit {
+    /// The fitted PSD $G_d(n_0)(n/n_0)^{-w}$ at `n` [cycles/m] \[m³\].
+    pub fn eval(&self, n: f64) -> f64 {
+        self.gd_n0 * (n / N0).powf(-self.waviness)
+    }
+}
+
+/// A profile's Welch PSD and its ISO 8608 class fit ([`analyse_profile`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileAnalysis {
+    /// The Welch settings used (the segment length resolved).
+    pub options: WelchOptions,
+    /// The PSD estimate.
+    pub spectrum: Spectrum,
+    /// The class fit.
+    pub fit: ClassFit,
+}
+
+/// The Welch PSD of `profile` ([`welch_profile`]) with segments of `segment_len` samples
+/// (default [`WelchOptions::for_length`]) detrended by `detrend`, and its class fit
+/// ([`fit_class`]) with `fit`.
+pub fn analyse_profile(
+    profile: &Profile,
+    segment_len: Option<usize>,
+    detrend: Detrend,
+    fit: &FitOptions,
+) -> Result<ProfileAnalysis> {
+    let options = WelchOptions {
+        detrend,
+        ..segment_len.map_or(WelchOptions::for_length(profile.len()), WelchOptions::new)
+    };
+    let spectrum = welch_profile(profile, &options)?;
+    let fit = fit_class(&spectrum, fit)?;
+    Ok(ProfileAnalysis {
+        options,
+        spectrum,
+        fit,
+    })
+}
+
 /// Fits $G_d(n) = G_d(n_0)(n/n_0)^{-w}$ to `spectrum` by least squares on log-log axes.
 pub fn fit_class(spectrum: &Spectrum, options: &FitOptions) -> Result<ClassFit> {
     let (n1, n2) = (options.n_min, options.n_max);

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use road::iso8608::{ClassBound, ISO_BAND_MAX, ISO_BAND_MIN, IsoClass, N0, Psd};
 use road::profile::Profile;
-use road::spectrum::{Detrend, FitOptions, WelchOptions, fit_class, welch_profile};
+use road::spectrum::{Detrend, FitOptions, analyse_profile};
 use road::synthesis::{SynthesisSpec, synthesize_fft, synthesize_sines};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -242,73 +242,53 @@ pub fn run(
 ) -> Result<serde_json::Value, crate::error::KindError> {
     let (mut profile, origin) = load_profile(s, &ctx.config_dir)?;
     if let Some((a, b)) = s.range_m {
-        profile = profile.slice(a, b).map_err(|e| e.to_string())?;
+        profile = profile.slice(a, b)?;
     }
     if let Some(r) = s.resample_m {
-        profile = profile.resample(r).map_err(|e| e.to_string())?;
+        profile = profile.resample(r)?;
     }
     let n = profile.len();
-    let options = WelchOptions {
-        detrend: s.detrend,
-        ..s.segment_len
-            .map_or(WelchOptions::for_length(n), WelchOptions::new)
+    let fit_options = FitOptions {
+        n_min: s.fit_band.0,
+        n_max: s.fit_band.1,
+        fixed_waviness: s.fixed_waviness,
+        bands_per_octave: None,
     };
-    let spectrum = welch_profile(&profile, &options).map_err(|e| e.to_string())?;
-    let fit = fit_class(
-        &spectrum,
-        &FitOptions {
-            n_min: s.fit_band.0,
-            n_max: s.fit_band.1,
-            fixed_waviness: s.fixed_waviness,
-            bands_per_octave: None,
-        },
-    )
-    .map_err(|e| e.to_string())?;
-    let mean = profile.z().iter().sum::<f64>() / n as f64;
-    let rms_about_mean =
-        (profile.z().iter().map(|z| (z - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let analysis = analyse_profile(&profile, s.segment_len, s.detrend, &fit_options)?;
+    let (options, spectrum, fit) = (analysis.options, analysis.spectrum, analysis.fit);
 
     // Tables.
     let step = n.div_ceil(s.max_profile_points).max(1);
     let xs: Vec<f64> = (0..n).step_by(step).map(|i| profile.x(i)).collect();
     let zs: Vec<f64> = (0..n).step_by(step).map(|i| profile.z()[i]).collect();
-    ctx.dir
-        .write_csv(
-            "profile.csv",
-            &Table::new()
-                .column("x_m", xs.clone())
-                .column("z_m", zs.clone()),
-        )
-        .map_err(|e| e.to_string())?;
-    let fitted = |f: f64| fit.gd_n0 * (f / N0).powf(-fit.waviness);
-    // The fitted class's band; the open ends of A and H are drawn one class wide.
+    ctx.dir.write_csv(
+        "profile.csv",
+        &Table::new()
+            .column("x_m", xs.clone())
+            .column("z_m", zs.clone()),
+    )?;
+    let fitted = |f: f64| fit.eval(f);
+    // The fitted class's band (w = 2; the open ends of A and H drawn one class wide).
     let cls = fit.class;
-    let lo = cls
-        .gd_n0(ClassBound::Lower)
-        .unwrap_or(cls.geometric_mean() / 2.0);
-    let hi = cls
-        .gd_n0(ClassBound::Upper)
-        .unwrap_or(cls.geometric_mean() * 2.0);
+    let (lo, hi) = cls.drawn_band();
     let iso = |g: f64, f: f64| g * (f / N0).powf(-2.0);
     let freqs: Vec<f64> = spectrum.frequencies.iter().skip(1).copied().collect();
     let psd: Vec<f64> = spectrum.psd.iter().skip(1).copied().collect();
-    ctx.dir
-        .write_csv(
-            "psd.csv",
-            &Table::new()
-                .column("n_cycles_per_m", freqs.clone())
-                .column("psd_m3", psd.clone())
-                .column("fit_m3", freqs.iter().map(|f| fitted(*f)).collect())
-                .column(
-                    "class_lower_w2_m3",
-                    freqs.iter().map(|f| iso(lo, *f)).collect(),
-                )
-                .column(
-                    "class_upper_w2_m3",
-                    freqs.iter().map(|f| iso(hi, *f)).collect(),
-                ),
-        )
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_csv(
+        "psd.csv",
+        &Table::new()
+            .column("n_cycles_per_m", freqs.clone())
+            .column("psd_m3", psd.clone())
+            .column("fit_m3", freqs.iter().map(|f| fitted(*f)).collect())
+            .column(
+                "class_lower_w2_m3",
+                freqs.iter().map(|f| iso(lo, *f)).collect(),
+            )
+            .column(
+                "class_upper_w2_m3",
+                freqs.iter().map(|f| iso(hi, *f)).collect(),
+            ),
+    )?;
 
     // Plots.
     let pts = |ys: &[f64]| {
@@ -340,14 +320,10 @@ pub fn run(
         &format!("class {cls} upper limit (w = 2)"),
         pts(&freqs.iter().map(|f| iso(hi, *f)).collect::<Vec<_>>()),
     ));
-    ctx.dir
-        .write_text("psd.svg", &psd_plot.to_svg()?)
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_text("psd.svg", &psd_plot.to_svg()?)?;
     let prof_plot = Plot::new("Road profile", "chainage x [m]", "height z [m]")
         .with(Series::line("z(x)", xs.into_iter().zip(zs).collect()));
-    ctx.dir
-        .write_text("profile.svg", &prof_plot.to_svg()?)
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_text("profile.svg", &prof_plot.to_svg()?)?;
 
     Ok(json!({
         "source": origin,
@@ -355,7 +331,7 @@ pub fn run(
         "samples": n,
         "spacing_m": profile.spacing().map(json_number),
         "rms_m": json_number(profile.rms()),
-        "rms_about_mean_m": json_number(rms_about_mean),
+        "rms_about_mean_m": json_number(profile.rms_about_mean()),
         "gd_n0_m3": json_number(fit.gd_n0),
         "waviness": json_number(fit.waviness),
         "iso_class": fit.class.to_string(),
