@@ -35,6 +35,14 @@ pub enum Error {
         /// The rule broken.
         reason: &'static str,
     },
+    /// A setting a study's `check` rejects: its key (as in the settings struct) and why.
+    #[error("{key}: {message}")]
+    Setting {
+        /// Config key.
+        key: &'static str,
+        /// What is wrong.
+        message: String,
+    },
     /// An error of the numerical foundation.
     #[error(transparent)]
     Math(#[from] core_math::Error),

@@ -23,6 +23,7 @@
 
 use core_math::linalg::h2_norm;
 use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
 
 use crate::Error;
 
@@ -42,7 +43,7 @@ pub struct QuarterCar {
 }
 
 /// The three H2 norms for unit-intensity white road velocity.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct H2Norms {
     /// ||H_A||_2, chassis acceleration [m/s^2 per (m/s)/sqrt(Hz)].
     pub acceleration: f64,
@@ -285,18 +286,21 @@ pub fn minimise_j(qc: &QuarterCar, q1: f64, q2: f64, fix_k: bool) -> Result<Mini
 }
 
 /// The in-plane coupling indices of thesis 5.1.3.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CouplingIndices {
     /// Dynamic index rho = I / (a b m) (eq. 5.1.25) [-].
     pub dynamic_index: f64,
     /// Coupling mass m_cp = m (1 - rho) \[kg\].
+    #[serde(rename = "coupling_mass_kg")]
     pub coupling_mass: f64,
     /// Stiffness ratio eta = k_sf a / (k_sr b) (eq. 5.1.27) [-].
     pub stiffness_ratio: f64,
     /// Proportional-damping betas c_sf/k_sf and c_sr/k_sr (eq. 5.1.26) \[s\]; equal when the
     /// damping is proportional.
+    #[serde(rename = "beta_front_s")]
     pub beta_front: f64,
     /// Rear beta \[s\].
+    #[serde(rename = "beta_rear_s")]
     pub beta_rear: f64,
 }
 
@@ -321,7 +325,7 @@ pub fn coupling_indices(
 }
 
 /// The numerical minima of the Lyapunov objective that cross-check the closed forms.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NumericalCheck {
     /// $c_s$ minimising $\|H_A\|_2$ at the station's $k_s$ (eq. 5.1.14's optimum) [Ns/m].
     pub c_opt_comfort_ns_m: f64,
@@ -339,7 +343,7 @@ pub struct NumericalCheck {
 
 /// The H2 optimum of a single wheel station (thesis 5.1.2): the closed forms of eq.
 /// 5.1.10-5.1.19 and their numerical cross checks.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct H2Optimum {
     /// Comfort optimum $c_s$ at the station's $k_s$ ([`c_opt_comfort`]) [Ns/m].
     pub c_opt_comfort_ns_m: f64,
@@ -419,6 +423,170 @@ pub fn h2_sweep(
             Ok((c, QuarterCar { c_s: c, ..*station }.h2_norms()?))
         })
         .collect()
+}
+
+/// The quarter-car study settings (`[experiment.quarter-car]` of the CLI). Defaults: the thesis' example (Table A.3.1 with the
+/// rider rigidly on the chassis, eq. 5.1.20-5.1.22) and the coupling example of 5.1.3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuarterCarSettings {
+    /// Sprung mass m_c \[kg\].
+    pub m_c: f64,
+    /// Unsprung mass m_w \[kg\].
+    pub m_w: f64,
+    /// Tyre stiffness k_t [N/m].
+    pub k_t: f64,
+    /// Suspension stiffness k_s of the configured suspension [N/m].
+    pub k_s: f64,
+    /// Suspension damping c_s of the configured suspension [Ns/m].
+    pub c_s: f64,
+    /// Weight q1 of the suspension deflection in J (eq. 5.1.9) [1/s^4].
+    pub q1: f64,
+    /// Weight q2 of the tyre deflection in J (eq. 5.1.9) [1/s^4].
+    pub q2: f64,
+    /// Damping sweep for the table and plot: lowest, highest c_s [Ns/m] and number of points.
+    pub sweep_c_s: (f64, f64, usize),
+    /// Coupling example (5.1.3): chassis mass \[kg\].
+    pub coupling_mass_kg: f64,
+    /// Coupling example: pitch inertia [kg m^2].
+    pub coupling_inertia_kg_m2: f64,
+    /// Coupling example: distance of the centre of mass from the front end a \[m\].
+    pub coupling_a_m: f64,
+    /// Coupling example: distance from the rear end b \[m\].
+    pub coupling_b_m: f64,
+    /// Front and rear suspension stiffness [N/m] for the stiffness ratio and betas.
+    pub coupling_k_front_rear: (f64, f64),
+    /// Front and rear suspension damping [Ns/m] for the betas.
+    pub coupling_c_front_rear: (f64, f64),
+}
+
+impl Default for QuarterCarSettings {
+    fn default() -> Self {
+        Self {
+            m_c: 81.0,
+            m_w: 12.0,
+            k_t: 150_000.0,
+            k_s: 15_961.0,
+            c_s: 966.0,
+            q1: 0.0,
+            q2: 1e6,
+            sweep_c_s: (100.0, 3000.0, 59),
+            coupling_mass_kg: 240.0,
+            coupling_inertia_kg_m2: 50.0,
+            coupling_a_m: 0.8,
+            coupling_b_m: 0.9,
+            coupling_k_front_rear: (15_961.0, 30_000.0),
+            coupling_c_front_rear: (966.0, 2_000.0),
+        }
+    }
+}
+
+impl QuarterCarSettings {
+    /// Checks every value; `Err((key, message))` of the first problem (the key as in this
+    /// struct).
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let pos = [
+            ("m_c", self.m_c),
+            ("m_w", self.m_w),
+            ("k_t", self.k_t),
+            ("k_s", self.k_s),
+            ("c_s", self.c_s),
+            ("coupling_mass_kg", self.coupling_mass_kg),
+            ("coupling_inertia_kg_m2", self.coupling_inertia_kg_m2),
+            ("coupling_a_m", self.coupling_a_m),
+            ("coupling_b_m", self.coupling_b_m),
+        ];
+        for (k, v) in pos {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((k, format!("{v} must be finite and > 0")));
+            }
+        }
+        for (k, v) in [("q1", self.q1), ("q2", self.q2)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((k, format!("{v} must be finite and >= 0")));
+            }
+        }
+        let (lo, hi, n) = self.sweep_c_s;
+        if !(lo.is_finite() && lo > 0.0 && hi.is_finite() && hi > lo && n >= 2) {
+            return Err((
+                "sweep_c_s",
+                format!("[{lo}, {hi}, {n}] must be [low > 0, high > low, points >= 2]"),
+            ));
+        }
+        for (k, (a, b)) in [
+            ("coupling_k_front_rear", self.coupling_k_front_rear),
+            ("coupling_c_front_rear", self.coupling_c_front_rear),
+        ] {
+            if !(a.is_finite() && a > 0.0 && b.is_finite() && b > 0.0) {
+                return Err((k, format!("[{a}, {b}] must both be finite and > 0")));
+            }
+        }
+        Ok(())
+    }
+
+    /// The station with suspension `k_s` [N/m], `c_s` [Ns/m].
+    pub fn station(&self, k_s: f64, c_s: f64) -> QuarterCar {
+        QuarterCar {
+            m_c: self.m_c,
+            m_w: self.m_w,
+            k_t: self.k_t,
+            k_s,
+            c_s,
+        }
+    }
+
+    /// The study (checked first): the [`H2Optimum`] of the configured station, the
+    /// damping sweep ([`h2_sweep`]) and the coupling indices of the coupling example.
+    /// Errors: settings [`QuarterCarSettings::check`] rejects ([`Error::Setting`]), an
+    /// invalid station, a failed minimisation.
+    pub fn run(&self) -> Result<QuarterCarStudy, Error> {
+        self.check()
+            .map_err(|(key, message)| Error::Setting { key, message })?;
+        let station = self.station(self.k_s, self.c_s);
+        let (lo, hi, n) = self.sweep_c_s;
+        let (kf, kr) = self.coupling_k_front_rear;
+        let (cf, cr) = self.coupling_c_front_rear;
+        Ok(QuarterCarStudy {
+            optimum: h2_optimum(&station, self.q1, self.q2)?,
+            weights: Weights {
+                q1: self.q1,
+                q2: self.q2,
+            },
+            coupling: coupling_indices(
+                self.coupling_mass_kg,
+                self.coupling_inertia_kg_m2,
+                self.coupling_a_m,
+                self.coupling_b_m,
+                (kf, cf),
+                (kr, cr),
+            ),
+            sweep: h2_sweep(&station, lo, hi, n)?,
+        })
+    }
+}
+
+/// The weights of $J$ (eq. 5.1.9) \[1/s^4\].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Weights {
+    /// $q_1$ (suspension deflection).
+    pub q1: f64,
+    /// $q_2$ (tyre deflection).
+    pub q2: f64,
+}
+
+/// The result of [`QuarterCarSettings::run`]; serialised, the summary of the CLI kind.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct QuarterCarStudy {
+    /// The H2 optimum and its cross checks (its fields at the top level).
+    #[serde(flatten)]
+    pub optimum: H2Optimum,
+    /// The weights used.
+    pub weights: Weights,
+    /// The coupling indices of 5.1.3.
+    pub coupling: CouplingIndices,
+    /// The damping sweep `(c_s, norms)`.
+    #[serde(skip)]
+    pub sweep: Vec<(f64, H2Norms)>,
 }
 
 #[cfg(test)]
