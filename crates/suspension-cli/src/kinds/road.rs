@@ -213,7 +213,9 @@ fn load_profile(s: &Settings, config_dir: &Path) -> Result<(Profile, String), St
             Ok((p, "synthetic".into()))
         }
         Source::Opencrg | Source::Csv => {
-            let file = s.file.as_ref().expect("checked");
+            let Some(file) = s.file.as_ref() else {
+                return Err("file: required for a measured profile".into());
+            };
             let path = if file.is_absolute() {
                 file.clone()
             } else {
