@@ -372,6 +372,21 @@ impl SufniSetup {
         Ok(())
     }
 
+    /// The suspension travels an SST log of this setup holds, as `(name, channel, stroke
+    /// [m])`: `("front", "fork_travel", fork stroke)` with a front calibration and
+    /// `("rear", "shock_travel", shock stroke)` with a rear one, each when `log` has the
+    /// channel (what a tuner report analyses by default).
+    pub fn travel_channels(&self, log: &Log) -> Vec<(&'static str, &'static str, f64)> {
+        let mut out = Vec::with_capacity(2);
+        if self.front.is_some() && log.channel(FORK_TRAVEL).is_some() {
+            out.push(("front", FORK_TRAVEL, self.fork_stroke_m));
+        }
+        if self.rear.is_some() && log.channel(SHOCK_TRAVEL).is_some() {
+            out.push(("rear", SHOCK_TRAVEL, self.shock_stroke_m));
+        }
+        out
+    }
+
     /// Maximum front wheel travel $s_f \sin\epsilon$ \[m\].
     pub fn max_front_wheel_travel_m(&self) -> f64 {
         self.fork_stroke_m * self.head_angle_rad.sin()

@@ -180,20 +180,12 @@ pub fn run(
             let log = rec.to_log(&setup)?;
             let mut sus = s.suspensions.clone();
             if sus.is_empty() {
-                if setup_cfg.front.is_some() && log.channel("fork_travel").is_some() {
-                    sus.push(SuspensionChannel {
-                        name: "front".into(),
-                        travel_channel: "fork_travel".into(),
-                        stroke_m: setup.fork_stroke_m,
-                    });
-                }
-                if setup_cfg.rear.is_some() && log.channel("shock_travel").is_some() {
-                    sus.push(SuspensionChannel {
-                        name: "rear".into(),
-                        travel_channel: "shock_travel".into(),
-                        stroke_m: setup.shock_stroke_m,
-                    });
-                }
+                let default = setup.travel_channels(&log).into_iter();
+                sus.extend(default.map(|(name, channel, stroke_m)| SuspensionChannel {
+                    name: name.into(),
+                    travel_channel: channel.into(),
+                    stroke_m,
+                }));
             }
             (log, sus)
         }
