@@ -77,7 +77,8 @@
 //! ```
 //! use bike_planar::{params::BikeConfig, kinematics::Q, sensors::{Sensors, SensorLayout}};
 //! use estimator::preprocess::{Preprocessor, PreprocessConfig, SensorData, SensorId};
-//! let bike = BikeConfig::default().check().unwrap();
+//! use estimator::SensorId;
+//! use estimator::preprocess::{Preprocessor, PreprocessConfig, SensorData};
 //! // a bike at rest in its nominal attitude: the ideal readings, held for 2 s
 //! let r = Sensors::new(&bike, &SensorLayout::default()).unwrap()
 //!     .measure(&Q::zeros(), &Q::zeros(), &Q::zeros(), [0.0; 2]);
