@@ -76,9 +76,9 @@
 //!
 //! ```
 //! use bike_planar::{params::BikeConfig, kinematics::Q, sensors::{Sensors, SensorLayout}};
-//! use estimator::preprocess::{Preprocessor, PreprocessConfig, SensorData, SensorId};
 //! use estimator::SensorId;
 //! use estimator::preprocess::{Preprocessor, PreprocessConfig, SensorData};
+//! let bike = BikeConfig::default().check().unwrap();
 //! // a bike at rest in its nominal attitude: the ideal readings, held for 2 s
 //! let r = Sensors::new(&bike, &SensorLayout::default()).unwrap()
 //!     .measure(&Q::zeros(), &Q::zeros(), &Q::zeros(), [0.0; 2]);
