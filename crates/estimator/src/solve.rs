@@ -861,6 +861,17 @@ mod tests {
     /// NNLS and the QP give the same forces: b1 is built as A_t f for a known f > 0
     /// (1e-9 relative for NNLS; 1e-5 for Clarabel's interior point at its default 1e-8
     /// gaps on forces of ~1e3 N). Both contact models, each with its own A_t.
+    /// Without the `exact-qp` feature the exact QP is a keyed settings error, not a panic.
+    #[cfg(not(feature = "exact-qp"))]
+    #[test]
+    fn exact_qp_without_the_feature_is_rejected_at_method() {
+        let cfg = EstimatorConfig {
+            method: Method::ExactQp,
+            ..EstimatorConfig::default()
+        };
+        assert_eq!(cfg.check().unwrap_err().key(), Some("method"));
+    }
+
     #[cfg(feature = "exact-qp")]
     #[test]
     fn nnls_and_qp_agree_on_a_known_answer() {
