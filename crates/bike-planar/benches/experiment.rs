@@ -12,7 +12,7 @@
 
 use std::hint::black_box;
 
-use bike_planar::experiment::Scenario;
+use bike_planar::experiment::VirtualExperiment;
 use bike_planar::kinematics::Q;
 use bike_planar::params::BikeConfig;
 use bike_planar::sensors::{SensorLayout, Sensors};
@@ -67,7 +67,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    let scenario = Scenario::thesis_test(1).unwrap();
+    let scenario = VirtualExperiment::thesis_test(1).unwrap();
     let mut g = c.benchmark_group("experiment");
     g.sample_size(10);
     g.bench_function("thesis_test_1_5s", |b| {

@@ -34,7 +34,7 @@
 //!    the sensor chain of [`SensorConfig::realise`] (noise, bias, quantisation, filters,
 //!    seeded per channel).
 //!
-//! # The four tests of thesis 3.2 ([`Scenario::thesis_test`])
+//! # The four tests of thesis 3.2 ([`VirtualExperiment::thesis_test`])
 //!
 //! Table 3.2.2 bike, level ground, the test torques of thesis 3.2 (line "The four tests are
 //! as follows"): test 1, 120 N m braking on the rear wheel over $t \in [1, 2]$ s, then on the
@@ -54,8 +54,8 @@
 //! and no tyre model (the forward model's tyres, [`crate::forward`]).
 //!
 //! ```
-//! use bike_planar::experiment::{Scenario, RunStatus};
-//! let mut s = Scenario::thesis_test(1).unwrap();
+//! use bike_planar::experiment::{VirtualExperiment, RunStatus};
+//! let mut s = VirtualExperiment::thesis_test(1).unwrap();
 //! s.duration_s = 0.05;
 //! s.settle_s = 0.2;
 //! let r = s.run().unwrap();
@@ -63,11 +63,18 @@
 //! assert_eq!(r.len(), 81); // 0.05 s at 1600 Hz, both ends
 //! ```
 
+mod config;
+mod truth;
+
+pub use config::{ControlKind, ExperimentConfig, ExperimentPreset, RiderKind, TruthSet};
+pub use truth::{ExperimentSummary, TruthChannel, truth_channels};
+
 use core_math::ode::{
     Direction, Dopri5, EventSpec, Events, Grid, NoOutput, Settings, Stats, Status, System,
 };
 use rider::RiderAConfig;
 use road::track::{Section, Track};
+use serde::{Deserialize, Serialize};
 
 use crate::chain::Chain;
 use crate::envelope::{self, Envelope};
@@ -188,15 +195,24 @@ impl Rider for LoopRider {
 }
 
 /// One phase of a torque programme: constant torques between `start_s` and `end_s`, reached
-/// and left over cosine ramps of `ramp_s`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// and left over cosine ramps of [`TorqueProgramme::ramp_s`]
+/// (`[[experiment.virtual-experiment.programme]]` in a config).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TorquePhase {
     /// Start of the rise \[s\].
     pub start_s: f64,
-    /// Start of the fall \[s\] (> start).
+    /// Start of the fall \[s\] (>= start + ramp).
     pub end_s: f64,
-    /// Torques during the phase (drive forward positive, brakes >= 0) \[N m\].
-    pub torques: Controls,
+    /// Rear drive torque, forward positive \[N m\] (default 0).
+    #[serde(default)]
+    pub drive_nm: f64,
+    /// Front brake torque \[N m\] >= 0 (default 0).
+    #[serde(default)]
+    pub brake_front_nm: f64,
+    /// Rear brake torque \[N m\] >= 0 (default 0).
+    #[serde(default)]
+    pub brake_rear_nm: f64,
 }
 
 /// Wheel torques as a sum of phases (the tests of thesis 3.2).
@@ -233,9 +249,9 @@ impl TorqueProgramme {
         let mut c = Controls::default();
         for p in &self.phases {
             let e = self.envelope(p, t);
-            c.drive += e * p.torques.drive;
-            c.brake_front += e * p.torques.brake_front;
-            c.brake_rear += e * p.torques.brake_rear;
+            c.drive += e * p.drive_nm;
+            c.brake_front += e * p.brake_front_nm;
+            c.brake_rear += e * p.brake_rear_nm;
         }
         c
     }
@@ -252,7 +268,7 @@ impl TorqueProgramme {
             for (name, v) in [
                 ("programme.start_s", p.start_s),
                 ("programme.end_s", p.end_s),
-                ("programme.drive", p.torques.drive),
+                ("programme.drive_nm", p.drive_nm),
             ] {
                 if !v.is_finite() {
                     return Err(param(name, v, "must be finite"));
@@ -266,8 +282,8 @@ impl TorqueProgramme {
                 ));
             }
             for (name, v) in [
-                ("programme.brake_front", p.torques.brake_front),
-                ("programme.brake_rear", p.torques.brake_rear),
+                ("programme.brake_front_nm", p.brake_front_nm),
+                ("programme.brake_rear_nm", p.brake_rear_nm),
             ] {
                 if !(v.is_finite() && v >= 0.0) {
                     return Err(param(name, v, "must be finite and >= 0"));
@@ -289,27 +305,44 @@ fn smooth01(x: f64) -> f64 {
     }
 }
 
-/// A speed target: piecewise linear in time, for [`SpeedController`].
-#[derive(Debug, Clone, PartialEq)]
+/// A speed target: piecewise linear in time, for [`SpeedController`]
+/// (`[experiment.virtual-experiment.speed]` in a config; every key optional).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct SpeedTarget {
-    /// Breakpoint times \[s\], strictly increasing, first >= 0.
+    /// Breakpoint times \[s\], strictly increasing, first >= 0 (default `[0]`).
     pub times_s: Vec<f64>,
-    /// Speeds at the breakpoints \[m/s\], >= 0 (constant before the first and after the last).
-    pub speeds: Vec<f64>,
-    /// Speed-error gain $k_v$ \[1/s\], >= 0.
-    pub gain: f64,
-    /// Share of the braking torque on the front wheel, in \[0, 1\].
+    /// Speeds at the breakpoints \[m/s\], >= 0 (constant before the first and after the
+    /// last; default `[10]`).
+    pub speeds_m_s: Vec<f64>,
+    /// Speed-error gain $k_v$ \[1/s\], >= 0 (default 2).
+    pub gain_per_s: f64,
+    /// Share of the braking torque on the front wheel, in \[0, 1\] (default 0.7, thesis 3.4:
+    /// 70/30).
     pub front_share: f64,
-    /// Largest drive torque \[N m\], >= 0.
-    pub max_drive: f64,
-    /// Largest total brake torque \[N m\], >= 0.
-    pub max_brake: f64,
+    /// Largest drive torque \[N m\], >= 0 (default 600).
+    pub max_drive_nm: f64,
+    /// Largest total brake torque \[N m\], >= 0 (default 1500).
+    pub max_brake_nm: f64,
+}
+
+impl Default for SpeedTarget {
+    fn default() -> Self {
+        Self {
+            times_s: vec![0.0],
+            speeds_m_s: vec![10.0],
+            gain_per_s: 2.0,
+            front_share: 0.7,
+            max_drive_nm: 600.0,
+            max_brake_nm: 1500.0,
+        }
+    }
 }
 
 impl SpeedTarget {
     /// Target speed and acceleration at `t` \[m/s, m/s^2\].
     pub fn at(&self, t: f64) -> (f64, f64) {
-        let (ts, vs) = (&self.times_s, &self.speeds);
+        let (ts, vs) = (&self.times_s, &self.speeds_m_s);
         let n = ts.len();
         if n == 0 {
             return (0.0, 0.0);
@@ -326,7 +359,7 @@ impl SpeedTarget {
     }
 
     fn check(&self) -> Result<()> {
-        if self.times_s.is_empty() || self.times_s.len() != self.speeds.len() {
+        if self.times_s.is_empty() || self.times_s.len() != self.speeds_m_s.len() {
             return Err(param(
                 "speed.times_s",
                 self.times_s.len() as f64,
@@ -348,13 +381,17 @@ impl SpeedTarget {
         if let Some(&v) = self.times_s.iter().find(|v| !v.is_finite()) {
             return Err(param("speed.times_s", v, "must be finite"));
         }
-        if let Some(&v) = self.speeds.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-            return Err(param("speed.speeds", v, "must be finite and >= 0"));
+        if let Some(&v) = self
+            .speeds_m_s
+            .iter()
+            .find(|v| !(v.is_finite() && **v >= 0.0))
+        {
+            return Err(param("speed.speeds_m_s", v, "must be finite and >= 0"));
         }
         for (name, v) in [
-            ("speed.gain", self.gain),
-            ("speed.max_drive", self.max_drive),
-            ("speed.max_brake", self.max_brake),
+            ("speed.gain_per_s", self.gain_per_s),
+            ("speed.max_drive_nm", self.max_drive_nm),
+            ("speed.max_brake_nm", self.max_brake_nm),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(param(name, v, "must be finite and >= 0"));
@@ -425,9 +462,9 @@ impl Default for SolverSettings {
     }
 }
 
-/// A virtual experiment (checked by [`Scenario::run`]).
+/// A virtual experiment (checked by [`VirtualExperiment::run`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Scenario {
+pub struct VirtualExperiment {
     /// The bike.
     pub bike: BikeConfig,
     /// The forward model's configuration; `None` for [`ForwardConfig::from_bike`] (the linear
@@ -470,7 +507,7 @@ pub struct Scenario {
     pub min_com_height_m: f64,
 }
 
-impl Default for Scenario {
+impl Default for VirtualExperiment {
     /// Table 3.2.2 bike with rider B at 10 m/s on level ground, coasting for 5 s.
     fn default() -> Self {
         Self {
@@ -596,18 +633,24 @@ fn param(name: &'static str, value: f64, reason: &'static str) -> Error {
     }
 }
 
-impl Scenario {
+/// `r` with its error placed at the config key `key`.
+fn at<T>(key: impl Into<String>, r: std::result::Result<T, impl Into<Error>>) -> Result<T> {
+    r.map_err(|e| Error::At {
+        key: key.into(),
+        source: Box::new(e.into()),
+    })
+}
+
+impl VirtualExperiment {
     /// The tests of thesis 3.2 (`n` = 1..4; module docs): Table 3.2.2 bike, rider B, level
     /// ground, 10 m/s, 5 s. Errors for another `n`.
-    pub fn thesis_test(n: u8) -> Result<Scenario> {
-        let phase = |start_s, end_s, drive, brake_front, brake_rear| TorquePhase {
+    pub fn thesis_test(n: u8) -> Result<VirtualExperiment> {
+        let phase = |start_s, end_s, drive_nm, brake_front_nm, brake_rear_nm| TorquePhase {
             start_s,
             end_s,
-            torques: Controls {
-                drive,
-                brake_front,
-                brake_rear,
-            },
+            drive_nm,
+            brake_front_nm,
+            brake_rear_nm,
         };
         let phases = match n {
             1 => vec![
@@ -620,14 +663,14 @@ impl Scenario {
             4 => vec![phase(1.0, 2.0, 119.4, 0.0, 0.0)],
             _ => return Err(param("test", f64::from(n), "thesis 3.2 has tests 1 to 4")),
         };
-        Ok(Scenario {
+        Ok(VirtualExperiment {
             control: Control::Programme(TorqueProgramme {
                 phases,
                 ramp_s: 0.02,
             }),
             rider: RiderChoice::A(thesis_passive_rider()),
             chain: n == 4,
-            ..Scenario::default()
+            ..VirtualExperiment::default()
         })
     }
 
@@ -669,6 +712,22 @@ impl Scenario {
             Control::Programme(p) => p.check()?,
             Control::Speed(s) => s.check()?,
         }
+        let c = bike.config();
+        if self.rider == RiderChoice::B && !(c.rider_mass.is_finite() && c.rider_mass > 0.0) {
+            return Err(param(
+                "bike.rider_mass",
+                c.rider_mass,
+                "rider B needs a rider mass > 0",
+            ));
+        }
+        if let RiderChoice::A(a) = self.rider {
+            at("rider_a", a.check())?;
+        }
+        match &self.forward {
+            Some(f) => f.clone().check()?,
+            None => ForwardConfig::from_bike(&bike).check()?,
+        };
+        Sensors::new(&bike, &self.sensors.layout)?;
         Ok(bike)
     }
 
@@ -701,10 +760,7 @@ impl Scenario {
                                 gravity: c.gravity,
                                 com: None,
                             }
-                            .check()
-                            .map_err(|_| {
-                                param("rider_mass", c.rider_mass, "rider B needs a rider mass > 0")
-                            })?;
+                            .check()?;
                             LoopRider::B(RiderBLoop::new(r).with_points(c.footpeg, c.handlebar))
                         }
                         _ => LoopRider::None(NoRider),
@@ -735,9 +791,7 @@ impl Scenario {
                 )
             }
             RiderChoice::A(cfg) => {
-                let rider = cfg.check().map_err(|e| {
-                    Error::Math(core_math::Error::InvalidInput(format!("rider A: {e}")))
-                })?;
+                let rider = at("rider_a", cfg.check())?;
                 let settle_cfg = fcfg.clone().check()?;
                 let mut m =
                     RiderACoupled::new(&bike, &settle_cfg, Flat, rider, LoopController::Coast)?;
@@ -772,7 +826,9 @@ impl Scenario {
 
     fn ground(&self, bike: &Bike) -> Result<RunGround> {
         let Some(t) = &self.track else {
-            return Ok(RunGround::Profile(TrackGround(Scenario::flat_track(1.0)?)));
+            return Ok(RunGround::Profile(TrackGround(
+                VirtualExperiment::flat_track(1.0)?,
+            )));
         };
         let g = TrackGround(t.clone());
         if !self.envelope {
@@ -847,10 +903,10 @@ impl Scenario {
                     target: Box::new(move |t| target.at(t)) as TargetFn,
                     mass: bike.mass() + rider_mass,
                     radius: bike.config().rear_radius,
-                    gain: s.gain,
+                    gain: s.gain_per_s,
                     front_share: s.front_share,
-                    max_drive: s.max_drive,
-                    max_brake: s.max_brake,
+                    max_drive: s.max_drive_nm,
+                    max_brake: s.max_brake_nm,
                 })
             }
         }
@@ -1003,7 +1059,7 @@ mod tests {
     use crate::sensors::SensorId;
     use road::features::{Jump, Ramp};
 
-    fn short(mut s: Scenario, duration: f64) -> Scenario {
+    fn short(mut s: VirtualExperiment, duration: f64) -> VirtualExperiment {
         s.duration_s = duration;
         s
     }
@@ -1012,7 +1068,7 @@ mod tests {
     fn static_equilibrium_carries_bike_and_rider() {
         // settled at rest on level ground: N_f + N_r = (m + m_r) g (thesis-notes erratum 9
         // check; Table 3.2.2: 111 + 75 kg)
-        let mut s = short(Scenario::default(), 0.1);
+        let mut s = short(VirtualExperiment::default(), 0.1);
         s.initial_speed = 0.0;
         s.settle_s = 3.0;
         let r = s.run().unwrap();
@@ -1061,7 +1117,9 @@ mod tests {
 
     #[test]
     fn thesis_test_1_brakes_rear_then_front() {
-        let r = short(Scenario::thesis_test(1).unwrap(), 4.5).run().unwrap();
+        let r = short(VirtualExperiment::thesis_test(1).unwrap(), 4.5)
+            .run()
+            .unwrap();
         assert_eq!(r.status, RunStatus::Finished);
         let at = |t: f64| &r.truth[(t * r.rate_hz).round() as usize];
         // steady rear braking at t = 1.8 s, along the road: the rear wheel's spin balance
@@ -1106,7 +1164,9 @@ mod tests {
         // shaft or a chain gives the same driving force (the thesis' finding, Fig. 3.2.4),
         // while the chain pulls with T = drive / r_wheel sprocket and moves the swingarm
         let run = |n| {
-            let r = short(Scenario::thesis_test(n).unwrap(), 1.9).run().unwrap();
+            let r = short(VirtualExperiment::thesis_test(n).unwrap(), 1.9)
+                .run()
+                .unwrap();
             assert_eq!(r.status, RunStatus::Finished);
             r
         };
@@ -1138,12 +1198,12 @@ mod tests {
     fn the_passive_rider_settles_carrying_its_weight() {
         // the thesis' point rider (Table 3.2.2 limbs) coupled with the bike at rest: the tyres
         // carry bike and rider, (111 + 75) g, and the rider rests relative to the chassis
-        let s = Scenario {
+        let s = VirtualExperiment {
             rider: RiderChoice::A(thesis_passive_rider()),
             initial_speed: 0.0,
             settle_s: 3.0,
             duration_s: 0.1,
-            ..Scenario::default()
+            ..VirtualExperiment::default()
         };
         let r = s.run().unwrap();
         let last = r.truth.last().unwrap();
@@ -1169,13 +1229,13 @@ mod tests {
         .unwrap();
         let bike = BikeConfig::default().check().unwrap();
         let first_hit = |envelope: bool| {
-            let s = Scenario {
+            let s = VirtualExperiment {
                 track: Some(track.clone()),
                 envelope,
                 initial_speed: 4.0,
                 duration_s: 1.5,
                 settle_s: 1.0,
-                ..Scenario::default()
+                ..VirtualExperiment::default()
             };
             let r = s.run().unwrap();
             let n0 = r.truth[0].eval.contact.normal[0];
@@ -1197,7 +1257,7 @@ mod tests {
         // central differences of q_dot over 1/1600 s against q_dd from the model, along the
         // braking of test 2 (smooth torques): FD truncation h^2/6 |q''''| with h = 0.625 ms
         // and dense-output error ~ rtol; bound 2e-3 (1 + max |q_dd|)
-        let mut s = short(Scenario::thesis_test(2).unwrap(), 1.6);
+        let mut s = short(VirtualExperiment::thesis_test(2).unwrap(), 1.6);
         s.solver.rtol = 1e-8;
         s.solver.atol = 1e-10;
         let r = s.run().unwrap();
@@ -1276,13 +1336,13 @@ mod tests {
             Section::Flat { length: 50.0 },
         ])
         .unwrap();
-        let s = Scenario {
+        let s = VirtualExperiment {
             track: Some(track),
             initial_speed: 20.0,
             duration_s: 3.0,
             settle_s: 0.5,
             flip_pitch_rad: 0.5,
-            ..Scenario::default()
+            ..VirtualExperiment::default()
         };
         let r = s.run().unwrap();
         assert!(
@@ -1301,18 +1361,18 @@ mod tests {
     #[test]
     fn speed_tracking_follows_the_target() {
         // braking 10 -> 4 m/s in 2 s (thesis 5.2.1 braking scenario, level ground here)
-        let s = Scenario {
+        let s = VirtualExperiment {
             control: Control::Speed(SpeedTarget {
                 times_s: vec![0.5, 2.5],
-                speeds: vec![10.0, 4.0],
-                gain: 2.0,
+                speeds_m_s: vec![10.0, 4.0],
+                gain_per_s: 2.0,
                 front_share: 0.7,
-                max_drive: 600.0,
-                max_brake: 1500.0,
+                max_drive_nm: 600.0,
+                max_brake_nm: 1500.0,
             }),
             duration_s: 3.5,
             settle_s: 0.5,
-            ..Scenario::default()
+            ..VirtualExperiment::default()
         };
         let r = s.run().unwrap();
         assert_eq!(r.status, RunStatus::Finished);
@@ -1326,22 +1386,22 @@ mod tests {
 
     #[test]
     fn invalid_input_is_an_error() {
-        assert!(Scenario::thesis_test(5).is_err());
-        let s = Scenario {
+        assert!(VirtualExperiment::thesis_test(5).is_err());
+        let s = VirtualExperiment {
             duration_s: f64::NAN,
-            ..Scenario::default()
+            ..VirtualExperiment::default()
         };
         assert!(s.run().is_err());
-        let s = Scenario {
+        let s = VirtualExperiment {
             control: Control::Speed(SpeedTarget {
                 times_s: vec![1.0, 0.5],
-                speeds: vec![1.0, 2.0],
-                gain: 1.0,
+                speeds_m_s: vec![1.0, 2.0],
+                gain_per_s: 1.0,
                 front_share: 0.5,
-                max_drive: 1.0,
-                max_brake: 1.0,
+                max_drive_nm: 1.0,
+                max_brake_nm: 1.0,
             }),
-            ..Scenario::default()
+            ..VirtualExperiment::default()
         };
         assert!(matches!(
             s.run(),
@@ -1350,20 +1410,18 @@ mod tests {
                 ..
             })
         ));
-        let s = Scenario {
+        let s = VirtualExperiment {
             control: Control::Programme(TorqueProgramme {
                 phases: vec![TorquePhase {
                     start_s: 1.0,
                     end_s: 2.0,
-                    torques: Controls {
-                        drive: 0.0,
-                        brake_front: -1.0,
-                        brake_rear: 0.0,
-                    },
+                    drive_nm: 0.0,
+                    brake_front_nm: -1.0,
+                    brake_rear_nm: 0.0,
                 }],
                 ramp_s: 0.0,
             }),
-            ..Scenario::default()
+            ..VirtualExperiment::default()
         };
         assert!(s.run().is_err());
     }
@@ -1374,11 +1432,9 @@ mod tests {
             phases: vec![TorquePhase {
                 start_s: 1.0,
                 end_s: 2.0,
-                torques: Controls {
-                    drive: 0.0,
-                    brake_front: 0.0,
-                    brake_rear: 120.0,
-                },
+                drive_nm: 0.0,
+                brake_front_nm: 0.0,
+                brake_rear_nm: 120.0,
             }],
             ramp_s: 0.1,
         };

@@ -62,9 +62,54 @@ pub enum Error {
         /// The rule broken.
         reason: &'static str,
     },
+    /// A rule of a config that involves more than one value, at its key (dotted, relative
+    /// to the config table).
+    #[error("{key}: {reason}")]
+    Rule {
+        /// Config key.
+        key: &'static str,
+        /// The rule broken.
+        reason: &'static str,
+    },
+    /// An error of a nested part of a config (the bike, the sensors, a track section), at
+    /// its key (dotted, relative to the config table: `bike`, `track[2]`).
+    #[error("{key}: {source}")]
+    At {
+        /// Config key.
+        key: String,
+        /// What is wrong there.
+        source: Box<Error>,
+    },
     /// An error of the numerical foundation.
     #[error(transparent)]
     Math(#[from] core_math::Error),
+    /// An error of `road` (a track or a synthetic road).
+    #[error(transparent)]
+    Road(#[from] road::Error),
+    /// An error of `rider` (rider A or B parameters).
+    #[error(transparent)]
+    Rider(#[from] rider::Error),
+    /// An error of `metrics` (an index of a run).
+    #[error(transparent)]
+    Metrics(#[from] metrics::Error),
+}
+
+impl Error {
+    /// The config key the error is at (dotted, relative to the config table; empty when it
+    /// names none) and the reason: [`Error::Parameter`] gives its name and
+    /// `"{value} {reason}"`, [`Error::At`] its key and the nested error's message.
+    pub fn key_and_reason(&self) -> (String, String) {
+        match self {
+            Error::Parameter {
+                name,
+                value,
+                reason,
+            } => ((*name).into(), format!("{value} {reason}")),
+            Error::Rule { key, reason } => ((*key).into(), (*reason).into()),
+            Error::At { key, source } => (key.clone(), source.to_string()),
+            e => (String::new(), e.to_string()),
+        }
+    }
 }
 
 /// Result alias of `bike-planar`.

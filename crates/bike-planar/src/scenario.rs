@@ -75,8 +75,8 @@
 use core_math::ode::{Direction, Dopri5, EventSpec, Events, Grid, Settings, Status};
 use core_math::rng::stream_id;
 use road::features::{WhoopShape, Whoops};
-use road::iso8608::{IsoClass, Psd};
-use road::synthesis::{SynthesisSpec, synthesize_fft};
+use road::iso8608::IsoClass;
+use road::synthesis::IsoRoad;
 use road::track::{Section, Track};
 use serde::{Deserialize, Serialize};
 
@@ -591,10 +591,10 @@ impl Scenario {
                 // the front axle meets the rough road as the manoeuvre starts
                 let lead = wb + v0 * ts;
                 let length = 0.5 * (v0 + v1) * dur + wb + 10.0;
-                let spec = SynthesisSpec::new(Psd::iso_class(class), length.max(100.0), 0.05)
-                    .map_err(road_error)?;
                 let stream = stream_id(&[0x5ce7, cfg.kind as u64]);
-                let rough = synthesize_fft(&spec, cfg.road_seed, stream).map_err(road_error)?;
+                let rough = IsoRoad::new(class, length.max(100.0), 0.05, cfg.road_seed, stream)
+                    .synthesize()
+                    .map_err(road_error)?;
                 // start the road at its own level 0 (continuous with the run-in)
                 let z0 = rough.z()[0];
                 let z: Vec<f64> = rough.z().iter().map(|z| z - z0).collect();

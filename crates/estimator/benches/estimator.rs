@@ -7,7 +7,7 @@
 
 use std::hint::black_box;
 
-use bike_planar::experiment::Scenario;
+use bike_planar::experiment::VirtualExperiment;
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -18,7 +18,7 @@ use estimator::solve::EstimatorConfig;
 /// A 55 s run of the virtual experiment (thesis test 1 - rear then front braking - then
 /// coasting; Table 3.2.2 bike, rider B, 1600 Hz, typical sensor noise): 88,001 samples.
 fn lap() -> SensorData {
-    let mut s = Scenario::thesis_test(1).unwrap();
+    let mut s = VirtualExperiment::thesis_test(1).unwrap();
     s.duration_s = 55.0;
     s.sensors.typical_noise = true;
     let r = s.run().unwrap();

@@ -320,34 +320,6 @@ pub struct LapSummary {
     pub not_converged: usize,
 }
 
-/// Number of runs of at least `min_len` samples with `x <= thr`, a run that starts fewer
-/// than `min_gap` samples after the end of the previous such run continuing it (shorter
-/// runs in between are ignored).
-fn count_runs(x: &[f64], thr: f64, min_len: usize, min_gap: usize) -> usize {
-    let min_len = min_len.max(1);
-    let mut count = 0;
-    let mut run = 0;
-    // one past the last sample of the last run of at least `min_len`
-    let mut last_end: Option<usize> = None;
-    for (i, &v) in x.iter().enumerate() {
-        if v <= thr {
-            run += 1;
-            if run == min_len {
-                let start = i + 1 - run;
-                if last_end.is_none_or(|e| start - e >= min_gap) {
-                    count += 1;
-                }
-            }
-            if run >= min_len {
-                last_end = Some(i + 1);
-            }
-        } else {
-            run = 0;
-        }
-    }
-    count
-}
-
 impl LapEstimate {
     /// Column `k` of the forces (0..5: N_f, N_r, B_f, B_r, D_r) \[N\].
     pub fn force(&self, k: usize) -> Vec<f64> {
@@ -386,8 +358,9 @@ impl LapEstimate {
             });
         }
         let thr = opt.detachment_threshold_n;
-        let min_len = (opt.min_detachment_s * fs).round() as usize;
-        let min_gap = (opt.min_contact_s * fs).round() as usize;
+        let (t_d, t_c) = (opt.min_detachment_s, opt.min_contact_s);
+        let front = metrics::contact::detachments(&nf, fs, thr, t_d, t_c)?;
+        let rear = metrics::contact::detachments(&nr, fs, thr, t_d, t_c)?;
         let sum = |k: usize| self.estimates.iter().map(|e| e.forces[k]).sum::<f64>() * dt;
         Ok(LapSummary {
             duration_s: n as f64 * dt,
@@ -398,12 +371,12 @@ impl LapEstimate {
                 total: metrics::means::rms8(&total)?,
             },
             detachments: PerWheel {
-                front: count_runs(&nf, thr, min_len, min_gap),
-                rear: count_runs(&nr, thr, min_len, min_gap),
+                front: front.count,
+                rear: rear.count,
             },
             flying_time_s: FlyingTime {
-                front: metrics::contact::flying_time(&nf, fs, thr)?,
-                rear: metrics::contact::flying_time(&nr, fs, thr)?,
+                front: front.airborne_s,
+                rear: rear.airborne_s,
                 both: metrics::contact::flying_time(&both, fs, thr)?,
             },
             braking_impulse_n_s: PerWheel {
@@ -583,14 +556,6 @@ mod tests {
         );
     }
 
-    #[test]
-    fn runs_are_counted_once_and_only_when_long_enough() {
-        let x = [5.0, 0.0, 0.0, 0.0, 50.0, 0.0, 60.0, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(count_runs(&x, 10.0, 3, 0), 2);
-        assert_eq!(count_runs(&x, 10.0, 1, 0), 3);
-        assert_eq!(count_runs(&x, 10.0, 5, 0), 0);
-    }
-
     /// `min_contact_s` as samples: runs of >= 3 samples at [0, 4), [6, 9), [12, 15) with
     /// contacts of 2 samples (and a 1-sample run at 10 in the second contact, ignored as
     /// shorter than 3) and 3 samples between them. A minimum contact of 0, 1 or 2
@@ -604,7 +569,11 @@ mod tests {
         }
         x[10] = 0.0;
         for (gap, want) in [(0, 3), (1, 3), (2, 3), (3, 2), (4, 1)] {
-            assert_eq!(count_runs(&x, 10.0, 3, gap), want, "min_gap {gap}");
+            assert_eq!(
+                metrics::contact::count_detachments(&x, 10.0, 3, gap),
+                want,
+                "min_gap {gap}"
+            );
         }
         // a lap at 100 Hz with N_f of that pattern: 0.03 s merges two, 0.04 s all three
         let lap = |nf: &[f64]| LapEstimate {

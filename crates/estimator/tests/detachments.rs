@@ -283,15 +283,7 @@ fn truth_count(airborne: &[bool], min_gap: usize) -> usize {
         .iter()
         .map(|a| if *a { 0.0 } else { 1.0 })
         .collect();
-    let mut count = 0;
-    let mut last_end: Option<usize> = None;
-    for (a, b) in runs(&air, 0.5, 1) {
-        if last_end.is_none_or(|e| a - e >= min_gap) {
-            count += 1;
-        }
-        last_end = Some(b);
-    }
-    count
+    metrics::contact::count_detachments(&air, 0.5, 1, min_gap)
 }
 
 /// The classification of every estimated detachment and every truth detachment on the

@@ -28,7 +28,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 mod common;
-use bike_planar::experiment::{ExperimentResult, Scenario, thesis_passive_rider};
+use bike_planar::experiment::{ExperimentResult, VirtualExperiment, thesis_passive_rider};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::{Bike, BikeConfig};
 use estimator::pipeline::{LapEstimate, RiderModel, estimate_lap};
@@ -54,7 +54,7 @@ struct Run {
 }
 
 fn run(bike: &Bike, test: u8, noise: bool) -> Run {
-    let mut s = Scenario::thesis_test(test).unwrap();
+    let mut s = VirtualExperiment::thesis_test(test).unwrap();
     s.duration_s = if test == 1 { 5.0 } else { 3.0 };
     s.sensors.seed = 7;
     s.sensors.typical_noise = noise;

@@ -10,7 +10,7 @@
 
 mod common;
 use bike_planar::dynamics::Sample;
-use bike_planar::experiment::{ExperimentResult, RunStatus, Scenario};
+use bike_planar::experiment::{ExperimentResult, RunStatus, VirtualExperiment};
 use bike_planar::forward::ForwardConfig;
 use bike_planar::params::BikeConfig;
 use estimator::pipeline::{RiderModel, estimate_lap};
@@ -43,7 +43,7 @@ fn rms(x: &[f64]) -> f64 {
 }
 
 fn experiment(test: u8, noise: bool) -> ExperimentResult {
-    let mut s = Scenario::thesis_test(test).unwrap();
+    let mut s = VirtualExperiment::thesis_test(test).unwrap();
     s.duration_s = if test == 1 { 5.0 } else { 3.0 };
     s.sensors.typical_noise = noise;
     s.sensors.seed = 7;
@@ -379,7 +379,7 @@ fn braking_split_error_budget() {
         let n = r.len();
         let raw: Vec<[f64; 5]> = r.truth.iter().map(|t| t.f_t).collect();
         let rb = {
-            let mut s = Scenario::thesis_test(test).unwrap();
+            let mut s = VirtualExperiment::thesis_test(test).unwrap();
             s.duration_s = if test == 1 { 5.0 } else { 3.0 };
             s.rider = bike_planar::experiment::RiderChoice::B;
             let rb = s.run().unwrap();

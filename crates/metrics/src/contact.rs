@@ -18,6 +18,28 @@
 //! assert!((flying_time(&n, 10.0, 20.0)? - 0.4).abs() < 1e-15);  // 12 N counts as airborne
 //! # Ok::<(), metrics::Error>(())
 //! ```
+//!
+//! # Detachments
+//!
+//! A **detachment** is a run of consecutive airborne samples ($x_i \le x_c$ for a contact
+//! force or a tyre deflection series) of at least $n_d = \mathrm{round}(t_d f_s)$ samples
+//! ($\ge 1$; shorter runs are contact chatter and are not counted), and a detachment that
+//! starts fewer than $n_c = \mathrm{round}(t_c f_s)$ samples after the end of the previous
+//! counted one continues it (a contact shorter than the minimum contact duration $t_c$ does
+//! not separate two flights). With $t_d = t_c = 0$ every contact-to-airborne transition
+//! counts (a series that starts airborne counts one at its start). [`detachments`] gives
+//! the count and the flying time of the same samples (eq. 2.1.11).
+//!
+//! ```
+//! use metrics::contact::detachments;
+//! let n = [500.0, 0.0, 0.0, 300.0, 0.0, 800.0, 0.0, 0.0, 0.0, 900.0];
+//! let d = detachments(&n, 10.0, 0.0, 0.0, 0.0)?;
+//! assert_eq!(d.count, 3);
+//! assert!((d.airborne_s - 0.6).abs() < 1e-15);
+//! assert_eq!(detachments(&n, 10.0, 0.0, 0.2, 0.0)?.count, 2); // runs of >= 2 samples
+//! assert_eq!(detachments(&n, 10.0, 0.0, 0.2, 0.4)?.count, 1); // a 3-sample contact joins them
+//! # Ok::<(), metrics::Error>(())
+//! ```
 
 use crate::Accumulator;
 use crate::error::{
@@ -33,6 +55,82 @@ pub fn flying_time(normal_force: &[f64], sample_rate: f64, threshold: f64) -> Re
     check_finite("flying_time: normal force", normal_force)?;
     let airborne = normal_force.iter().filter(|&&n| n <= threshold).count();
     Ok(airborne as f64 / sample_rate)
+}
+
+/// Detachments of one wheel and its flying time (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Detachments {
+    /// Number of detachments.
+    pub count: usize,
+    /// Flying time, eq. 2.1.11 \[s\]: all airborne samples (also those of runs too short to
+    /// count) times $1/f_s$.
+    pub airborne_s: f64,
+}
+
+/// Detachments of `series` (a contact force \[N\] or a tyre deflection \[m\], airborne while
+/// `<= threshold`) sampled at `sample_rate` Hz (> 0): runs of at least `min_detachment_s`
+/// \[s\] (>= 0), a contact shorter than `min_contact_s` \[s\] (>= 0) continuing the
+/// previous detachment (module docs). Errors: bad parameters, an empty or non-finite series.
+pub fn detachments(
+    series: &[f64],
+    sample_rate: f64,
+    threshold: f64,
+    min_detachment_s: f64,
+    min_contact_s: f64,
+) -> Result<Detachments> {
+    check_positive("sample_rate", sample_rate)?;
+    check_finite_param("threshold", threshold)?;
+    for (name, v) in [
+        ("min_detachment_s", min_detachment_s),
+        ("min_contact_s", min_contact_s),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(core_math::Error::InvalidParameter {
+                name,
+                value: v,
+                reason: "must be finite and >= 0",
+            }
+            .into());
+        }
+    }
+    check_min_len("detachments: series", series, 1)?;
+    check_finite("detachments: series", series)?;
+    let min_len = (min_detachment_s * sample_rate).round() as usize;
+    let min_gap = (min_contact_s * sample_rate).round() as usize;
+    let airborne = series.iter().filter(|&&x| x <= threshold).count();
+    Ok(Detachments {
+        count: count_detachments(series, threshold, min_len, min_gap),
+        airborne_s: airborne as f64 / sample_rate,
+    })
+}
+
+/// The count of [`detachments`] in samples: runs of at least `min_len` (>= 1) samples with
+/// `x <= threshold`, a run that starts fewer than `min_gap` samples after the end of the
+/// previous counted run continuing it (shorter runs in between are ignored). A NaN sample
+/// counts as contact.
+pub fn count_detachments(x: &[f64], threshold: f64, min_len: usize, min_gap: usize) -> usize {
+    let min_len = min_len.max(1);
+    let mut count = 0;
+    let mut run = 0;
+    // one past the last sample of the last run of at least `min_len`
+    let mut last_end: Option<usize> = None;
+    for (i, &v) in x.iter().enumerate() {
+        if v <= threshold {
+            run += 1;
+            if run == min_len {
+                let start = i + 1 - run;
+                if last_end.is_none_or(|e| start - e >= min_gap) {
+                    count += 1;
+                }
+            }
+            if run >= min_len {
+                last_end = Some(i + 1);
+            }
+        } else {
+            run = 0;
+        }
+    }
+    count
 }
 
 /// Streaming flying time (eq. 2.1.11); [`Accumulator::value`] is in seconds.
@@ -128,6 +226,62 @@ mod tests {
         ));
         assert!(FlyingTime::new(-1.0, 0.0).is_err());
         assert!(FlyingTime::new(100.0, 0.0).unwrap().value().is_err());
+    }
+
+    /// Runs of >= 3 samples at [0, 4), [6, 9), [12, 15) with contacts of 2 samples (and a
+    /// 1-sample run at 10 in the second contact, ignored as shorter than 3) and 3 samples
+    /// between them. A minimum contact of 0, 1 or 2 samples separates all three; 3 merges
+    /// the first two (contact 2 < 3), not the third (contact 3, from the end of [6, 9) to
+    /// 12); 4 merges all three.
+    #[test]
+    fn short_contacts_continue_a_detachment() {
+        let mut x = [500.0; 16];
+        for i in (0..4).chain(6..9).chain(12..15) {
+            x[i] = 0.0;
+        }
+        x[10] = 0.0;
+        for (gap, want) in [(0, 3), (1, 3), (2, 3), (3, 2), (4, 1)] {
+            assert_eq!(count_detachments(&x, 10.0, 3, gap), want, "min_gap {gap}");
+        }
+        // in seconds at 100 Hz: 0.03 s merges two, 0.04 s all three; the flying time is
+        // every airborne sample (11), also the short run's
+        let d = detachments(&x, 100.0, 10.0, 0.03, 0.04).unwrap();
+        assert_eq!(d.count, 1);
+        assert_eq!(d.airborne_s, 0.11);
+        assert_eq!(detachments(&x, 100.0, 10.0, 0.03, 0.03).unwrap().count, 2);
+    }
+
+    #[test]
+    fn runs_are_counted_once_and_only_when_long_enough() {
+        let x = [5.0, 0.0, 0.0, 0.0, 50.0, 0.0, 60.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(count_detachments(&x, 10.0, 3, 0), 2);
+        assert_eq!(count_detachments(&x, 10.0, 1, 0), 3);
+        assert_eq!(count_detachments(&x, 10.0, 0, 0), 3);
+        assert_eq!(count_detachments(&x, 10.0, 5, 0), 0);
+        // a series that starts airborne counts one at its start (deflection: <= 0 airborne)
+        assert_eq!(count_detachments(&[-1.0, 2.0, 0.0, 1.0], 0.0, 0, 0), 2);
+    }
+
+    #[test]
+    fn detachment_rules_reject() {
+        assert!(detachments(&[1.0], 0.0, 0.0, 0.0, 0.0).is_err());
+        assert!(detachments(&[1.0], 10.0, f64::NAN, 0.0, 0.0).is_err());
+        assert!(detachments(&[1.0], 10.0, 0.0, -1.0, 0.0).is_err());
+        assert!(detachments(&[1.0], 10.0, 0.0, 0.0, f64::INFINITY).is_err());
+        assert!(detachments(&[], 10.0, 0.0, 0.0, 0.0).is_err());
+        assert!(detachments(&[1.0, f64::NAN], 10.0, 0.0, 0.0, 0.0).is_err());
+    }
+
+    proptest! {
+        /// The detachment count never exceeds the number of airborne samples, and its
+        /// flying time is eq. 2.1.11's.
+        #[test]
+        fn detachments_agree_with_flying_time(x in prop::collection::vec(-10.0f64..1000.0, 1..300),
+                                              t in -10.0f64..500.0) {
+            let d = detachments(&x, 1000.0, t, 0.0, 0.0).unwrap();
+            prop_assert_eq!(d.airborne_s, flying_time(&x, 1000.0, t).unwrap());
+            prop_assert!(d.count <= x.iter().filter(|v| **v <= t).count());
+        }
     }
 
     proptest! {

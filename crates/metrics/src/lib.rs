@@ -9,7 +9,7 @@
 //! | --- | --- | --- |
 //! | [`means`] | rms-n generalised mean for any real n and $\pm\infty$; rms, rms4, rms8, max, min | eq. 2.1.12-2.1.13, 2.1.6-2.1.7 |
 //! | [`vibration`] | VDV, crest factor, severity ratio, running rms and MTVV, mean, std | eq. 2.1.1-2.1.5 |
-//! | [`contact`] | flying time with a contact threshold | eq. 2.1.11 |
+//! | [`contact`] | flying time with a contact threshold, detachment counts | eq. 2.1.11 |
 //! | [`vliet`] | Vliet's stationary and transient indices $V_s$, $V_t$, $F_{opt}$ | eq. 2.1.8-2.1.10 |
 //! | [`objectives`] | the normalised optimisation objectives $J_1$, $J_2$ | eq. 5.2.8-5.2.9 |
 //! | [`histogram`] | travel and velocity histograms with configurable bins, densities | eq. 5.2.7 |

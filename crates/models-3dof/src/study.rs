@@ -87,8 +87,8 @@
 
 use nalgebra::{Complex, Matrix2, Matrix3, Vector2, Vector3};
 use rayon::prelude::*;
-use road::iso8608::{ClassBound, IsoClass, Psd};
-use road::synthesis::{SynthesisSpec, synthesize_fft};
+use road::iso8608::{ClassBound, IsoClass};
+use road::synthesis::{IsoRoad, synthesize_fft};
 use serde::{Deserialize, Serialize};
 
 use metrics::weighting::{Weighting, WeightingFilter};
@@ -514,12 +514,17 @@ impl StudySettings {
 
     fn synthesise(&self, e: &ExcitationSettings, class: IsoClass) -> Result<SampledRoad, Error> {
         let r = &self.road;
-        let psd = Psd::iso(class, r.bound, r.waviness).map_err(from_road)?;
         let length = e.speed_m_s * self.continuous.duration_s;
-        let spec = SynthesisSpec::new(psd, length, r.spacing_m)
-            .and_then(|s| s.with_band(r.band_cycles_m.0, r.band_cycles_m.1))
+        let road = IsoRoad {
+            bound: r.bound,
+            waviness: r.waviness,
+            band: Some(r.band_cycles_m),
+            ..IsoRoad::new(class, length, r.spacing_m, r.seed, e.stream)
+        };
+        let spec = road
+            .spec()
             .map_err(|err| input(format!("index study: road of `{}`: {err}", e.name)))?;
-        let profile = synthesize_fft(&spec, r.seed, e.stream).map_err(from_road)?;
+        let profile = synthesize_fft(&spec, road.seed, road.stream).map_err(from_road)?;
         let h0 = profile.z()[0];
         let heights: Vec<f64> = profile.z().iter().map(|h| h - h0).collect();
         SampledRoad::new(heights, r.spacing_m, e.speed_m_s)

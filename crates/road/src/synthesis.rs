@@ -54,7 +54,7 @@
 //! ```
 
 use crate::error::{Result, invalid, positive};
-use crate::iso8608::{ISO_BAND_MAX, ISO_BAND_MIN, Psd};
+use crate::iso8608::{ClassBound, DEFAULT_WAVINESS, ISO_BAND_MAX, ISO_BAND_MIN, IsoClass, Psd};
 use crate::profile::Profile;
 use core_math::error::{check_finite, check_len};
 use core_math::rng::{RandomStream, StreamState};
@@ -557,6 +557,90 @@ fn unit_phasor(u: f64) -> (f64, f64) {
     (sk * cd + ck * sd, ck * cd - sk * sd)
 }
 
+/// An ISO 8608 class road of a given length, spacing and phase stream: the one way every
+/// study sets up a synthetic road (thesis 2.2.2, App. A.2).
+///
+/// [`IsoRoad::new`] takes the class' geometric mean with ISO's waviness $w = 2$ and the ISO
+/// band (what the thesis uses); the public fields refine it (`IsoRoad { waviness: 2.5,
+/// ..IsoRoad::new(..) }`). The PSD is $G_d(n) = G_d(n_0)\,(n/n_0)^{-w}$ with $G_d(n_0)$
+/// the class' `bound` ([`Psd::iso`]) or an explicit `gd_n0`; the profile is
+/// [`synthesize_fft`] of the [`SynthesisSpec`] of `length` and `spacing` (and `band`) with
+/// the phases of `(seed, stream)`.
+///
+/// ```
+/// use road::iso8608::IsoClass;
+/// use road::synthesis::IsoRoad;
+/// let road = IsoRoad::new(IsoClass::C, 100.0, 0.05, 7, 0).synthesize().unwrap();
+/// assert_eq!(road.len(), 2001);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IsoRoad {
+    /// The class A-H.
+    pub class: IsoClass,
+    /// Which $G_d(n_0)$ of the class (default: the geometric mean).
+    pub bound: ClassBound,
+    /// An explicit $G_d(n_0)$ \[m³\] instead of the class' (default `None`).
+    pub gd_n0: Option<f64>,
+    /// Waviness $w$ (> 0, default 2).
+    pub waviness: f64,
+    /// Length \[m\] (> 0).
+    pub length: f64,
+    /// Sample spacing \[m\] (> 0).
+    pub spacing: f64,
+    /// Spatial band $[n_{\min}, n_{\max}]$ \[cycles/m\]; `None`: the ISO band (clipped to
+    /// Nyquist, [`SynthesisSpec::new`]).
+    pub band: Option<(f64, f64)>,
+    /// Seed of the phases.
+    pub seed: u64,
+    /// Stream of the phases (independent roads from one seed).
+    pub stream: u64,
+}
+
+impl IsoRoad {
+    /// A class road of `length` \[m\] sampled every `spacing` \[m\], the class' geometric
+    /// mean, waviness 2, the ISO band, phases `(seed, stream)`.
+    pub fn new(class: IsoClass, length: f64, spacing: f64, seed: u64, stream: u64) -> IsoRoad {
+        IsoRoad {
+            class,
+            bound: ClassBound::GeometricMean,
+            gd_n0: None,
+            waviness: DEFAULT_WAVINESS,
+            length,
+            spacing,
+            band: None,
+            seed,
+            stream,
+        }
+    }
+
+    /// The PSD: [`Psd::power_law`] of `gd_n0` if set, else [`Psd::iso`] of the class.
+    pub fn psd(&self) -> Result<Psd> {
+        match self.gd_n0 {
+            Some(g) => Psd::power_law(g, self.waviness),
+            None => Psd::iso(self.class, self.bound, self.waviness),
+        }
+    }
+
+    /// The synthesis spec (PSD, grid, band).
+    pub fn spec(&self) -> Result<SynthesisSpec> {
+        let spec = SynthesisSpec::new(self.psd()?, self.length, self.spacing)?;
+        match self.band {
+            Some((lo, hi)) => spec.with_band(lo, hi),
+            None => Ok(spec),
+        }
+    }
+
+    /// The profile by inverse FFT ([`synthesize_fft`]).
+    pub fn synthesize(&self) -> Result<Profile> {
+        synthesize_fft(&self.spec()?, self.seed, self.stream)
+    }
+
+    /// The same profile by the direct sum of sinusoids ([`synthesize_sines`]).
+    pub fn synthesize_sines(&self) -> Result<Profile> {
+        synthesize_sines(&self.spec()?, self.seed, self.stream)
+    }
+}
+
 /// One-shot FFT synthesis of `spec` with the phases of `(seed, stream)`.
 pub fn synthesize_fft(spec: &SynthesisSpec, seed: u64, stream: u64) -> Result<Profile> {
     FftSynthesizer::new(spec)?.profile(seed, stream)
@@ -838,5 +922,46 @@ mod tests {
                 prop_assert!(d <= 1e-12 * scale);
             }
         }
+    }
+
+    /// The one constructor gives the profiles of the hand-built specs it replaced, bit for
+    /// bit (the geometric mean through `Psd::iso_class` and through `Psd::iso`; a band).
+    #[test]
+    fn iso_road_is_the_hand_built_synthesis() {
+        let road = IsoRoad::new(IsoClass::D, 120.0, 0.05, 9, 4);
+        let spec = SynthesisSpec::new(Psd::iso_class(IsoClass::D), 120.0, 0.05).unwrap();
+        assert_eq!(
+            road.synthesize().unwrap(),
+            synthesize_fft(&spec, 9, 4).unwrap()
+        );
+        assert_eq!(
+            road.synthesize_sines().unwrap(),
+            synthesize_sines(&spec, 9, 4).unwrap()
+        );
+        let banded = IsoRoad {
+            bound: ClassBound::Upper,
+            waviness: 2.5,
+            band: Some((0.05, 2.0)),
+            ..road
+        };
+        let psd = Psd::iso(IsoClass::D, ClassBound::Upper, 2.5).unwrap();
+        let spec = SynthesisSpec::new(psd, 120.0, 0.05)
+            .unwrap()
+            .with_band(0.05, 2.0)
+            .unwrap();
+        assert_eq!(
+            banded.synthesize().unwrap(),
+            synthesize_fft(&spec, 9, 4).unwrap()
+        );
+        let explicit = IsoRoad {
+            gd_n0: Some(1e-4),
+            ..road
+        };
+        assert_eq!(explicit.psd().unwrap(), Psd::power_law(1e-4, 2.0).unwrap());
+        assert!(
+            IsoRoad::new(IsoClass::A, 1.0, -0.05, 0, 0)
+                .synthesize()
+                .is_err()
+        );
     }
 }

@@ -41,9 +41,12 @@
 //! ```
 
 use crate::error::{Result, invalid, non_negative, positive};
-use crate::features::{Jump, Step, Whoops};
+use crate::features::{Jump, Ramp, Step, WhoopShape, Whoops};
+use crate::iso8608::IsoClass;
 use crate::profile::Profile;
+use crate::synthesis::IsoRoad;
 use core_math::error::{check_finite, check_len};
+use serde::{Deserialize, Serialize};
 
 /// One section of a [`Track`].
 #[derive(Debug, Clone, PartialEq)]
@@ -61,6 +64,137 @@ pub enum Section {
     Step(Step),
     /// A sampled road (synthetic or measured), from its first to its last sample.
     Profile(Profile),
+}
+
+/// One track section as written in a config (`type = "flat" | "iso" | "whoops" | "jump" |
+/// "step"`, lengths in m); [`SectionConfig::check`] builds the [`Section`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SectionConfig {
+    /// Level ground.
+    Flat {
+        /// Length \[m\].
+        length_m: f64,
+    },
+    /// An ISO 8608 road (thesis 2.2.2, App. A.2), synthesised by inverse FFT
+    /// ([`IsoRoad`], phase stream 0).
+    Iso {
+        /// Class A-H (geometric mean of the band).
+        class: IsoClass,
+        /// Length \[m\].
+        length_m: f64,
+        /// Sample spacing \[m\] (default 0.05).
+        #[serde(default = "default_spacing")]
+        spacing_m: f64,
+        /// Waviness (default 2).
+        #[serde(default = "default_waviness")]
+        waviness: f64,
+        /// Seed of the phases.
+        #[serde(default)]
+        seed: u64,
+    },
+    /// Whoops (thesis 5.2.1.2): `count` bumps of `wavelength_m`, `amplitude_m` as in
+    /// [`crate::features`] (raised cosine $a(1-\cos)$: crest $2a$).
+    Whoops {
+        /// Number of whoops.
+        count: usize,
+        /// Wavelength \[m\].
+        wavelength_m: f64,
+        /// Amplitude $a$ \[m\].
+        amplitude_m: f64,
+    },
+    /// A gap jump (or a table top with `table_m`).
+    Jump {
+        /// Take-off ramp length \[m\].
+        takeoff_length_m: f64,
+        /// Take-off height \[m\].
+        takeoff_height_m: f64,
+        /// Gap at ground level \[m\] (gap jump).
+        #[serde(default)]
+        gap_m: f64,
+        /// Table length at take-off height \[m\]; when set, a table top.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        table_m: Option<f64>,
+        /// Landing ramp length \[m\].
+        landing_length_m: f64,
+        /// Landing face height \[m\] (gap jump; a table lands from its own height).
+        #[serde(default)]
+        landing_height_m: f64,
+    },
+    /// A change of level.
+    Step {
+        /// Height \[m\] (up positive).
+        height_m: f64,
+        /// Transition length \[m\].
+        transition_m: f64,
+    },
+}
+
+fn default_spacing() -> f64 {
+    0.05
+}
+fn default_waviness() -> f64 {
+    crate::iso8608::DEFAULT_WAVINESS
+}
+
+impl SectionConfig {
+    /// The section (an ISO road is synthesised here); errors name the broken rule.
+    pub fn check(&self) -> Result<Section> {
+        Ok(match *self {
+            SectionConfig::Flat { length_m } => Section::Flat { length: length_m },
+            SectionConfig::Iso {
+                class,
+                length_m,
+                spacing_m,
+                waviness,
+                seed,
+            } => Section::Profile(
+                IsoRoad {
+                    waviness,
+                    ..IsoRoad::new(class, length_m, spacing_m, seed, 0)
+                }
+                .synthesize()?,
+            ),
+            SectionConfig::Whoops {
+                count,
+                wavelength_m,
+                amplitude_m,
+            } => Section::Whoops(Whoops::new(
+                count,
+                wavelength_m,
+                amplitude_m,
+                WhoopShape::Sinusoidal,
+            )?),
+            SectionConfig::Jump {
+                takeoff_length_m,
+                takeoff_height_m,
+                gap_m,
+                table_m,
+                landing_length_m,
+                landing_height_m,
+            } => {
+                let takeoff = Ramp {
+                    length: takeoff_length_m,
+                    height: takeoff_height_m,
+                };
+                Section::Jump(match table_m {
+                    Some(t) => Jump::table(takeoff, t, landing_length_m)?,
+                    None => Jump::gap(
+                        takeoff,
+                        gap_m,
+                        Ramp {
+                            length: landing_length_m,
+                            height: landing_height_m,
+                        },
+                    )?,
+                })
+            }
+            SectionConfig::Step {
+                height_m,
+                transition_m,
+            } => Section::Step(Step::new(height_m, transition_m)?),
+        })
+    }
 }
 
 impl Section {
@@ -417,7 +551,6 @@ impl SpeedProfile {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::features::{Ramp, WhoopShape};
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
@@ -612,5 +745,98 @@ mod tests {
             // midpoint rule error: only at the breakpoints (kinks), O(h^2 |dv/dt|) each
             prop_assert!((sp.distance(t2) - sp.distance(t1) - q).abs() <= 1e-6);
         }
+    }
+
+    #[test]
+    fn section_configs_build_their_sections() {
+        let flat = SectionConfig::Flat { length_m: 3.0 }.check().unwrap();
+        assert_eq!(flat, Section::Flat { length: 3.0 });
+        let step = SectionConfig::Step {
+            height_m: 0.1,
+            transition_m: 0.5,
+        };
+        assert_eq!(step.check().unwrap().length(), 0.5);
+        let table = SectionConfig::Jump {
+            takeoff_length_m: 2.0,
+            takeoff_height_m: 0.5,
+            gap_m: 0.0,
+            table_m: Some(3.0),
+            landing_length_m: 2.0,
+            landing_height_m: 0.0,
+        };
+        assert_eq!(table.check().unwrap().length(), 7.0);
+        // an ISO section is the IsoRoad of its keys, phase stream 0 (bit for bit)
+        let iso = SectionConfig::Iso {
+            class: IsoClass::C,
+            length_m: 20.0,
+            spacing_m: 0.05,
+            waviness: 2.0,
+            seed: 3,
+        };
+        let want = IsoRoad::new(IsoClass::C, 20.0, 0.05, 3, 0)
+            .synthesize()
+            .unwrap();
+        assert_eq!(iso.check().unwrap(), Section::Profile(want));
+    }
+
+    #[test]
+    fn section_config_rules_reject() {
+        let bad = [
+            SectionConfig::Whoops {
+                count: 3,
+                wavelength_m: -1.0,
+                amplitude_m: 0.1,
+            },
+            SectionConfig::Whoops {
+                count: 0,
+                wavelength_m: 1.0,
+                amplitude_m: 0.1,
+            },
+            SectionConfig::Step {
+                height_m: f64::NAN,
+                transition_m: 0.0,
+            },
+            SectionConfig::Iso {
+                class: IsoClass::C,
+                length_m: -1.0,
+                spacing_m: 0.05,
+                waviness: 2.0,
+                seed: 0,
+            },
+            SectionConfig::Iso {
+                class: IsoClass::C,
+                length_m: 10.0,
+                spacing_m: 0.05,
+                waviness: 0.0,
+                seed: 0,
+            },
+        ];
+        for b in bad {
+            assert!(b.check().is_err(), "{b:?}");
+        }
+    }
+
+    #[test]
+    fn section_config_keys_and_defaults() {
+        #[derive(serde::Deserialize)]
+        struct T {
+            track: Vec<SectionConfig>,
+        }
+        let t: T =
+            serde_json::from_str(r#"{"track": [{"type": "iso", "class": "D", "length_m": 10.0}]}"#)
+                .unwrap();
+        assert_eq!(
+            t.track[0],
+            SectionConfig::Iso {
+                class: IsoClass::D,
+                length_m: 10.0,
+                spacing_m: 0.05,
+                waviness: 2.0,
+                seed: 0,
+            }
+        );
+        let unknown: std::result::Result<T, _> =
+            serde_json::from_str(r#"{"track": [{"type": "flat", "length_m": 1.0, "x": 1}]}"#);
+        assert!(unknown.is_err());
     }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use road::iso8608::{ClassBound, ISO_BAND_MAX, ISO_BAND_MIN, IsoClass, N0, Psd};
 use road::profile::Profile;
 use road::spectrum::{Detrend, FitOptions, WelchOptions, fit_class, welch_profile};
-use road::synthesis::{SynthesisSpec, synthesize_fft, synthesize_sines};
+use road::synthesis::IsoRoad;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
@@ -190,24 +190,29 @@ impl Settings {
         Ok(())
     }
 
-    fn psd(&self) -> Result<Psd, String> {
-        match self.gd_n0_m3 {
-            Some(g) => Psd::power_law(g, self.waviness),
-            None => Psd::iso(self.class, self.bound, self.waviness),
+    /// The synthetic road of these settings (phase stream 0).
+    fn iso_road(&self) -> IsoRoad {
+        IsoRoad {
+            bound: self.bound,
+            gd_n0: self.gd_n0_m3,
+            waviness: self.waviness,
+            band: Some(self.band),
+            ..IsoRoad::new(self.class, self.length_m, self.spacing_m, self.seed, 0)
         }
-        .map_err(|e| e.to_string())
+    }
+
+    fn psd(&self) -> Result<Psd, String> {
+        self.iso_road().psd().map_err(|e| e.to_string())
     }
 }
 
 fn load_profile(s: &Settings, config_dir: &Path) -> Result<(Profile, String), String> {
     match s.source {
         Source::Synthetic => {
-            let spec = SynthesisSpec::new(s.psd()?, s.length_m, s.spacing_m)
-                .and_then(|sp| sp.with_band(s.band.0, s.band.1))
-                .map_err(|e| e.to_string())?;
+            let road = s.iso_road();
             let p = match s.method {
-                Method::Fft => synthesize_fft(&spec, s.seed, 0),
-                Method::Sines => synthesize_sines(&spec, s.seed, 0),
+                Method::Fft => road.synthesize(),
+                Method::Sines => road.synthesize_sines(),
             }
             .map_err(|e| e.to_string())?;
             Ok((p, "synthetic".into()))
