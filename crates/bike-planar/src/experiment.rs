@@ -34,6 +34,17 @@
 //!    the sensor chain of [`SensorConfig::realise`] (noise, bias, quantisation, filters,
 //!    seeded per channel).
 //!
+//! # Configuration and outputs
+//!
+//! [`ExperimentConfig`] is the experiment as written in a config (the CLI's
+//! `[experiment.virtual-experiment]` table: a thesis test or a custom programme, speed
+//! target and track of [`road::track::SectionConfig`]s); [`ExperimentConfig::check`] checks
+//! every value and gives the [`VirtualExperiment`], and its errors name their key
+//! ([`Error::key_and_reason`]). From an [`ExperimentResult`], [`truth_channels`] gives the
+//! ground truth as named channels with units and [`ExperimentSummary`] the headline numbers
+//! (static loads, peak and mean $f_t$, detachments by [`metrics::contact::detachments`] on
+//! the tyre deflections, speed, pitch range).
+//!
 //! # The four tests of thesis 3.2 ([`VirtualExperiment::thesis_test`])
 //!
 //! Table 3.2.2 bike, level ground, the test torques of thesis 3.2 (line "The four tests are

@@ -123,10 +123,11 @@ pub fn mx450_forward(bike: &Bike) -> ForwardConfig {
     cfg.front_damper = QuadriLinearDamper::thesis_front();
     let s_max = MX450_LINK_C1 * MX450_SWINGARM_TRAVEL
         + MX450_LINK_C2 * MX450_SWINGARM_TRAVEL * MX450_SWINGARM_TRAVEL;
+    // the coefficients are finite constants, the only thing `Polynomial::new` rejects
+    #[allow(clippy::expect_used)]
+    let link = Polynomial::new(vec![0.0, MX450_LINK_C1, MX450_LINK_C2]).expect("finite constants");
     cfg.rear = RearSuspension::Linkage {
-        linkage: Linkage::new(
-            Polynomial::new(vec![0.0, MX450_LINK_C1, MX450_LINK_C2]).expect("finite coefficients"),
-        ),
+        linkage: Linkage::new(link),
         spring: Spring {
             curve: SpringCurve::Progressive {
                 rate: MX450_SHOCK_RATE,
