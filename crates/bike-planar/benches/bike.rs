@@ -93,12 +93,12 @@ fn bench_b1(c: &mut Criterion) {
 fn bench_forward(c: &mut Criterion) {
     use bike_planar::forward::{Coast, ForwardConfig, ForwardModel, NoRider};
     use core_math::ode::{Dopri5, Grid, NoOutput, Settings};
-    use road::iso8608::{IsoClass, Psd};
-    use road::synthesis::{SynthesisSpec, synthesize_fft};
+    use road::iso8608::IsoClass;
+    use road::synthesis::IsoRoad;
     let bike = BikeConfig::default().check().expect("preset is valid");
     let cfg = ForwardConfig::from_bike(&bike).check().expect("valid");
-    let spec = SynthesisSpec::new(Psd::iso_class(IsoClass::C), 40.0, 0.02).expect("spec");
-    let z = synthesize_fft(&spec, 11, 0).expect("road").z().to_vec();
+    let road = IsoRoad::new(IsoClass::C, 40.0, 0.02, 11, 0);
+    let z = road.synthesize().expect("road").z().to_vec();
     let profile = road::profile::Profile::uniform(-5.0, 0.02, z).expect("profile");
     let ode = Dopri5::new(Settings::new(1e-4, 1e-6)).expect("settings");
     let mut g = c.benchmark_group("forward");

@@ -221,12 +221,13 @@ fn speed_controller_tracks_a_braking_ramp() {
 /// tolerance 3 % of the weight.
 #[test]
 fn class_c_road_mean_load_is_the_weight() {
-    use road::iso8608::{IsoClass, Psd};
-    use road::synthesis::{SynthesisSpec, synthesize_fft};
+    use road::iso8608::IsoClass;
+    use road::synthesis::IsoRoad;
     let bike = BikeConfig::default().check().unwrap();
     let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
-    let spec = SynthesisSpec::new(Psd::iso_class(IsoClass::C), 40.0, 0.02).unwrap();
-    let mut profile = synthesize_fft(&spec, 11, 0).unwrap();
+    let mut profile = IsoRoad::new(IsoClass::C, 40.0, 0.02, 11, 0)
+        .synthesize()
+        .unwrap();
     // start the road under the rear wheel at x = -5 m so both wheels stay on it
     profile = road::profile::Profile::uniform(-5.0, 0.02, profile.z().to_vec()).unwrap();
     let mut model = ForwardModel::new(&bike, &cfg, profile, NoRider, Coast).unwrap();
