@@ -23,6 +23,7 @@ use optim_nsga2::{EvaluationError, Nsga2, Nsga2Settings, Problem};
 struct Slow(TestProblem, bool);
 
 impl Problem for Slow {
+    type Side = ();
     fn bounds(&self) -> Vec<(f64, f64)> {
         self.0.bounds()
     }

@@ -62,10 +62,11 @@ const MAX_REMATINGS: u64 = 100;
 /// One design with its evaluation and its standing in the population.
 ///
 /// Serialised in checkpoints; non-finite numbers are written as the strings `"inf"`,
-/// `"-inf"`, `"nan"` (see [`checkpoint`](crate::checkpoint)).
+/// `"-inf"`, `"nan"` (see [`checkpoint`](crate::checkpoint)). `S` is the problem's
+/// [`Problem::Side`] output; it is not serialised (a checkpoint holds `Individual<()>`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Individual {
+#[serde(deny_unknown_fields, bound(serialize = "", deserialize = ""))]
+pub struct Individual<S = ()> {
     /// The design variables, inside the bounds.
     #[serde(with = "real_vec")]
     pub x: Vec<f64>,
@@ -87,9 +88,13 @@ pub struct Individual {
     /// Crowding distance within its front ($+\infty$ at the boundaries).
     #[serde(with = "real")]
     pub crowding: f64,
+    /// The side output of the evaluation ([`Problem::Side`]); `None` when it failed (and
+    /// in a checkpoint, which does not hold side outputs).
+    #[serde(skip)]
+    pub side: Option<S>,
 }
 
-impl Individual {
+impl<S> Individual<S> {
     fn empty(n_var: usize, n_obj: usize, n_con: usize) -> Self {
         Self {
             x: vec![0.0; n_var],
@@ -99,7 +104,35 @@ impl Individual {
             failure: None,
             rank: 0,
             crowding: 0.0,
+            side: None,
         }
+    }
+
+    /// The same individual without its side output (as a checkpoint holds it).
+    pub fn without_side(&self) -> Individual {
+        Individual {
+            x: self.x.clone(),
+            objectives: self.objectives.clone(),
+            constraints: self.constraints.clone(),
+            violation: self.violation,
+            failure: self.failure.clone(),
+            rank: self.rank,
+            crowding: self.crowding,
+            side: None,
+        }
+    }
+
+    /// Copies everything but the side output from `other`, reusing this one's buffers;
+    /// the side output becomes `None`.
+    fn restore_from(&mut self, other: &Individual) {
+        self.x.clone_from(&other.x);
+        self.objectives.clone_from(&other.objectives);
+        self.constraints.clone_from(&other.constraints);
+        self.violation = other.violation;
+        self.failure.clone_from(&other.failure);
+        self.rank = other.rank;
+        self.crowding = other.crowding;
+        self.side = None;
     }
 
     /// `true` when the evaluation succeeded and no constraint is violated.
@@ -174,25 +207,25 @@ pub struct GenerationSummary {
     pub best_objectives: Option<Vec<f64>>,
 }
 
-/// What an [`Observer`] sees after each generation.
+/// What an [`Observer`] sees after each generation (`S`: the problem's side output).
 #[derive(Debug)]
-pub struct GenerationReport<'a> {
+pub struct GenerationReport<'a, S = ()> {
     /// The numbers of this generation.
     pub summary: GenerationSummary,
     /// The population after survival (ranks and crowding distances set).
-    pub population: &'a [Individual],
+    pub population: &'a [Individual<S>],
 }
 
 /// Receives a report after every generation (including generation 0) and may stop the run.
 ///
-/// Closures `FnMut(&GenerationReport) -> Control` are observers.
-pub trait Observer {
+/// Closures `FnMut(&GenerationReport<S>) -> Control` are observers.
+pub trait Observer<S = ()> {
     /// Called after generation `report.summary.generation`.
-    fn on_generation(&mut self, report: &GenerationReport<'_>) -> Control;
+    fn on_generation(&mut self, report: &GenerationReport<'_, S>) -> Control;
 }
 
-impl<F: FnMut(&GenerationReport<'_>) -> Control> Observer for F {
-    fn on_generation(&mut self, report: &GenerationReport<'_>) -> Control {
+impl<S, F: FnMut(&GenerationReport<'_, S>) -> Control> Observer<S> for F {
+    fn on_generation(&mut self, report: &GenerationReport<'_, S>) -> Control {
         self(report)
     }
 }
@@ -201,8 +234,8 @@ impl<F: FnMut(&GenerationReport<'_>) -> Control> Observer for F {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NoObserver;
 
-impl Observer for NoObserver {
-    fn on_generation(&mut self, _: &GenerationReport<'_>) -> Control {
+impl<S> Observer<S> for NoObserver {
+    fn on_generation(&mut self, _: &GenerationReport<'_, S>) -> Control {
         Control::Continue
     }
 }
@@ -214,18 +247,19 @@ pub struct GenerationLog {
     pub rows: Vec<GenerationSummary>,
 }
 
-impl Observer for GenerationLog {
-    fn on_generation(&mut self, report: &GenerationReport<'_>) -> Control {
+impl<S> Observer<S> for GenerationLog {
+    fn on_generation(&mut self, report: &GenerationReport<'_, S>) -> Control {
         self.rows.push(report.summary.clone());
         Control::Continue
     }
 }
 
-/// The outcome of a run.
+/// The outcome of a run (`S`: the problem's side output, kept with each individual).
 #[derive(Debug, Clone)]
-pub struct Nsga2Result {
-    /// The final population, ranked and crowded.
-    pub population: Vec<Individual>,
+pub struct Nsga2Result<S = ()> {
+    /// The final population, ranked and crowded, with the side output of every
+    /// individual whose evaluation succeeded.
+    pub population: Vec<Individual<S>>,
     /// The last generation made (0 = the initial population).
     pub generation: usize,
     /// Evaluations made, failed ones included.
@@ -236,10 +270,10 @@ pub struct Nsga2Result {
     pub termination: Termination,
 }
 
-impl Nsga2Result {
+impl<S> Nsga2Result<S> {
     /// The feasible first front of the final population (the approximation of the Pareto
     /// front), in population order.
-    pub fn pareto_front(&self) -> Vec<&Individual> {
+    pub fn pareto_front(&self) -> Vec<&Individual<S>> {
         self.population
             .iter()
             .filter(|i| i.rank == 0 && i.is_feasible())
@@ -288,7 +322,7 @@ impl Nsga2 {
     ///
     /// Errors: parameter errors only (a problem with invalid bounds, initial designs that do
     /// not fit it, a hypervolume reference of the wrong length).
-    pub fn run<P: Problem + ?Sized>(&self, problem: &P) -> Result<Nsga2Result> {
+    pub fn run<P: Problem + ?Sized>(&self, problem: &P) -> Result<Nsga2Result<P::Side>> {
         self.run_with(problem, &mut NoObserver, None)
     }
 
@@ -301,9 +335,9 @@ impl Nsga2 {
     pub fn run_with<P: Problem + ?Sized>(
         &self,
         problem: &P,
-        observer: &mut dyn Observer,
+        observer: &mut dyn Observer<P::Side>,
         mut checkpoints: Option<&mut dyn CheckpointSink>,
-    ) -> Result<Nsga2Result> {
+    ) -> Result<Nsga2Result<P::Side>> {
         let mut engine = Engine::new(problem, &self.params)?;
         let mut state = engine.initialise();
         let stop = engine.after_generation(&mut state, observer, checkpoints.as_deref_mut())?;
@@ -323,9 +357,9 @@ impl Nsga2 {
         &self,
         problem: &P,
         checkpoint: &Checkpoint,
-        observer: &mut dyn Observer,
+        observer: &mut dyn Observer<P::Side>,
         checkpoints: Option<&mut dyn CheckpointSink>,
-    ) -> Result<Nsga2Result> {
+    ) -> Result<Nsga2Result<P::Side>> {
         let mut engine = Engine::new(problem, &self.params)?;
         let state = engine.restore(checkpoint)?;
         engine.drive(state, false, observer, checkpoints)
@@ -350,9 +384,9 @@ struct Engine<'p, P: Problem + ?Sized> {
     n_con: usize,
     mutation_probability: f64,
     /// `[0, N)`: the parents; `[N, 2N)`: the offspring.
-    pool: Vec<Individual>,
+    pool: Vec<Individual<P::Side>>,
     /// Receives the survivors, then is swapped with `pool`.
-    spare: Vec<Individual>,
+    spare: Vec<Individual<P::Side>>,
     sorter: Sorter,
     flat_f: Vec<f64>,
     cv: Vec<f64>,
@@ -403,17 +437,19 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
 }
 
 /// Evaluates one individual, turning every kind of failure into an infeasible individual.
-fn evaluate<P: Problem + ?Sized>(problem: &P, ind: &mut Individual) {
+fn evaluate<P: Problem + ?Sized>(problem: &P, ind: &mut Individual<P::Side>) {
     ind.objectives.fill(f64::NAN);
     ind.constraints.fill(f64::NAN);
+    ind.side = None;
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         problem.evaluate(&ind.x, &mut ind.objectives, &mut ind.constraints)
     }));
     let failure = match outcome {
-        Ok(Ok(())) => {
+        Ok(Ok(side)) => {
             if let Some(j) = ind.objectives.iter().position(|v| !v.is_finite()) {
                 Some(format!("objective {j} is {}", ind.objectives[j]))
             } else {
+                ind.side = Some(side);
                 ind.constraints
                     .iter()
                     .position(|v| !v.is_finite())
@@ -433,12 +469,31 @@ fn evaluate<P: Problem + ?Sized>(problem: &P, ind: &mut Individual) {
             ind.constraints.fill(f64::NAN);
             ind.violation = f64::INFINITY;
             ind.failure = Some(message);
+            ind.side = None;
         }
     }
 }
 
+/// The side output of a restored individual (resumed runs only): `x` evaluated again into
+/// scratch buffers, its objectives and constraints left as they are. `None` when the
+/// evaluation fails now (it cannot for a pure problem that succeeded before).
+fn recompute_side<P: Problem + ?Sized>(problem: &P, ind: &mut Individual<P::Side>) {
+    if ind.failed() || ind.side.is_some() {
+        return;
+    }
+    let mut f = vec![f64::NAN; ind.objectives.len()];
+    let mut g = vec![f64::NAN; ind.constraints.len()];
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        problem.evaluate(&ind.x, &mut f, &mut g)
+    }));
+    ind.side = match outcome {
+        Ok(Ok(side)) => Some(side),
+        _ => None,
+    };
+}
+
 /// The crowded-comparison tournament: lower rank, then larger crowding, then a coin.
-fn tournament(pop: &[Individual], a: usize, b: usize, rng: &mut RandomStream) -> usize {
+fn tournament<S>(pop: &[Individual<S>], a: usize, b: usize, rng: &mut RandomStream) -> usize {
     let (ia, ib) = (&pop[a], &pop[b]);
     if ia.rank != ib.rank {
         return if ia.rank < ib.rank { a } else { b };
@@ -533,7 +588,7 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
         let n = self.n();
         let designs = &self.settings.initial_designs;
         let (seed, bounds, problem) = (self.settings.seed, &self.bounds, self.problem);
-        let init = |(i, ind): (usize, &mut Individual)| {
+        let init = |(i, ind): (usize, &mut Individual<P::Side>)| {
             if let Some(d) = designs.get(i) {
                 ind.x.copy_from_slice(d);
             } else {
@@ -770,7 +825,7 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
     fn after_generation(
         &mut self,
         state: &mut State,
-        observer: &mut dyn Observer,
+        observer: &mut dyn Observer<P::Side>,
         checkpoints: Option<&mut (dyn CheckpointSink + '_)>,
     ) -> Result<bool> {
         let n = self.n();
@@ -877,14 +932,27 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
         &mut self,
         mut state: State,
         mut stop: bool,
-        observer: &mut dyn Observer,
+        observer: &mut dyn Observer<P::Side>,
         mut checkpoints: Option<&mut (dyn CheckpointSink + '_)>,
-    ) -> Result<Nsga2Result> {
+    ) -> Result<Nsga2Result<P::Side>> {
         loop {
             if let Some(termination) = self.termination(&state, stop) {
                 let n = self.n();
+                let mut population = std::mem::take(&mut self.pool);
+                population.truncate(n);
+                // Individuals restored from a checkpoint have no side output yet.
+                let problem = self.problem;
+                if self.settings.parallel {
+                    population
+                        .par_iter_mut()
+                        .for_each(|i| recompute_side(problem, i));
+                } else {
+                    population
+                        .iter_mut()
+                        .for_each(|i| recompute_side(problem, i));
+                }
                 return Ok(Nsga2Result {
-                    population: self.pool[..n].to_vec(),
+                    population,
                     generation: state.generation,
                     evaluations: state.evaluations,
                     failed_evaluations: state.failed_evaluations,
@@ -909,7 +977,10 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
             evaluations: state.evaluations,
             failed_evaluations: state.failed_evaluations,
             stall_history: state.stall_history.clone(),
-            population: self.pool[..self.n()].to_vec(),
+            population: self.pool[..self.n()]
+                .iter()
+                .map(Individual::without_side)
+                .collect(),
         }
     }
 
@@ -1011,7 +1082,7 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
             }
         }
         for (slot, ind) in self.pool.iter_mut().zip(&c.population) {
-            slot.clone_from(ind);
+            slot.restore_from(ind);
         }
         let same_stall_indicator = a.stall.map(|s| s.indicator) == b.stall.map(|s| s.indicator)
             && a.hypervolume_reference == b.hypervolume_reference;

@@ -56,8 +56,10 @@ impl SetAnalysis {
 ///
 /// Errors: fewer than two designs, a failed evaluation among them, designs of different
 /// shapes.
-pub fn analyse<'a, I: IntoIterator<Item = &'a Individual>>(set: I) -> Result<SetAnalysis> {
-    let set: Vec<&Individual> = set.into_iter().collect();
+pub fn analyse<'a, S: 'a, I: IntoIterator<Item = &'a Individual<S>>>(
+    set: I,
+) -> Result<SetAnalysis> {
+    let set: Vec<&Individual<S>> = set.into_iter().collect();
     let invalid = |msg: String| Error::Math(core_math::Error::InvalidInput(msg));
     let Some(first) = set.first() else {
         return Err(invalid("analyse: the set is empty".into()));
@@ -117,6 +119,7 @@ mod tests {
             failure: None,
             rank: 0,
             crowding: 0.0,
+            side: None,
         }
     }
 
@@ -150,7 +153,7 @@ mod tests {
     #[test]
     fn bad_sets_are_errors() {
         let ok = design(&[0.0], &[1.0]);
-        assert!(analyse(std::iter::empty()).is_err());
+        assert!(analyse(std::iter::empty::<&Individual>()).is_err());
         assert!(analyse([&ok]).is_err());
         let mut failed = design(&[1.0], &[f64::NAN]);
         failed.failure = Some("diverged".into());

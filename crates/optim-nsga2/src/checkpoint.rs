@@ -33,12 +33,16 @@
 //!
 //! # Writing
 //!
-//! The library hands a [`Checkpoint`] to a [`CheckpointSink`] after every generation.
-//! [`AtomicFileSink`] is the ready one: it writes the JSON to a temporary file in the same
-//! directory, flushes it to disk and renames it over the target, so the file on disk is
-//! always a complete checkpoint - killing the process loses at most the generation being
-//! made. A CLI can use it, or its own sink (closures `FnMut(&Checkpoint) -> io::Result<()>`
-//! are sinks).
+//! The library hands a [`Checkpoint`] to a [`CheckpointSink`] after every generation and
+//! touches no file itself (house rule: only `telemetry` and the CLI read and write files).
+//! The shell's sink stores [`Checkpoint::to_json`] where it likes - the CLI replaces one
+//! file atomically (temporary file + rename), so a killed process loses at most the
+//! generation being made - and reads it back with [`Checkpoint::from_json`]. Closures
+//! `FnMut(&Checkpoint) -> io::Result<()>` are sinks.
+//!
+//! Side outputs ([`Problem::Side`](crate::Problem::Side)) are not checkpointed, so the
+//! format is unchanged by them; [`Nsga2::resume`](crate::Nsga2::resume) recomputes them for
+//! the restored individuals that reach the final population.
 //!
 //! ```
 //! use optim_nsga2::{Checkpoint, NoObserver, Nsga2, Nsga2Settings};
@@ -58,10 +62,6 @@
 //! assert_eq!(resumed.population[0].x, full.population[0].x);
 //! # Ok::<(), optim_nsga2::Error>(())
 //! ```
-
-use std::fs;
-use std::io::Write;
-use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -120,59 +120,6 @@ impl Checkpoint {
     pub fn from_json(text: &str) -> Result<Self> {
         serde_json::from_str(text).map_err(|e| Error::CheckpointFormat(e.to_string()))
     }
-
-    /// Writes the checkpoint to `path` atomically: to `.<name>.<pid>.tmp` in the same
-    /// directory, `fsync`, then rename over `path` (module docs).
-    pub fn write_atomic(&self, path: &Path) -> std::io::Result<()> {
-        let json = self.to_json().map_err(std::io::Error::other)?;
-        write_atomic(path, json.as_bytes())
-    }
-
-    /// Reads a checkpoint file. Errors: [`Error::CheckpointRead`], [`Error::CheckpointFormat`].
-    pub fn read(path: &Path) -> Result<Self> {
-        let text = fs::read_to_string(path).map_err(|source| Error::CheckpointRead {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_json(&text)
-    }
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("checkpoint path {} has no file name", path.display()),
-        )
-    })?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut file = fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        drop(file);
-        fs::rename(&tmp, path)?;
-        // Make the rename itself durable where directories can be synced (best effort).
-        if let Ok(d) = fs::File::open(&dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result.map_err(|e: std::io::Error| {
-        std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
-    })
 }
 
 /// Receives the checkpoint of every generation. Closures
@@ -185,31 +132,6 @@ pub trait CheckpointSink {
 impl<F: FnMut(&Checkpoint) -> std::io::Result<()>> CheckpointSink for F {
     fn save(&mut self, checkpoint: &Checkpoint) -> std::io::Result<()> {
         self(checkpoint)
-    }
-}
-
-/// A sink that keeps the latest checkpoint in one file, replaced atomically
-/// ([`Checkpoint::write_atomic`]).
-#[derive(Debug, Clone)]
-pub struct AtomicFileSink {
-    path: PathBuf,
-}
-
-impl AtomicFileSink {
-    /// A sink writing to `path`.
-    pub fn new(path: impl Into<PathBuf>) -> Self {
-        Self { path: path.into() }
-    }
-
-    /// The checkpoint file.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-}
-
-impl CheckpointSink for AtomicFileSink {
-    fn save(&mut self, checkpoint: &Checkpoint) -> std::io::Result<()> {
-        checkpoint.write_atomic(&self.path)
     }
 }
 

@@ -6,13 +6,11 @@
 //!   bounds are not finite, an initial design outside the bounds, a checkpoint that belongs
 //!   to another run, bad input to an indicator ([`Error::is_parameter_error`] is `true`);
 //! - **run-time errors** - the run started but could not keep its promises: a checkpoint
-//!   could not be written or read, or is malformed.
+//!   could not be stored by the sink, or is malformed.
 //!
 //! Outcomes of the optimisation itself (the budget is spent, the front stalled, an
 //! evaluation failed) are not errors: they are the [`Termination`](crate::Termination) of the
 //! result and the `failure` of an [`Individual`](crate::Individual).
-
-use std::path::PathBuf;
 
 /// Errors of `optim-nsga2`. Every variant names what was wrong.
 #[derive(Debug, thiserror::Error)]
@@ -53,15 +51,6 @@ pub enum Error {
         /// The generation whose checkpoint was lost.
         generation: usize,
         /// The sink's error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// Run-time error: a checkpoint file could not be read.
-    #[error("reading checkpoint {path}: {source}")]
-    CheckpointRead {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
         #[source]
         source: std::io::Error,
     },

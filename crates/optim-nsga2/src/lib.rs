@@ -80,7 +80,7 @@ pub use algorithm::{
     Control, GenerationLog, GenerationReport, GenerationSummary, Individual, NoObserver, Nsga2,
     Nsga2Result, Observer, Termination,
 };
-pub use checkpoint::{AtomicFileSink, Checkpoint, CheckpointSink};
+pub use checkpoint::{Checkpoint, CheckpointSink};
 pub use error::{Error, Result};
 pub use problem::{EvaluationError, Problem};
 pub use settings::{Nsga2Params, Nsga2Settings, StallIndicator, StallSettings};

@@ -9,6 +9,17 @@
 //! An evaluation that returns [`Err`], panics, or leaves a non-finite objective or constraint
 //! marks that one individual as *failed*: it is infeasible with
 //! $\mathrm{CV} = +\infty$, so every evaluated design dominates it, and the run goes on.
+//!
+//! # Side outputs
+//!
+//! An evaluation may return more than the numbers NSGA-II ranks on: its `Ok` value, of the
+//! problem's type [`Problem::Side`] (a simulation's secondary results, say), is kept with
+//! the individual ([`Individual::side`](crate::Individual::side)) through survival, into the
+//! result and its front, so nothing has to be evaluated again after the run. Problems
+//! without side outputs use `type Side = ();`. Side outputs are not part of a
+//! [`Checkpoint`](crate::Checkpoint) (its format is unchanged); a resumed run evaluates
+//! the individuals restored from the checkpoint that are still in the final population
+//! once more, for their side outputs only (their objectives stay those of the checkpoint).
 
 use std::fmt;
 
@@ -22,6 +33,7 @@ use std::fmt;
 /// /// Schaffer's problem N.1: f1 = x^2, f2 = (x - 2)^2.
 /// struct Schaffer;
 /// impl Problem for Schaffer {
+///     type Side = ();
 ///     fn bounds(&self) -> Vec<(f64, f64)> { vec![(-10.0, 10.0)] }
 ///     fn num_objectives(&self) -> usize { 2 }
 ///     fn evaluate(&self, x: &[f64], f: &mut [f64], _g: &mut [f64]) -> Result<(), EvaluationError> {
@@ -35,6 +47,10 @@ use std::fmt;
 /// assert_eq!(f, [1.0, 1.0]);
 /// ```
 pub trait Problem: Sync {
+    /// What an evaluation returns besides its objectives and constraints (module docs);
+    /// `()` for none.
+    type Side: Send;
+
     /// Lower and upper bound of each variable, `(lower, upper)` with `lower <= upper`
     /// (equal bounds fix the variable). Its length is the number of variables. Called once
     /// per run.
@@ -55,16 +71,19 @@ pub trait Problem: Sync {
     /// an entry left unwritten counts as a failed evaluation.
     ///
     /// Return `Err` when this design cannot be evaluated (a simulation that diverges): the
-    /// individual becomes infeasible and the run continues.
+    /// individual becomes infeasible and the run continues. The `Ok` value is the design's
+    /// side output, kept with the individual (module docs). `evaluate` must be a pure
+    /// function of `x`: a resumed run may call it again for a design it has seen.
     fn evaluate(
         &self,
         x: &[f64],
         objectives: &mut [f64],
         constraints: &mut [f64],
-    ) -> Result<(), EvaluationError>;
+    ) -> Result<Self::Side, EvaluationError>;
 }
 
 impl<P: Problem + ?Sized> Problem for &P {
+    type Side = P::Side;
     fn bounds(&self) -> Vec<(f64, f64)> {
         (**self).bounds()
     }
@@ -74,7 +93,12 @@ impl<P: Problem + ?Sized> Problem for &P {
     fn num_constraints(&self) -> usize {
         (**self).num_constraints()
     }
-    fn evaluate(&self, x: &[f64], f: &mut [f64], g: &mut [f64]) -> Result<(), EvaluationError> {
+    fn evaluate(
+        &self,
+        x: &[f64],
+        f: &mut [f64],
+        g: &mut [f64],
+    ) -> Result<P::Side, EvaluationError> {
         (**self).evaluate(x, f, g)
     }
 }

@@ -235,6 +235,7 @@ impl TestProblem {
 }
 
 impl Problem for TestProblem {
+    type Side = ();
     fn bounds(&self) -> Vec<(f64, f64)> {
         self.bounds.clone()
     }

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use optim_nsga2::problems::{TestProblem, TestProblemKind};
 use optim_nsga2::{
-    AtomicFileSink, Checkpoint, Control, Error, EvaluationError, GenerationLog, GenerationReport,
+    Checkpoint, CheckpointSink, Control, Error, EvaluationError, GenerationLog, GenerationReport,
     Individual, NoObserver, Nsga2, Nsga2Result, Nsga2Settings, Problem, StallIndicator,
     StallSettings, Termination,
 };
@@ -28,11 +28,11 @@ fn nsga2(s: Nsga2Settings) -> Nsga2 {
 
 /// Every bit of an individual, for exact comparisons (NaN-safe): the serialised checkpoint
 /// form, which writes each f64 with the digits that read back to the same bits.
-fn bits(i: &Individual) -> String {
+fn bits<S>(i: &Individual<S>) -> String {
     serde_json::to_string(i).unwrap()
 }
 
-fn assert_identical(a: &Nsga2Result, b: &Nsga2Result) {
+fn assert_identical<S, T>(a: &Nsga2Result<S>, b: &Nsga2Result<T>) {
     assert_eq!(a.generation, b.generation);
     assert_eq!(a.evaluations, b.evaluations);
     assert_eq!(a.failed_evaluations, b.failed_evaluations);
@@ -48,6 +48,7 @@ fn assert_identical(a: &Nsga2Result, b: &Nsga2Result) {
 struct UnevenZdt1(TestProblem);
 
 impl Problem for UnevenZdt1 {
+    type Side = ();
     fn bounds(&self) -> Vec<(f64, f64)> {
         self.0.bounds()
     }
@@ -136,20 +137,29 @@ fn resume_from_any_generation_equals_the_uninterrupted_run() {
     }
 }
 
+/// A sink that keeps only the latest checkpoint, as the CLI's file does (in memory: the
+/// library touches no files).
+#[derive(Default)]
+struct LatestSink(Option<String>);
+
+impl CheckpointSink for LatestSink {
+    fn save(&mut self, checkpoint: &Checkpoint) -> std::io::Result<()> {
+        self.0 = Some(checkpoint.to_json().map_err(std::io::Error::other)?);
+        Ok(())
+    }
+}
+
 #[test]
-fn atomic_file_checkpoints_resume_and_extend_a_run() {
-    let dir = std::env::temp_dir().join(format!("optim-nsga2-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("run.checkpoint.json");
+fn latest_checkpoint_resumes_and_extends_a_run() {
     let problem = TestProblem::new(TestProblemKind::Zdt2);
-    // A run "killed" after generation 6 (its last checkpoint on disk) ...
-    let mut sink = AtomicFileSink::new(&path);
+    // A run "killed" after generation 6 (its last checkpoint kept) ...
+    let mut sink = LatestSink::default();
     nsga2(settings(20, 6, 9))
         .run_with(&problem, &mut NoObserver, Some(&mut sink))
         .unwrap();
     // ... resumed with a larger budget equals the run that was given it from the start.
     let longer = nsga2(settings(20, 14, 9));
-    let checkpoint = Checkpoint::read(&path).unwrap();
+    let checkpoint = Checkpoint::from_json(sink.0.as_deref().unwrap()).unwrap();
     assert_eq!(checkpoint.generation, 6);
     let mut log = GenerationLog::default();
     let resumed = longer
@@ -158,16 +168,70 @@ fn atomic_file_checkpoints_resume_and_extend_a_run() {
     assert_identical(&longer.run(&problem).unwrap(), &resumed);
     let generations: Vec<usize> = log.rows.iter().map(|r| r.generation).collect();
     assert_eq!(generations, (7..=14).collect::<Vec<_>>());
-    // Only the checkpoint is left in the directory: the temporary files were renamed.
-    let files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(files, vec![std::ffi::OsString::from("run.checkpoint.json")]);
-    std::fs::remove_dir_all(&dir).unwrap();
-    // A missing file is a run-time error naming it.
-    let e = Checkpoint::read(&dir.join("missing.json")).unwrap_err();
-    assert!(matches!(e, Error::CheckpointRead { .. }) && !e.is_parameter_error());
+    // Malformed text is a run-time error.
+    let e = Checkpoint::from_json("{").unwrap_err();
+    assert!(matches!(e, Error::CheckpointFormat(_)) && !e.is_parameter_error());
+}
+
+/// ZDT1 whose side output is the design's g-function value (as a simulation's secondary
+/// results), and a counter of evaluations.
+struct WithSide(TestProblem, AtomicUsize);
+
+impl Problem for WithSide {
+    type Side = (f64, Vec<f64>);
+    fn bounds(&self) -> Vec<(f64, f64)> {
+        self.0.bounds()
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn evaluate(
+        &self,
+        x: &[f64],
+        f: &mut [f64],
+        g: &mut [f64],
+    ) -> Result<Self::Side, EvaluationError> {
+        self.1.fetch_add(1, Ordering::Relaxed);
+        self.0.evaluate(x, f, g)?;
+        Ok((f[1] / (1.0 - (f[0] / f[1]).sqrt()), x.to_vec()))
+    }
+}
+
+/// Side outputs travel with their individuals through survival (each one is that of its
+/// own design), do not change the run (same bits as without them), and a resumed run
+/// recomputes them for the restored survivors only (its objectives stay the checkpoint's).
+#[test]
+fn side_outputs_stay_with_their_individuals_and_survive_a_resume() {
+    let plain = TestProblem::new(TestProblemKind::Zdt1);
+    let problem = WithSide(plain.clone(), Default::default());
+    let algo = nsga2(settings(20, 8, 4));
+    let full = algo.run(&problem).unwrap();
+    assert_eq!(problem.1.load(Ordering::Relaxed), full.evaluations);
+    assert_identical(&algo.run(&plain).unwrap(), &full);
+    for i in &full.population {
+        let (_, x) = i.side.as_ref().unwrap();
+        assert_eq!(x, &i.x);
+    }
+    let mut sink = LatestSink::default();
+    nsga2(settings(20, 5, 4))
+        .run_with(&problem, &mut NoObserver, Some(&mut sink))
+        .unwrap();
+    let checkpoint = Checkpoint::from_json(sink.0.as_deref().unwrap()).unwrap();
+    let before = problem.1.load(Ordering::Relaxed);
+    let resumed = algo
+        .resume(&problem, &checkpoint, &mut NoObserver, None)
+        .unwrap();
+    let extra = problem.1.load(Ordering::Relaxed) - before;
+    // 3 generations of 20, plus at most the 20 restored survivors once more
+    assert!((60..=80).contains(&extra), "{extra}");
+    for (a, b) in full.population.iter().zip(&resumed.population) {
+        assert_eq!(bits(a), bits(b));
+        assert_eq!(
+            a.side.as_ref().unwrap().0.to_bits(),
+            b.side.as_ref().unwrap().0.to_bits()
+        );
+        assert_eq!(b.side.as_ref().unwrap().1, b.x);
+    }
 }
 
 #[test]
@@ -201,7 +265,12 @@ fn checkpoints_of_another_run_are_refused() {
         .run_with(&problem, &mut NoObserver, Some(&mut sink))
         .unwrap();
     let c = saved.into_inner().unwrap().unwrap();
-    let mismatch = |algo: Nsga2, p: &dyn Problem| match algo.resume(&p, &c, &mut NoObserver, None) {
+    let mismatch = |algo: Nsga2, p: &dyn Problem<Side = ()>| match algo.resume(
+        &p,
+        &c,
+        &mut NoObserver,
+        None,
+    ) {
         Err(Error::CheckpointMismatch(msg)) => msg,
         other => panic!("expected a mismatch, got {other:?}"),
     };
@@ -257,6 +326,7 @@ struct Fragile {
 }
 
 impl Problem for Fragile {
+    type Side = ();
     fn bounds(&self) -> Vec<(f64, f64)> {
         self.inner.bounds()
     }
@@ -348,6 +418,7 @@ fn failing_evaluations_are_infeasible_and_the_run_goes_on() {
 fn a_problem_that_always_fails_still_terminates() {
     struct Broken;
     impl Problem for Broken {
+        type Side = ();
         fn bounds(&self) -> Vec<(f64, f64)> {
             vec![(0.0, 1.0); 3]
         }
@@ -703,6 +774,7 @@ fn initial_designs_enter_generation_zero() {
 fn invalid_problems_are_parameter_errors() {
     struct Bad(Vec<(f64, f64)>, usize);
     impl Problem for Bad {
+        type Side = ();
         fn bounds(&self) -> Vec<(f64, f64)> {
             self.0.clone()
         }
@@ -741,6 +813,7 @@ fn invalid_problems_are_parameter_errors() {
 fn fixed_variables_odd_populations_and_no_duplicates() {
     struct Sphere2;
     impl Problem for Sphere2 {
+        type Side = ();
         fn bounds(&self) -> Vec<(f64, f64)> {
             vec![(-1.0, 1.0), (0.25, 0.25), (-1.0, 1.0)]
         }
