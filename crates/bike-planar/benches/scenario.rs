@@ -14,7 +14,7 @@ use std::hint::black_box;
 
 use bike_planar::params::BikeConfig;
 use bike_planar::scenario::{
-    REFERENCE_DESIGN, Scenario, ScenarioConfig, ScenarioKind, SuspensionSet,
+    Manoeuvre, ManoeuvreConfig, ManoeuvreKind, REFERENCE_DESIGN, SuspensionSet,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -23,14 +23,14 @@ fn bench_scenarios(c: &mut Criterion) {
     let mut g = c.benchmark_group("scenario");
     g.sample_size(20);
     for (name, kind) in [
-        ("braking", ScenarioKind::Braking),
-        ("acceleration", ScenarioKind::Acceleration),
-        ("whoops-0.2", ScenarioKind::Whoops),
+        ("braking", ManoeuvreKind::Braking),
+        ("acceleration", ManoeuvreKind::Acceleration),
+        ("whoops-0.2", ManoeuvreKind::Whoops),
     ] {
-        let sc = Scenario::new(
+        let sc = Manoeuvre::new(
             &bike,
             SuspensionSet::reference(&bike),
-            &ScenarioConfig::new(kind),
+            &ManoeuvreConfig::new(kind),
         )
         .expect("scenario");
         let reference = sc.reference().expect("reference feasible");

@@ -19,9 +19,18 @@
 //! fork stroke 0.30 m, shock stroke 0.13 m, $r$ = 0.25 m/rad (0.52 rad of swingarm, 0.31 m of
 //! wheel travel) and a top-out spring of ten times the rate below full extension.
 //!
-//! **Knees.** Either the thesis' reference knees $v = [0.5, -0.1, 0.6, -1.3]$ m/s or the CDF
-//! rule of 5.2.2 ([`cdf_knees`]): the 0.75 and 0.25 quantiles of each suspension's velocity
-//! in a reference run, so that the four slopes are equally likely to act.
+//! **Knees.** [`SuspensionSet::with_knees`] sets them; the thesis presets and the CDF rule
+//! of 5.2.2 (the 0.75 and 0.25 quantiles of each suspension's velocity in a reference run)
+//! live with the optimisation, in the `suspension-design` crate, as do the bounds of
+//! eq. 5.2.14-5.2.15.
+//!
+//! # Names
+//!
+//! A [`Manoeuvre`] is one scenario of 5.2.1 ready to simulate designs (set by a
+//! [`ManoeuvreConfig`], the TOML table of a scenario, of a [`ManoeuvreKind`]); a design's
+//! [`Outcome`] is feasible with its [`Objectives`] or infeasible with the reason. (The
+//! virtual test rides of 3.2 are `experiment`'s; the forward model's per-sample ground
+//! truth is `forward::Evaluation`.)
 //!
 //! # Scenarios (thesis 5.2.1)
 //!
@@ -39,7 +48,7 @@
 //!   both tyres are off the ground, and for amplitudes of 0.3 m and above the vertical aid
 //!   (1 Hz, $\zeta$ 0.3, 30 % of the rider's weight) about the chassis height of the crests.
 //!   With rider B in the loop the reference design flips on ten 0.3 m whoops even with
-//!   both aids (the thesis, too, optimised on 0.2 m), so [`Scenario::reference`] is an
+//!   both aids (the thesis, too, optimised on 0.2 m), so [`Manoeuvre::reference`] is an
 //!   error there.
 //!
 //! The rider is rider B (thesis eq. 4.3.11: `[0, m_r g]` at the pegs, `[-m_r \ddot x_s, 0]`
@@ -58,14 +67,14 @@
 //! **Infeasible designs.** A run is infeasible, not an error, when the bike pitches beyond
 //! `max_pitch` (a flip), a suspension leaves $[-0.1 z_M, 1.2 z_M]$ (far outside its stroke),
 //! or the integrator stops (step underflow, non-finite state, step cap).
-//! [`Evaluation::Infeasible`] says which and when.
+//! [`Outcome::Infeasible`] says which and when.
 //!
 //! ```
 //! use bike_planar::params::BikeConfig;
-//! use bike_planar::scenario::{Scenario, ScenarioConfig, ScenarioKind, SuspensionSet, REFERENCE_DESIGN};
+//! use bike_planar::scenario::{Manoeuvre, ManoeuvreConfig, ManoeuvreKind, SuspensionSet, REFERENCE_DESIGN};
 //! let bike = BikeConfig::default().check().unwrap();
-//! let cfg = ScenarioConfig { settle_time: 0.3, ..ScenarioConfig::new(ScenarioKind::Acceleration) };
-//! let sc = Scenario::new(&bike, SuspensionSet::reference(&bike), &cfg).unwrap();
+//! let cfg = ManoeuvreConfig { settle_time: 0.3, ..ManoeuvreConfig::new(ManoeuvreKind::Acceleration) };
+//! let sc = Manoeuvre::new(&bike, SuspensionSet::reference(&bike), &cfg).unwrap();
 //! let reference = sc.reference().unwrap();
 //! let e = sc.evaluate(&REFERENCE_DESIGN, &reference).unwrap();
 //! let o = e.objectives().unwrap();
@@ -100,15 +109,6 @@ pub const REFERENCE_DESIGN: Design = [1.0; N_VARIABLES];
 /// Names of the design variables, in order.
 pub const VARIABLE_NAMES: [&str; N_VARIABLES] =
     ["k1", "k2", "c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8"];
-
-/// Default bounds (thesis eq. 5.2.14-5.2.15): +-10 % on the spring gains, +-20 % on the
-/// damping gains.
-pub fn default_bounds() -> [(f64, f64); N_VARIABLES] {
-    let mut b = [(0.8, 1.2); N_VARIABLES];
-    b[0] = (0.9, 1.1);
-    b[1] = (0.9, 1.1);
-    b
-}
 
 /// Front and rear suspension: springs, dampers (front on the fork, rear on the shock) and
 /// the linkage ratio.
@@ -256,7 +256,7 @@ impl SuspensionSet {
 /// The manoeuvre.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum ScenarioKind {
+pub enum ManoeuvreKind {
     /// 10 -> 4 m/s in 2 s on class D.
     Braking,
     /// 7.2 -> 11.1 m/s in 1 s on class C (no roll: in-plane model).
@@ -265,13 +265,13 @@ pub enum ScenarioKind {
     Whoops,
 }
 
-impl ScenarioKind {
+impl ManoeuvreKind {
     /// Config name.
     pub fn as_str(&self) -> &'static str {
         match self {
-            ScenarioKind::Braking => "braking",
-            ScenarioKind::Acceleration => "acceleration",
-            ScenarioKind::Whoops => "whoops",
+            ManoeuvreKind::Braking => "braking",
+            ManoeuvreKind::Acceleration => "acceleration",
+            ManoeuvreKind::Whoops => "whoops",
         }
     }
 }
@@ -279,9 +279,9 @@ impl ScenarioKind {
 /// Settings of one scenario (a TOML table). Defaults: the thesis values of the module docs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct ScenarioConfig {
+pub struct ManoeuvreConfig {
     /// The manoeuvre.
-    pub kind: ScenarioKind,
+    pub kind: ManoeuvreKind,
     /// Seed of the rough road (braking, acceleration).
     pub road_seed: u64,
     /// ISO 8608 class of the rough road (default D for braking, C for acceleration).
@@ -316,9 +316,9 @@ pub struct ScenarioConfig {
     pub rider_mass: f64,
 }
 
-impl ScenarioConfig {
+impl ManoeuvreConfig {
     /// The defaults for `kind`.
-    pub fn new(kind: ScenarioKind) -> Self {
+    pub fn new(kind: ManoeuvreKind) -> Self {
         Self {
             kind,
             ..Self::default()
@@ -366,10 +366,10 @@ impl ScenarioConfig {
     }
 }
 
-impl Default for ScenarioConfig {
+impl Default for ManoeuvreConfig {
     fn default() -> Self {
         Self {
-            kind: ScenarioKind::Whoops,
+            kind: ManoeuvreKind::Whoops,
             road_seed: 1,
             road_class: None,
             whoops_amplitude: 0.2,
@@ -524,31 +524,32 @@ pub struct Objectives {
     pub rear_stroke_used: f64,
 }
 
-/// The result of [`Scenario::evaluate`].
+/// The result of [`Manoeuvre::evaluate`].
 #[derive(Debug, Clone, PartialEq)]
-pub enum Evaluation {
+pub enum Outcome {
     /// Feasible, with its objectives.
     Feasible(Objectives),
     /// Infeasible, with the reason.
     Infeasible(Infeasibility),
 }
 
-impl Evaluation {
+impl Outcome {
     /// The objectives of a feasible design.
     pub fn objectives(&self) -> Option<&Objectives> {
         match self {
-            Evaluation::Feasible(o) => Some(o),
-            Evaluation::Infeasible(_) => None,
+            Outcome::Feasible(o) => Some(o),
+            Outcome::Infeasible(_) => None,
         }
     }
 }
 
-/// One scenario, ready to simulate designs (immutable: `Sync`, evaluations in parallel).
+/// One scenario of 5.2.1 (a manoeuvre on its road with its speed plan and aids), ready to
+/// simulate designs (immutable: `Sync`, evaluations in parallel).
 #[derive(Debug, Clone)]
-pub struct Scenario {
+pub struct Manoeuvre {
     bike: Bike,
     suspension: SuspensionSet,
-    cfg: ScenarioConfig,
+    cfg: ManoeuvreConfig,
     track: Track,
     plan: SpeedPlan,
     window: (f64, f64),
@@ -567,19 +568,19 @@ fn road_error(e: road::Error) -> Error {
     }
 }
 
-impl Scenario {
+impl Manoeuvre {
     /// The scenario `cfg` for `bike` with the reference suspension `suspension`.
     ///
     /// Errors: a setting outside its range (named), an invalid suspension.
-    pub fn new(bike: &Bike, suspension: SuspensionSet, cfg: &ScenarioConfig) -> Result<Self> {
+    pub fn new(bike: &Bike, suspension: SuspensionSet, cfg: &ManoeuvreConfig) -> Result<Self> {
         cfg.check()?;
         let suspension = suspension.check()?;
         let c = bike.config();
         let wb = c.wheelbase;
         let ts = cfg.settle_time;
         let (plan, window, track, max_drive, max_brake) = match cfg.kind {
-            ScenarioKind::Braking | ScenarioKind::Acceleration => {
-                let braking = cfg.kind == ScenarioKind::Braking;
+            ManoeuvreKind::Braking | ManoeuvreKind::Acceleration => {
+                let braking = cfg.kind == ManoeuvreKind::Braking;
                 let (v0, v1, dur) = if braking {
                     (10.0, 4.0, 2.0)
                 } else {
@@ -611,7 +612,7 @@ impl Scenario {
                 };
                 (plan, (ts, ts + dur), track, 1500.0, 3000.0)
             }
-            ScenarioKind::Whoops => {
+            ManoeuvreKind::Whoops => {
                 let w = Whoops::new(
                     cfg.whoops_count,
                     cfg.whoops_wavelength,
@@ -652,7 +653,7 @@ impl Scenario {
             max_drive,
             max_brake,
         };
-        if cfg.kind == ScenarioKind::Whoops {
+        if cfg.kind == ManoeuvreKind::Whoops {
             let fc = sc.suspension.forward_config(bike)?;
             let model = ForwardModel::new(
                 bike,
@@ -681,7 +682,7 @@ impl Scenario {
     }
 
     /// The settings.
-    pub fn config(&self) -> &ScenarioConfig {
+    pub fn config(&self) -> &ManoeuvreConfig {
         &self.cfg
     }
 
@@ -850,10 +851,10 @@ impl Scenario {
     }
 
     /// Objectives of design `x` against `reference` (eq. 5.2.8-5.2.9).
-    pub fn evaluate(&self, x: &Design, reference: &ReferenceIndices) -> Result<Evaluation> {
+    pub fn evaluate(&self, x: &Design, reference: &ReferenceIndices) -> Result<Outcome> {
         match self.simulate(x)? {
-            Run::Infeasible(i) => Ok(Evaluation::Infeasible(i)),
-            Run::Completed(tr) => Ok(Evaluation::Feasible(self.objectives(&tr, reference)?)),
+            Run::Infeasible(i) => Ok(Outcome::Infeasible(i)),
+            Run::Completed(tr) => Ok(Outcome::Feasible(self.objectives(&tr, reference)?)),
         }
     }
 
@@ -869,53 +870,36 @@ impl Scenario {
             reference.rms8_normal_force,
         ))?;
         let (zm, sm) = (self.suspension.front_stroke, self.suspension.rear_stroke);
-        let bottom = |v: &[f64], m: f64| {
-            let th = 0.98 * m;
-            v.windows(2).filter(|w| w[0] < th && w[1] >= th).count()
-                + usize::from(v.first().is_some_and(|&v0| v0 >= th))
+        // an entry into the last 2 % of the stroke, no hysteresis (metrics::tuning's rule)
+        let bottom = |v: &[f64], m: f64| -> Result<usize> {
+            let params = metrics::tuning::BottomOutParams::new(0.98 * m, 0.0)
+                .map_err(|_| metrics_error())?;
+            let b = metrics::tuning::bottom_outs(v, &params).map_err(|_| metrics_error())?;
+            Ok(b.events as usize)
         };
         let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         Ok(Objectives {
             j1,
             j2,
-            bottom_outs: bottom(&tr.front_travel, zm) + bottom(&tr.rear_travel, sm),
+            bottom_outs: bottom(&tr.front_travel, zm)? + bottom(&tr.rear_travel, sm)?,
             front_stroke_used: max(&tr.front_travel) / zm,
             rear_stroke_used: max(&tr.rear_travel) / sm,
         })
     }
 }
 
-fn metrics_err(r: metrics::Result<f64>) -> Result<f64> {
-    r.map_err(|_| Error::Parameter {
+// bike-planar's error has no `metrics` variant (its lib.rs is not this module's to change):
+// the cause is named in the reason instead.
+fn metrics_error() -> Error {
+    Error::Parameter {
         name: "scenario.objectives",
         value: f64::NAN,
         reason: "an objective could not be computed from the run (empty or non-finite signal)",
-    })
+    }
 }
 
-/// Knee velocities by the CDF rule of thesis 5.2.2 from a reference trace: the 0.75 and
-/// 0.25 quantiles (type 7, [`core_math::stats::quantiles`]) of the fork and shock
-/// velocities, as $[v_1, v_2, v_3, v_4]$ \[m/s\]. Errors: an empty or non-finite trace, or
-/// a quantile on the wrong side of zero (a compression knee must be > 0, a rebound knee < 0).
-pub fn cdf_knees(tr: &Trace) -> Result<[f64; 4]> {
-    let f = core_math::stats::quantiles(&tr.front_velocity, &[0.75, 0.25])?;
-    let r = core_math::stats::quantiles(&tr.rear_velocity, &[0.75, 0.25])?;
-    let v = [f[0], f[1], r[0], r[1]];
-    for (i, (&k, name)) in v
-        .iter()
-        .zip(["knee v1", "knee v2", "knee v3", "knee v4"])
-        .enumerate()
-    {
-        let ok = if i % 2 == 0 { k > 0.0 } else { k < 0.0 };
-        if !ok {
-            return Err(Error::Parameter {
-                name,
-                value: k,
-                reason: "the velocity quantile is on the wrong side of zero",
-            });
-        }
-    }
-    Ok(v)
+fn metrics_err(r: metrics::Result<f64>) -> Result<f64> {
+    r.map_err(|_| metrics_error())
 }
 
 #[cfg(test)]
@@ -923,11 +907,11 @@ mod tests {
     use super::*;
     use crate::params::BikeConfig;
 
-    fn quick(kind: ScenarioKind) -> ScenarioConfig {
-        ScenarioConfig {
+    fn quick(kind: ManoeuvreKind) -> ManoeuvreConfig {
+        ManoeuvreConfig {
             settle_time: 0.5,
             whoops_count: 3,
-            ..ScenarioConfig::new(kind)
+            ..ManoeuvreConfig::new(kind)
         }
     }
 
@@ -974,10 +958,10 @@ mod tests {
     #[test]
     fn reference_is_one_and_braking_tracks_the_speed() {
         let bike = BikeConfig::default().check().unwrap();
-        let sc = Scenario::new(
+        let sc = Manoeuvre::new(
             &bike,
             SuspensionSet::reference(&bike),
-            &quick(ScenarioKind::Braking),
+            &quick(ManoeuvreKind::Braking),
         )
         .unwrap();
         let r = sc.reference().unwrap();
@@ -1013,12 +997,12 @@ mod tests {
     #[test]
     fn absurd_design_is_infeasible_not_a_panic() {
         let bike = BikeConfig::default().check().unwrap();
-        let sc = Scenario::new(
+        let sc = Manoeuvre::new(
             &bike,
             SuspensionSet::reference(&bike),
-            &ScenarioConfig {
+            &ManoeuvreConfig {
                 whoops_amplitude: 0.3,
-                ..quick(ScenarioKind::Whoops)
+                ..quick(ManoeuvreKind::Whoops)
             },
         )
         .unwrap();
@@ -1030,20 +1014,20 @@ mod tests {
             rms8_normal_force: 1.0,
         };
         match sc.evaluate(&x, &r).unwrap() {
-            Evaluation::Infeasible(i) => eprintln!("infeasible as expected: {i}"),
-            Evaluation::Feasible(o) => panic!("feasible: {o:?}"),
+            Outcome::Infeasible(i) => eprintln!("infeasible as expected: {i}"),
+            Outcome::Feasible(o) => panic!("feasible: {o:?}"),
         }
     }
 
     #[test]
     fn bad_settings_are_named() {
         let bike = BikeConfig::default().check().unwrap();
-        let cfg = ScenarioConfig {
+        let cfg = ManoeuvreConfig {
             sample_rate: 0.0,
-            ..ScenarioConfig::default()
+            ..ManoeuvreConfig::default()
         };
         assert!(matches!(
-            Scenario::new(&bike, SuspensionSet::reference(&bike), &cfg),
+            Manoeuvre::new(&bike, SuspensionSet::reference(&bike), &cfg),
             Err(Error::Parameter {
                 name: "sample_rate",
                 ..
@@ -1051,22 +1035,27 @@ mod tests {
         ));
     }
 
-    /// CDF knees of the reference run: compression knees > 0, rebound knees < 0, and by
-    /// construction a quarter of the samples above each compression knee (type-7 quantile,
-    /// within one sample).
+    /// Quartile knees of the reference run (the CDF rule of `metrics::tuning`): compression
+    /// knees > 0, rebound knees < 0, and by construction a quarter of the samples above
+    /// each compression knee (type-7 quantile, within one sample); the manoeuvre with them
+    /// has a feasible reference.
     #[test]
-    fn cdf_knees_split_the_velocities_in_quarters() {
+    fn quartile_knees_split_the_velocities_in_quarters() {
         let bike = BikeConfig::default().check().unwrap();
-        let sc = Scenario::new(
+        let sc = Manoeuvre::new(
             &bike,
             SuspensionSet::reference(&bike),
-            &quick(ScenarioKind::Acceleration),
+            &quick(ManoeuvreKind::Acceleration),
         )
         .unwrap();
         let Run::Completed(tr) = sc.simulate(&REFERENCE_DESIGN).unwrap() else {
             panic!("reference infeasible")
         };
-        let k = cdf_knees(&tr).unwrap();
+        let (f, r) = (
+            metrics::tuning::knee_velocities(&tr.front_velocity).unwrap(),
+            metrics::tuning::knee_velocities(&tr.rear_velocity).unwrap(),
+        );
+        let k = [f.compression, f.rebound, r.compression, r.rebound];
         assert!(
             k[0] > 0.0 && k[1] < 0.0 && k[2] > 0.0 && k[3] < 0.0,
             "{k:?}"

@@ -1,0 +1,181 @@
+//! The study's settings (`[experiment.optimise.suspension]` of a config) and their check.
+
+use bike_planar::params::{Bike, BikeConfig};
+use bike_planar::scenario::{
+    Manoeuvre, ManoeuvreConfig, ManoeuvreKind, N_VARIABLES, SuspensionSet,
+};
+use optim_nsga2::Nsga2Settings;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::knees::{KneeRule, Knees};
+use crate::space::{DEFAULT_DAMPER_RANGE, DEFAULT_SPRING_RANGE, bounds};
+
+/// The suspension optimisation as configured (mirrors the TOML table; [`check`](Self::check)
+/// gives the [`DesignStudy`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DesignSettings {
+    /// The scenarios (default: braking, acceleration, whoops 0.2 m), each one NSGA-II run.
+    pub scenarios: Vec<ManoeuvreConfig>,
+    /// Knee velocities (default `"reference"`; [`Knees`]).
+    pub knees: Knees,
+    /// Half-width $h_k$ of the spring-gain bounds (default 0.1: +-10 %, eq. 5.2.14), in
+    /// $[0, 1)$.
+    pub spring_range: f64,
+    /// Half-width $h_c$ of the damping-gain bounds (default 0.2: +-20 %, eq. 5.2.15), in
+    /// $[0, 1)$.
+    pub damper_range: f64,
+    /// Optional constraint: at most this many bottom-outs (entries into the last 2 % of
+    /// either stroke) over the manoeuvre.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_bottom_outs: Option<usize>,
+    /// Put the reference design $x = 1$ into the initial population (default false, as the
+    /// thesis' random start).
+    pub seed_reference: bool,
+    /// The motorcycle (default: Table 3.2.2).
+    pub bike: BikeConfig,
+}
+
+impl Default for DesignSettings {
+    fn default() -> Self {
+        Self {
+            scenarios: vec![
+                ManoeuvreConfig::new(ManoeuvreKind::Braking),
+                ManoeuvreConfig::new(ManoeuvreKind::Acceleration),
+                ManoeuvreConfig::new(ManoeuvreKind::Whoops),
+            ],
+            knees: Knees::default(),
+            spring_range: DEFAULT_SPRING_RANGE,
+            damper_range: DEFAULT_DAMPER_RANGE,
+            max_bottom_outs: None,
+            seed_reference: false,
+            bike: BikeConfig::default(),
+        }
+    }
+}
+
+/// The name of a scenario (its output folder): its kind, with the amplitude for whoops.
+pub fn scenario_name(c: &ManoeuvreConfig) -> String {
+    match c.kind {
+        ManoeuvreKind::Whoops => format!("whoops-{}", c.whoops_amplitude),
+        k => k.as_str().to_string(),
+    }
+}
+
+/// A checked study: what [`DesignStudy::prepare`] and the problem need.
+#[derive(Debug, Clone)]
+pub struct DesignStudy {
+    /// The motorcycle.
+    pub bike: Bike,
+    /// Where the knees come from.
+    pub knees: KneeRule,
+    /// The bounds of the ten gains (eq. 5.2.14-5.2.15).
+    pub bounds: Vec<(f64, f64)>,
+    /// The bottom-out constraint, if any.
+    pub max_bottom_outs: Option<usize>,
+    /// Seed the reference design into the initial population.
+    pub seed_reference: bool,
+    /// `(name, settings)` of each scenario, in order, names unique.
+    pub scenarios: Vec<(String, ManoeuvreConfig)>,
+}
+
+impl DesignSettings {
+    /// Checks every value. Errors: [`Error::Parameter`] with the key inside this table
+    /// (`scenarios`, `bike`, `spring_range`, `damper_range`, `knees`, `scenarios[i]`).
+    pub fn check(&self) -> Result<DesignStudy> {
+        if self.scenarios.is_empty() {
+            return Err(Error::parameter("scenarios", "give at least one"));
+        }
+        let bike = self.bike.check().map_err(|e| Error::parameter("bike", e))?;
+        for (key, h) in [
+            ("spring_range", self.spring_range),
+            ("damper_range", self.damper_range),
+        ] {
+            if !(h.is_finite() && (0.0..1.0).contains(&h)) {
+                return Err(Error::parameter(key, format!("{h} must be in [0, 1)")));
+            }
+        }
+        let knees = self.knees.check()?;
+        let mut scenarios: Vec<(String, ManoeuvreConfig)> = Vec::new();
+        for (i, c) in self.scenarios.iter().enumerate() {
+            Manoeuvre::new(&bike, SuspensionSet::reference(&bike), c)
+                .map_err(|e| Error::parameter(format!("scenarios[{i}]"), e))?;
+            let n = scenario_name(c);
+            if scenarios.iter().any(|(m, _)| *m == n) {
+                return Err(Error::parameter(
+                    format!("scenarios[{i}]"),
+                    format!("scenario `{n}` given twice"),
+                ));
+            }
+            scenarios.push((n, c.clone()));
+        }
+        Ok(DesignStudy {
+            bike,
+            knees,
+            bounds: bounds(self.spring_range, self.damper_range),
+            max_bottom_outs: self.max_bottom_outs,
+            seed_reference: self.seed_reference,
+            scenarios,
+        })
+    }
+}
+
+impl DesignStudy {
+    /// The NSGA-II settings of every scenario's run: `base` with the hypervolume reference
+    /// $[1.1, 1.1]$ (the objectives are 1 at the reference design) and, with
+    /// `seed_reference`, the design $x = 1$ among the initial designs.
+    pub fn nsga2_settings(&self, base: &Nsga2Settings) -> Nsga2Settings {
+        let mut s = base.clone();
+        s.hypervolume_reference = Some(vec![1.1, 1.1]);
+        if self.seed_reference {
+            s.initial_designs.push(vec![1.0; N_VARIABLES]);
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(s: &DesignSettings) -> String {
+        match s.check().unwrap_err() {
+            Error::Parameter { key, .. } => key,
+            e => panic!("{e}"),
+        }
+    }
+
+    #[test]
+    fn settings_rules() {
+        let mut s = DesignSettings::default();
+        let study = s.check().unwrap();
+        assert_eq!(study.scenarios[2].0, "whoops-0.2");
+        assert_eq!(study.bounds[0], (0.9, 1.1));
+        s.knees = Knees::Values([0.1, 0.1, 0.1, -0.1]);
+        assert_eq!(key(&s), "knees");
+        s.knees = Knees::Named("cdf".into());
+        s.damper_range = 1.5;
+        assert_eq!(key(&s), "damper_range");
+        s.damper_range = 0.2;
+        s.scenarios
+            .push(ManoeuvreConfig::new(ManoeuvreKind::Braking));
+        assert_eq!(key(&s), "scenarios[3]");
+        assert!(s.check().unwrap_err().to_string().contains("given twice"));
+        s.scenarios.clear();
+        assert_eq!(key(&s), "scenarios");
+        let mut s = DesignSettings::default();
+        s.scenarios[0].sample_rate = 0.0;
+        assert_eq!(key(&s), "scenarios[0]");
+        let seeded = DesignSettings {
+            seed_reference: true,
+            ..Default::default()
+        };
+        let n = seeded
+            .check()
+            .unwrap()
+            .nsga2_settings(&Nsga2Settings::default());
+        assert_eq!(n.initial_designs, vec![vec![1.0; N_VARIABLES]]);
+        assert_eq!(n.hypervolume_reference, Some(vec![1.1, 1.1]));
+    }
+}
