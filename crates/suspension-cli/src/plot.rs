@@ -1,6 +1,8 @@
 //! SVG plots with plotters' SVG backend: text is written as SVG `<text>`, so no system fonts
 //! or font files are needed to produce them.
 
+use std::fmt::Write as _;
+
 use plotters::prelude::*;
 
 /// How a series is drawn.
@@ -291,6 +293,59 @@ pub fn stack_svg(plots: &[Plot], panel_height: u32) -> Result<String, String> {
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+/// A correlation matrix as an SVG heat map (blue -1, white 0, red +1; values printed).
+pub fn heatmap_svg(title: &str, names: &[String], m: &[Vec<f64>]) -> String {
+    let n = names.len();
+    let (cell, left, top) = (44.0, 50.0, 60.0);
+    let size = left + cell * n as f64 + 20.0;
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{size}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"11\">\n<text x=\"10\" y=\"20\" font-size=\"14\">{}</text>\n",
+        top + cell * n as f64 + 20.0,
+        title.replace('&', "&amp;").replace('<', "&lt;")
+    );
+    for (i, name) in names.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{name}</text><text x=\"{}\" y=\"{}\" text-anchor=\"end\">{name}</text>",
+            left + cell * (i as f64 + 0.5),
+            top - 6.0,
+            left - 6.0,
+            top + cell * (i as f64 + 0.5) + 4.0
+        );
+    }
+    for (i, row) in m.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            let (r, g, b) = if v.is_finite() {
+                let a = v.clamp(-1.0, 1.0);
+                if a >= 0.0 {
+                    (255.0, 255.0 * (1.0 - a), 255.0 * (1.0 - a))
+                } else {
+                    (255.0 * (1.0 + a), 255.0 * (1.0 + a), 255.0)
+                }
+            } else {
+                (200.0, 200.0, 200.0)
+            };
+            let (x, y) = (left + cell * j as f64, top + cell * i as f64);
+            let label = if v.is_finite() {
+                format!("{v:.2}")
+            } else {
+                "-".into()
+            };
+            let _ = writeln!(
+                s,
+                "<rect x=\"{x}\" y=\"{y}\" width=\"{cell}\" height=\"{cell}\" fill=\"rgb({:.0},{:.0},{:.0})\" stroke=\"#888\"/><text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{label}</text>",
+                r,
+                g,
+                b,
+                x + cell / 2.0,
+                y + cell / 2.0 + 4.0
+            );
+        }
+    }
+    s.push_str("</svg>\n");
+    s
 }
 
 #[cfg(test)]

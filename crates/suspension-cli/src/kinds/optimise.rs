@@ -2,23 +2,25 @@
 //! `problem` names a test problem (ZDT1-4, ZDT6, DTLZ1-2, SRN, CONSTR, BNH), or
 //! `"suspension"`: the suspension optimisation of thesis chapter 5 ([`suspension`]).
 //!
-//! A checkpoint is written atomically after every generation to `DIR/<name>/checkpoint.json`;
-//! `suspension run` resumes from it (bit for bit the uninterrupted result), `--fresh`
-//! starts over. A killed run loses at most one generation.
+//! A checkpoint is written atomically after every generation to `DIR/<name>/checkpoint.json`
+//! (the library hands it to this shell's sink; it touches no file); `suspension run` resumes
+//! from it (bit for bit the uninterrupted result), `--fresh` starts over. A killed run loses
+//! at most one generation.
 
 use std::path::PathBuf;
 
 use optim_nsga2::indicators::{hypervolume, igd};
 use optim_nsga2::problems::{TestProblem, TestProblemKind, parse_front_csv};
 use optim_nsga2::{
-    AtomicFileSink, Checkpoint, Control, GenerationReport, GenerationSummary, Nsga2, Nsga2Settings,
-    Problem,
+    Checkpoint, Control, GenerationReport, GenerationSummary, Individual, Nsga2, Nsga2Result,
+    Nsga2Settings, Problem,
 };
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::RunContext;
-use crate::output::{Table, json_number};
+use crate::error::KindError;
+use crate::output::{ExperimentDir, Table, json_number};
 use crate::plot::{Plot, Series};
 
 pub mod suspension;
@@ -72,17 +74,14 @@ impl Default for Settings {
 }
 
 impl Settings {
-    fn problem(&self) -> Result<TestProblem, String> {
-        let kind: TestProblemKind = self
-            .problem
-            .parse()
-            .map_err(|e: optim_nsga2::Error| e.to_string())?;
+    fn problem(&self) -> Result<TestProblem, optim_nsga2::Error> {
+        let kind: TestProblemKind = self.problem.parse()?;
         let m = self.objectives.unwrap_or(match kind {
             TestProblemKind::Dtlz1 | TestProblemKind::Dtlz2 => 3,
             _ => 2,
         });
         let n = self.variables.unwrap_or_else(|| kind.default_variables(m));
-        TestProblem::with_dimensions(kind, n, m).map_err(|e| e.to_string())
+        TestProblem::with_dimensions(kind, n, m)
     }
 
     fn reference_point(&self, m: usize) -> Vec<f64> {
@@ -94,7 +93,7 @@ impl Settings {
     /// Checks every value; returns the offending key and why.
     pub fn check(&self) -> Result<(), (String, String)> {
         if self.problem == "suspension" {
-            self.suspension.clone().unwrap_or_default().check()?;
+            suspension::check(&self.suspension.clone().unwrap_or_default())?;
             let mut s = self.nsga2.clone();
             s.hypervolume_reference = Some(vec![1.1, 1.1]);
             s.check()
@@ -107,7 +106,9 @@ impl Settings {
                 format!("given, but problem = \"{}\"", self.problem),
             ));
         }
-        let p = self.problem().map_err(|e| ("problem".to_string(), e))?;
+        let p = self
+            .problem()
+            .map_err(|e| ("problem".to_string(), e.to_string()))?;
         let m = p.num_objectives();
         let r = self.reference_point(m);
         if r.len() != m || r.iter().any(|v| !v.is_finite()) {
@@ -131,63 +132,34 @@ pub fn run(
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
     if s.problem == "suspension" {
-        return Ok(suspension::run(
-            &s.suspension.clone().unwrap_or_default(),
-            &s.nsga2,
-            ctx,
-        )?);
+        return suspension::run(&s.suspension.clone().unwrap_or_default(), &s.nsga2, ctx);
     }
     let problem = s.problem()?;
     let m = problem.num_objectives();
     let reference = s.reference_point(m);
     let mut settings = s.nsga2.clone();
     settings.hypervolume_reference = Some(reference.clone());
-    let params = settings.check().map_err(|e| e.to_string())?;
-    let nsga2 = Nsga2::new(params);
+    let nsga2 = Nsga2::new(settings.check()?);
 
     let result = solve(&nsga2, &settings, &problem, &ctx.dir, ctx)?;
 
     // Final population and front.
     let n = problem.bounds().len();
-    let mut pop = Table::new();
-    for j in 0..n {
-        pop = pop.column(
-            &format!("x{}", j + 1),
-            result.population.iter().map(|i| i.x[j]).collect(),
-        );
-    }
-    for k in 0..m {
-        pop = pop.column(
-            &format!("f{}", k + 1),
-            result.population.iter().map(|i| i.objectives[k]).collect(),
-        );
-    }
-    pop = pop
-        .column(
-            "rank",
-            result.population.iter().map(|i| i.rank as f64).collect(),
-        )
-        .column(
-            "violation",
-            result.population.iter().map(|i| i.violation).collect(),
-        );
-    ctx.dir
-        .write_csv("population.csv", &pop)
-        .map_err(|e| e.to_string())?;
+    let names = |p: &str, k: usize| (1..=k).map(|i| format!("{p}{i}")).collect::<Vec<_>>();
+    let pop = population_table(&result.population, &names("x", n), &names("f", m));
+    ctx.dir.write_csv("population.csv", &pop)?;
     let mut front = result.front_objectives();
     front.sort_by(|a, b| a[0].total_cmp(&b[0]));
     let mut ft = Table::new();
     for k in 0..m {
         ft = ft.column(&format!("f{}", k + 1), front.iter().map(|f| f[k]).collect());
     }
-    ctx.dir
-        .write_csv("front.csv", &ft)
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_csv("front.csv", &ft)?;
 
     let hv = if front.is_empty() {
         0.0
     } else {
-        hypervolume(&front, &reference).map_err(|e| e.to_string())?
+        hypervolume(&front, &reference)?
     };
     // Reference front.
     let ref_path = s
@@ -223,7 +195,7 @@ pub fn run(
         None => None,
     };
     let igd_value = match (&ref_front, front.is_empty()) {
-        (Some(r), false) => Some(igd(&front, r).map_err(|e| e.to_string())?),
+        (Some(r), false) => Some(igd(&front, r)?),
         _ => None,
     };
     let mut plot = Plot::new(
@@ -241,9 +213,7 @@ pub fn run(
         "NSGA-II front",
         front.iter().map(|p| (p[0], p[1])).collect(),
     ));
-    ctx.dir
-        .write_text("front.svg", &plot.to_svg()?)
-        .map_err(|e| e.to_string())?;
+    ctx.dir.write_text("front.svg", &plot.to_svg()?)?;
 
     Ok(json!({
         "problem": problem.kind().name(),
@@ -262,6 +232,23 @@ pub fn run(
     }))
 }
 
+/// The final population as a table: the variables, the objectives, rank and violation.
+pub(crate) fn population_table<S, N: AsRef<str>>(
+    pop: &[Individual<S>],
+    x_names: &[N],
+    f_names: &[N],
+) -> Table {
+    let mut t = Table::new();
+    for (j, n) in x_names.iter().enumerate() {
+        t = t.column(n.as_ref(), pop.iter().map(|i| i.x[j]).collect());
+    }
+    for (k, n) in f_names.iter().enumerate() {
+        t = t.column(n.as_ref(), pop.iter().map(|i| i.objectives[k]).collect());
+    }
+    t.column("rank", pop.iter().map(|i| i.rank as f64).collect())
+        .column("violation", pop.iter().map(|i| i.violation).collect())
+}
+
 /// Runs or resumes NSGA-II on `problem`, checkpointing to `dir/checkpoint.json` after every
 /// generation and writing `generations.json` / `generations.csv` (the log of a resumed run
 /// merged with its earlier part) into `dir`.
@@ -269,20 +256,24 @@ pub(crate) fn solve<P: Problem>(
     nsga2: &Nsga2,
     settings: &Nsga2Settings,
     problem: &P,
-    dir: &crate::output::ExperimentDir,
+    dir: &ExperimentDir,
     ctx: &RunContext<'_>,
-) -> Result<optim_nsga2::Nsga2Result, String> {
+) -> Result<Nsga2Result<P::Side>, KindError> {
     let checkpoint_path = dir.file("checkpoint.json");
     std::fs::create_dir_all(dir.path()).map_err(|e| format!("{}: {e}", dir.path().display()))?;
     // Checkpoints replace the file atomically (temporary file + rename) after every
     // generation, so a killed process loses at most one generation. They are not fsync'ed
     // per generation - that costs ~10 ms each, 100 times a fast problem's generation - but
-    // the final one is (`AtomicFileSink`), so a finished run also survives a power cut.
+    // the last one is written again through `telemetry`'s durable atomic writer at the end,
+    // so a finished run also survives a power cut.
     let tmp = dir.file(".checkpoint.json.tmp");
+    let mut last: Option<String> = None;
     let mut sink = |cp: &Checkpoint| -> std::io::Result<()> {
         let text = cp.to_json().map_err(std::io::Error::other)?;
-        std::fs::write(&tmp, text)?;
-        std::fs::rename(&tmp, &checkpoint_path)
+        std::fs::write(&tmp, &text)?;
+        std::fs::rename(&tmp, &checkpoint_path)?;
+        last = Some(text);
+        Ok(())
     };
     let total = settings
         .max_generations
@@ -292,11 +283,11 @@ pub(crate) fn solve<P: Problem>(
             .map(|e| (e / settings.population_size.max(1)) as u64))
         .unwrap_or(0);
     let bar = ctx.progress.add(indicatif::ProgressBar::new(total));
-    bar.set_style(
+    if let Ok(style) =
         indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg}")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
     bar.set_prefix(
         dir.path()
             .file_name()
@@ -304,7 +295,7 @@ pub(crate) fn solve<P: Problem>(
             .unwrap_or_default(),
     );
     let mut log: Vec<GenerationSummary> = Vec::new();
-    let mut observer = |r: &GenerationReport<'_>| {
+    let mut observer = |r: &GenerationReport<'_, P::Side>| {
         bar.set_position(r.summary.generation as u64 + 1);
         if let Some(hv) = r.summary.hypervolume {
             bar.set_message(format!("HV {hv:.4}"));
@@ -312,13 +303,12 @@ pub(crate) fn solve<P: Problem>(
         log.push(r.summary.clone());
         Control::Continue
     };
+    let fresh = "(run with --fresh to start over)";
     let resumed_from = if ctx.resume && checkpoint_path.is_file() {
-        Some(Checkpoint::read(&checkpoint_path).map_err(|e| {
-            format!(
-                "{}: {e} (run with --fresh to start over)",
-                checkpoint_path.display()
-            )
-        })?)
+        let at = checkpoint_path.display();
+        let text = std::fs::read_to_string(&checkpoint_path)
+            .map_err(|e| format!("{at}: reading checkpoint: {e} {fresh}"))?;
+        Some(Checkpoint::from_json(&text).map_err(|e| format!("{at}: {e} {fresh}"))?)
     } else {
         None
     };
@@ -327,13 +317,11 @@ pub(crate) fn solve<P: Problem>(
             .resume(problem, cp, &mut observer, Some(&mut sink))
             .map_err(|e| {
                 format!(
-                    "cannot resume from {}: {e} (run with --fresh to start over)",
+                    "cannot resume from {}: {e} {fresh}",
                     checkpoint_path.display()
                 )
             })?,
-        None => nsga2
-            .run_with(problem, &mut observer, Some(&mut sink))
-            .map_err(|e| e.to_string())?,
+        None => nsga2.run_with(problem, &mut observer, Some(&mut sink))?,
     };
     bar.finish_and_clear();
     if let Some(cp) = &resumed_from {
@@ -343,11 +331,15 @@ pub(crate) fn solve<P: Problem>(
             cp.generation
         );
     }
-    if let Ok(cp) = Checkpoint::read(&checkpoint_path) {
-        use optim_nsga2::CheckpointSink;
-        AtomicFileSink::new(&checkpoint_path)
-            .save(&cp)
-            .map_err(|e| format!("{}: {e}", checkpoint_path.display()))?;
+    if let Some(text) = last {
+        telemetry::atomic::write_atomic(&checkpoint_path, |w| {
+            use std::io::Write;
+            w.write_all(text.as_bytes())
+                .map_err(|source| telemetry::Error::Io {
+                    path: checkpoint_path.clone(),
+                    source,
+                })
+        })?;
     }
 
     // The per-generation log of this invocation, merged with the earlier part of a
@@ -365,35 +357,17 @@ pub(crate) fn solve<P: Problem>(
         full_log.retain(|r| r.generation < first.generation);
     }
     full_log.extend(log);
-    dir.write_text(
-        "generations.json",
-        &serde_json::to_string_pretty(&full_log).map_err(|e| e.to_string())?,
-    )
-    .map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&full_log).map_err(|e| e.to_string())?;
+    dir.write_text("generations.json", &json)?;
+    let column = |f: fn(&GenerationSummary) -> f64| full_log.iter().map(f).collect();
     dir.write_csv(
         "generations.csv",
         &Table::new()
-            .column(
-                "generation",
-                full_log.iter().map(|r| r.generation as f64).collect(),
-            )
-            .column(
-                "evaluations",
-                full_log.iter().map(|r| r.evaluations as f64).collect(),
-            )
-            .column(
-                "front_size",
-                full_log.iter().map(|r| r.front_size as f64).collect(),
-            )
-            .column(
-                "hypervolume",
-                full_log
-                    .iter()
-                    .map(|r| r.hypervolume.unwrap_or(f64::NAN))
-                    .collect(),
-            ),
-    )
-    .map_err(|e| e.to_string())?;
+            .column("generation", column(|r| r.generation as f64))
+            .column("evaluations", column(|r| r.evaluations as f64))
+            .column("front_size", column(|r| r.front_size as f64))
+            .column("hypervolume", column(|r| r.hypervolume.unwrap_or(f64::NAN))),
+    )?;
 
     Ok(result)
 }
