@@ -1,11 +1,12 @@
 //! Overhead of the generation loop next to expensive evaluations: ZDT1 whose evaluation
-//! busy-waits 1 ms (a stand-in for a simulation), population 100, 2,000 evaluations
-//! (generations 0-19), on rayon pools of 1 and 2 threads. The ideal is
-//! evaluations x 1 ms / threads; the overhead is the excess. Also checks that both runs give
-//! the same bits.
+//! busy-waits 1 ms (a stand-in for a simulation), population 100, on rayon pools of 1 and 2
+//! threads. The ideal is evaluations x 1 ms / threads; the overhead is the excess. Also
+//! checks that both runs give the same bits. By default 500 evaluations (generations 0-4),
+//! one run per pool (a second or two, also in debug: CI runs every example); `full` makes
+//! it 2,000 evaluations (generations 0-19) and the median of 3 runs.
 //!
 //! ```sh
-//! cargo run --release -p optim-nsga2 --example eval_overhead [sleep]
+//! cargo run --release -p optim-nsga2 --example eval_overhead [sleep] [full]
 //! ```
 //!
 //! The evaluation busy-waits by default (it occupies a core, like a simulation); `sleep`
@@ -44,11 +45,16 @@ impl Problem for Slow {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let sleep = std::env::args().nth(1).is_some_and(|a| a == "sleep");
+    let sleep = std::env::args().any(|a| a == "sleep");
+    let (evaluations, repeats) = if std::env::args().any(|a| a == "full") {
+        (2_000, 3)
+    } else {
+        (500, 1)
+    };
     let problem = Slow(TestProblem::new(TestProblemKind::Zdt1), sleep);
     let settings = Nsga2Settings {
         population_size: 100,
-        max_evaluations: Some(2_000),
+        max_evaluations: Some(evaluations),
         seed: 3,
         ..Default::default()
     };
@@ -70,19 +76,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .num_threads(threads)
             .build()?;
         let mut times = Vec::new();
-        for _ in 0..3 {
+        for _ in 0..repeats {
             let t = Instant::now();
             let result = pool.install(|| nsga2.run(&problem))?;
             times.push(t.elapsed().as_secs_f64());
             fronts.push(result.front_objectives());
-            assert_eq!(result.evaluations, 2_000);
+            assert_eq!(result.evaluations, evaluations);
         }
         times.sort_by(f64::total_cmp);
-        let ideal = 2_000.0 * 1e-3 / threads as f64;
+        let ideal = evaluations as f64 * 1e-3 / threads as f64;
+        let median = times[repeats / 2];
         println!(
-            "{threads} thread(s): median {:.3} s over 3 runs, ideal {ideal:.3} s, overhead {:+.1} %",
-            times[1],
-            100.0 * (times[1] / ideal - 1.0)
+            "{threads} thread(s): median {median:.3} s over {repeats} run(s) of {evaluations} evaluations, ideal {ideal:.3} s, overhead {:+.1} %",
+            100.0 * (median / ideal - 1.0)
         );
     }
     let same = fronts.windows(2).all(|w| {

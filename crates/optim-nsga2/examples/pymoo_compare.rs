@@ -3,10 +3,11 @@
 //! Prints, per problem, the median hypervolume (reference point 1.1 in every objective) and
 //! the median IGD against the jMetal reference front, with pymoo's medians where
 //! `../shared/data/nsga2/pymoo/nsga2_pymoo_zdt1-3.json` has them. Seeds `first_seed ..
-//! first_seed + seeds` (default 0..11).
+//! first_seed + seeds` (default 0..1, a quick look that runs in seconds in a debug build,
+//! as CI runs every example; the comparison of the docs is 11 seeds, release):
 //!
 //! ```sh
-//! cargo run --release -p optim-nsga2 --example pymoo_compare [seeds [first_seed]]
+//! cargo run --release -p optim-nsga2 --example pymoo_compare 11 0
 //! ```
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
@@ -29,7 +30,7 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let seeds: u64 = std::env::args().nth(1).map_or(Ok(11), |s| s.parse())?;
+    let seeds: u64 = std::env::args().nth(1).map_or(Ok(1), |s| s.parse())?;
     let seed0: u64 = std::env::args().nth(2).map_or(Ok(0), |s| s.parse())?;
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/nsga2");
     if !data.is_dir() {

@@ -158,7 +158,8 @@ impl TestProblem {
     pub fn new(kind: TestProblemKind) -> Self {
         let objectives = if kind.is_dtlz() { 3 } else { 2 };
         let variables = kind.default_variables(objectives);
-        Self::with_dimensions(kind, variables, objectives).expect("standard dimensions are valid")
+        // the standard dimensions pass every rule of `with_dimensions`
+        Self::build(kind, variables, objectives)
     }
 
     /// The problem with `variables` variables and `objectives` objectives. ZDT and the
@@ -195,6 +196,12 @@ impl TestProblem {
                 }
             }
         }
+        Ok(Self::build(kind, variables, objectives))
+    }
+
+    /// The problem with dimensions already checked (`variables >= 1`).
+    fn build(kind: TestProblemKind, variables: usize, objectives: usize) -> Self {
+        use TestProblemKind::*;
         let bounds = match kind {
             Zdt4 => std::iter::once((0.0, 1.0))
                 .chain(std::iter::repeat_n((-5.0, 5.0), variables - 1))
@@ -204,11 +211,11 @@ impl TestProblem {
             Bnh => vec![(0.0, 5.0), (0.0, 3.0)],
             _ => vec![(0.0, 1.0); variables],
         };
-        Ok(Self {
+        Self {
             kind,
             objectives,
             bounds,
-        })
+        }
     }
 
     /// Which problem.

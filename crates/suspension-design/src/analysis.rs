@@ -332,3 +332,85 @@ pub fn cross_scenario(done: &[ScenarioAnalysis]) -> Result<CrossScenario> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::DesignSettings;
+    use bike_planar::scenario::{ManoeuvreConfig, ManoeuvreKind};
+    use optim_nsga2::{Nsga2, Nsga2Settings};
+
+    /// Two short scenarios, a tiny budget: the front is sorted by J1 and carries every
+    /// design's side output (no second simulation), the summary's best designs are the
+    /// front's extremes, and each scenario's two best designs are transferred to the other
+    /// (2 x 2 transfers, in order), with the pattern agreement keyed `a~b`.
+    #[test]
+    fn front_summary_and_transfers() {
+        let quick = |kind| ManoeuvreConfig {
+            settle_time: 0.3,
+            sample_rate: 200.0,
+            whoops_count: 2,
+            ..ManoeuvreConfig::new(kind)
+        };
+        let study = DesignSettings {
+            scenarios: vec![
+                quick(ManoeuvreKind::Acceleration),
+                quick(ManoeuvreKind::Whoops),
+            ],
+            ..Default::default()
+        }
+        .check()
+        .unwrap();
+        let s = Nsga2Settings {
+            population_size: 6,
+            max_generations: Some(1),
+            ..Default::default()
+        };
+        let nsga2 = Nsga2::new(study.nsga2_settings(&s).check().unwrap());
+        let done: Vec<ScenarioAnalysis> =
+            (0..2).map(|i| study.optimise(i, &nsga2).unwrap()).collect();
+        for a in &done {
+            assert!(
+                a.front
+                    .windows(2)
+                    .all(|w| w[0].objectives[0] <= w[1].objectives[0])
+            );
+            for i in &a.front {
+                let o = i.side.unwrap();
+                assert_eq!((o.j1, o.j2), (i.objectives[0], i.objectives[1]));
+            }
+            assert_eq!(a.summary.best_j1.j1, a.front[0].objectives[0]);
+            let min_j2 = a
+                .front
+                .iter()
+                .map(|i| i.objectives[1])
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(a.summary.best_j2.j2, min_j2);
+            assert_eq!(a.summary.front_size, a.front.len());
+            assert_eq!(a.columns.len(), N_VARIABLES + 2);
+            assert_eq!(a.curves.len(), 4);
+        }
+        let cross = cross_scenario(&done).unwrap();
+        let names: Vec<(&str, &str)> = cross
+            .transfers
+            .iter()
+            .map(|t| (t.design_from.as_str(), t.evaluated_in.as_str()))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                ("acceleration.best_j1", "whoops-0.2"),
+                ("acceleration.best_j2", "whoops-0.2"),
+                ("whoops-0.2.best_j1", "acceleration"),
+                ("whoops-0.2.best_j2", "acceleration"),
+            ]
+        );
+        assert_eq!(cross.best_designs_elsewhere.len(), 4);
+        assert!(
+            cross
+                .correlation_pattern_agreement
+                .contains_key("acceleration~whoops-0.2")
+        );
+        assert_eq!(cross.important_variables_j1.len(), 2);
+    }
+}
