@@ -162,6 +162,18 @@ impl TestProblem {
         Self::build(kind, variables, objectives)
     }
 
+    /// The problem named `name` (as [`TestProblemKind`] parses it) with the given
+    /// dimensions, each defaulting to the standard one (objectives: 3 for DTLZ, 2
+    /// otherwise; variables: [`TestProblemKind::default_variables`] of the objectives).
+    /// Errors: an unknown name, dimensions [`with_dimensions`](Self::with_dimensions)
+    /// rejects.
+    pub fn named(name: &str, variables: Option<usize>, objectives: Option<usize>) -> Result<Self> {
+        let kind: TestProblemKind = name.parse()?;
+        let m = objectives.unwrap_or(if kind.is_dtlz() { 3 } else { 2 });
+        let n = variables.unwrap_or_else(|| kind.default_variables(m));
+        Self::with_dimensions(kind, n, m)
+    }
+
     /// The problem with `variables` variables and `objectives` objectives. ZDT and the
     /// constrained problems have 2 objectives (ZDT needs at least 2 variables, the
     /// constrained ones exactly 2); DTLZ needs `objectives >= 2` and
@@ -396,6 +408,30 @@ pub fn parse_front_csv(text: &str) -> Result<Vec<Vec<f64>>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Default dimensions by name: DTLZ 3 objectives, n = m + 9 for DTLZ2; ZDT1 30
+    /// variables; explicit ones are checked; unknown names are errors.
+    #[test]
+    fn named_problems_take_the_standard_dimensions() {
+        let d = TestProblem::named("dtlz2", None, None).unwrap();
+        assert_eq!((d.num_objectives(), d.bounds().len()), (3, 12));
+        assert_eq!(
+            TestProblem::named("ZDT1", None, None)
+                .unwrap()
+                .bounds()
+                .len(),
+            30
+        );
+        assert_eq!(
+            TestProblem::named("dtlz1", None, Some(2))
+                .unwrap()
+                .bounds()
+                .len(),
+            6
+        );
+        assert!(TestProblem::named("zdt1", None, Some(3)).is_err());
+        assert!(TestProblem::named("zdt7", None, None).is_err());
+    }
 
     fn eval(p: &TestProblem, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let mut f = vec![f64::NAN; p.num_objectives()];

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use optim_nsga2::indicators::{hypervolume, igd};
-use optim_nsga2::problems::{TestProblem, TestProblemKind, parse_front_csv};
+use optim_nsga2::problems::{TestProblem, parse_front_csv};
 use optim_nsga2::{
     Checkpoint, Control, GenerationReport, GenerationSummary, Individual, Nsga2, Nsga2Result,
     Nsga2Settings, Problem,
@@ -75,13 +75,7 @@ impl Default for Settings {
 
 impl Settings {
     fn problem(&self) -> Result<TestProblem, optim_nsga2::Error> {
-        let kind: TestProblemKind = self.problem.parse()?;
-        let m = self.objectives.unwrap_or(match kind {
-            TestProblemKind::Dtlz1 | TestProblemKind::Dtlz2 => 3,
-            _ => 2,
-        });
-        let n = self.variables.unwrap_or_else(|| kind.default_variables(m));
-        TestProblem::with_dimensions(kind, n, m)
+        TestProblem::named(&self.problem, self.variables, self.objectives)
     }
 
     fn reference_point(&self, m: usize) -> Vec<f64> {
