@@ -158,7 +158,20 @@ impl TestProblem {
     pub fn new(kind: TestProblemKind) -> Self {
         let objectives = if kind.is_dtlz() { 3 } else { 2 };
         let variables = kind.default_variables(objectives);
-        Self::with_dimensions(kind, variables, objectives).expect("standard dimensions are valid")
+        // the standard dimensions pass every rule of `with_dimensions`
+        Self::build(kind, variables, objectives)
+    }
+
+    /// The problem named `name` (as [`TestProblemKind`] parses it) with the given
+    /// dimensions, each defaulting to the standard one (objectives: 3 for DTLZ, 2
+    /// otherwise; variables: [`TestProblemKind::default_variables`] of the objectives).
+    /// Errors: an unknown name, dimensions [`with_dimensions`](Self::with_dimensions)
+    /// rejects.
+    pub fn named(name: &str, variables: Option<usize>, objectives: Option<usize>) -> Result<Self> {
+        let kind: TestProblemKind = name.parse()?;
+        let m = objectives.unwrap_or(if kind.is_dtlz() { 3 } else { 2 });
+        let n = variables.unwrap_or_else(|| kind.default_variables(m));
+        Self::with_dimensions(kind, n, m)
     }
 
     /// The problem with `variables` variables and `objectives` objectives. ZDT and the
@@ -195,6 +208,12 @@ impl TestProblem {
                 }
             }
         }
+        Ok(Self::build(kind, variables, objectives))
+    }
+
+    /// The problem with dimensions already checked (`variables >= 1`).
+    fn build(kind: TestProblemKind, variables: usize, objectives: usize) -> Self {
+        use TestProblemKind::*;
         let bounds = match kind {
             Zdt4 => std::iter::once((0.0, 1.0))
                 .chain(std::iter::repeat_n((-5.0, 5.0), variables - 1))
@@ -204,11 +223,11 @@ impl TestProblem {
             Bnh => vec![(0.0, 5.0), (0.0, 3.0)],
             _ => vec![(0.0, 1.0); variables],
         };
-        Ok(Self {
+        Self {
             kind,
             objectives,
             bounds,
-        })
+        }
     }
 
     /// Which problem.
@@ -235,6 +254,7 @@ impl TestProblem {
 }
 
 impl Problem for TestProblem {
+    type Side = ();
     fn bounds(&self) -> Vec<(f64, f64)> {
         self.bounds.clone()
     }
@@ -388,6 +408,30 @@ pub fn parse_front_csv(text: &str) -> Result<Vec<Vec<f64>>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Default dimensions by name: DTLZ 3 objectives, n = m + 9 for DTLZ2; ZDT1 30
+    /// variables; explicit ones are checked; unknown names are errors.
+    #[test]
+    fn named_problems_take_the_standard_dimensions() {
+        let d = TestProblem::named("dtlz2", None, None).unwrap();
+        assert_eq!((d.num_objectives(), d.bounds().len()), (3, 12));
+        assert_eq!(
+            TestProblem::named("ZDT1", None, None)
+                .unwrap()
+                .bounds()
+                .len(),
+            30
+        );
+        assert_eq!(
+            TestProblem::named("dtlz1", None, Some(2))
+                .unwrap()
+                .bounds()
+                .len(),
+            6
+        );
+        assert!(TestProblem::named("zdt1", None, Some(3)).is_err());
+        assert!(TestProblem::named("zdt7", None, None).is_err());
+    }
 
     fn eval(p: &TestProblem, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let mut f = vec![f64::NAN; p.num_objectives()];
