@@ -18,11 +18,12 @@
 
 use std::hint::black_box;
 
-use bike_planar::dynamics::{RiderForces, Sample};
+use bike_planar::dynamics::Sample;
 use bike_planar::kinematics::Q;
 use bike_planar::params::BikeConfig;
 use core_math::rng::{RandomStream, stream_id};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rider::RiderForces;
 
 const SAMPLES: usize = 1024;
 
@@ -55,8 +56,10 @@ fn samples() -> Vec<Sample> {
             spin_acc: [u(-100.0, 100.0), u(-100.0, 100.0)],
             suspension: [u(0.0, 3000.0), u(0.0, 2000.0)],
             rider: RiderForces {
-                peg: [u(-300.0, 300.0), u(0.0, 1500.0)],
-                bar: [u(-300.0, 300.0), u(-300.0, 300.0)],
+                l_x: u(-300.0, 300.0),
+                l_z: u(0.0, 1500.0),
+                a_x: u(-300.0, 300.0),
+                a_z: u(-300.0, 300.0),
             },
         })
         .collect()

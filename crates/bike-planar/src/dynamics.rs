@@ -50,27 +50,7 @@ use crate::kinematics::{
     AR, Body, MU, Matrix5, Point, PointKinematics, Q, Trig, XS, ZF, ZS, rot, rot_t,
 };
 use crate::params::Bike;
-
-/// Forces of the rider on the chassis, ground axes (x forward, z down) \[N\].
-///
-/// This is the interface a rider model (crate `rider`) provides. Sign convention: the
-/// force the rider applies **to the chassis**; a rider standing still on a bike at rest
-/// gives `peg = [0, m_r g]`, `bar = [0, 0]` (thesis eq. 4.3.4-4.3.11, rider B
-/// $[0, m_r g, -m_r\ddot x_s, 0]$).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RiderForces {
-    /// Foot-peg force $[L_x, L_z]$ \[N\].
-    pub peg: [f64; 2],
-    /// Handlebar force $[A_x, A_z]$ \[N\].
-    pub bar: [f64; 2],
-}
-
-impl RiderForces {
-    /// $[L_x, L_z, A_x, A_z]$ \[N\].
-    pub fn to_array(&self) -> [f64; 4] {
-        [self.peg[0], self.peg[1], self.bar[0], self.bar[1]]
-    }
-}
+use rider::RiderForces;
 
 /// One sample of measured motion and known forces, the input of [`Bike::b1`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -86,7 +66,8 @@ pub struct Sample {
     pub spin_acc: [f64; 2],
     /// Suspension forces $f_s = [S_f, T_r]$ \[N, N m\], positive resisting compression.
     pub suspension: [f64; 2],
-    /// Rider forces on the chassis.
+    /// Rider forces on the chassis ([`rider::RiderForces`]: the rider crate's one sign
+    /// convention, forces of the rider on the chassis, ground axes, z down).
     pub rider: RiderForces,
 }
 
@@ -100,7 +81,7 @@ impl Sample {
         check_finite("b1 sample qdd", self.qdd.as_slice())?;
         check_finite("b1 sample spin_acc", &self.spin_acc)?;
         check_finite("b1 sample suspension", &self.suspension)?;
-        check_finite("b1 sample rider", &self.rider.to_array())?;
+        check_finite("b1 sample rider", &self.rider.as_array())?;
         Ok(())
     }
 }
@@ -142,7 +123,7 @@ impl Equations {
     /// explicit form of [`Bike::b1`]).
     pub fn b1(&self, qdd: &Q, g: f64, suspension: [f64; 2], rider: &RiderForces) -> Q {
         let fs = Vector2::new(suspension[0], suspension[1]);
-        let fr = nalgebra::Vector4::from(rider.to_array());
+        let fr = nalgebra::Vector4::from(rider.as_array());
         self.m * qdd + self.m_v - self.a_w * g - self.a_s * fs - self.a_r * fr
     }
 }
@@ -272,7 +253,10 @@ impl Bike {
     pub fn rider_force(&self, q: &Q, rider: &RiderForces) -> Q {
         let (sn, cs) = q[MU].sin_cos();
         let mut out = Q::zeros();
-        for (p, f) in [(self.c.footpeg, rider.peg), (self.c.handlebar, rider.bar)] {
+        for (p, f) in [
+            (self.c.footpeg, rider.peg()),
+            (self.c.handlebar, rider.bar()),
+        ] {
             let fl = rot_t(sn, cs, f);
             out[XS] += f[0];
             out[ZS] += f[1];
@@ -378,7 +362,7 @@ impl Bike {
         out[ZF] += s.suspension[0];
         out[AR] += s.suspension[1];
         // rider: -A_r f_r, A_r = [J_P^T, J_H^T]
-        for (p, f) in [(c.footpeg, s.rider.peg), (c.handlebar, s.rider.bar)] {
+        for (p, f) in [(c.footpeg, s.rider.peg()), (c.handlebar, s.rider.bar())] {
             let fl = rot_t(sn, cs, f);
             out[XS] -= f[0];
             out[ZS] -= f[1];
@@ -430,7 +414,7 @@ mod tests {
         let b = bike(0.0);
         let mut s = Sample::default();
         assert_eq!(b.b1_checked(&s).unwrap(), b.b1(&s));
-        s.rider.bar[1] = f64::NAN;
+        s.rider.a_z = f64::NAN;
         let e = b.b1_checked(&s).unwrap_err();
         assert!(
             e.to_string().contains("rider") && e.to_string().contains("index 3"),
@@ -487,7 +471,7 @@ mod tests {
             let b = bike(ms);
             let s = Sample {
                 q, qd, qdd: Q::from(qdd), spin_acc: spin, suspension: fs,
-                rider: RiderForces { peg: [fr[0], fr[1]], bar: [fr[2], fr[3]] },
+                rider: RiderForces::from_array(fr),
             };
             let e = b.equations(&q, &qd, spin);
             let slow = e.b1(&s.qdd, b.config().gravity, fs, &s.rider);
@@ -511,8 +495,8 @@ mod tests {
             prop_assert_eq!(b.axles(&q, &qd), [t.rear_axle, t.front_axle]);
             prop_assert!((v - e.m_v).amax() < 1e-12 * (1.0 + e.m_v.amax()));
             prop_assert!((aw - e.a_w).amax() < 1e-12 * (1.0 + e.a_w.amax()));
-            let r = RiderForces { peg: [fr[0], fr[1]], bar: [fr[2], fr[3]] };
-            let q_r = e.a_r * nalgebra::Vector4::from(r.to_array());
+            let r = RiderForces::from_array(fr);
+            let q_r = e.a_r * nalgebra::Vector4::from(r.as_array());
             prop_assert!((b.rider_force(&q, &r) - q_r).amax() < 1e-9);
         }
 

@@ -66,14 +66,14 @@
 use core_math::ode::{
     Direction, Dopri5, EventSpec, Events, Grid, NoOutput, Settings, Stats, Status, System,
 };
-use rider::RiderAConfig;
+use rider::{RiderAConfig, RiderForces};
 use road::track::{Section, Track};
 
 use crate::chain::Chain;
 use crate::envelope::{self, Envelope};
 use crate::forward::{
     Aid, Controller, Controls, Evaluation, Flat, ForwardConfig, ForwardModel, Ground, LoopForces,
-    N_STATE, NoRider, Rider, RiderBLoop, RiderForces, SpeedController, State,
+    N_STATE, NoRider, RiderBLoop, RiderInLoop, SpeedController, State,
 };
 use crate::kinematics::{MU, Point, Q};
 use crate::params::{Bike, BikeConfig};
@@ -167,7 +167,7 @@ enum LoopRider {
     B(RiderBLoop),
 }
 
-impl Rider for LoopRider {
+impl RiderInLoop for LoopRider {
     fn forces(&mut self, t: f64, state: &State) -> RiderForces {
         match self {
             LoopRider::None(r) => r.forces(t, state),
@@ -1043,7 +1043,7 @@ mod tests {
         let z = Q::zeros();
         let x = |p: Point| bike.point(p, &last.q, &z).position[0];
         let (xf, xr) = (x(Point::FrontAxle), x(Point::RearAxle));
-        let mut moment = last.eval.rider.peg[1] * (x(Point::FootPeg) - xr);
+        let mut moment = last.eval.rider.l_z * (x(Point::FootPeg) - xr);
         for body in crate::kinematics::Body::ALL {
             let (m, _) = bike.body_inertia(body);
             moment += m * 9.81 * (bike.body(body, &last.q, &z).com.position[0] - xr);
@@ -1152,7 +1152,7 @@ mod tests {
         let ya = last.rider_state.unwrap();
         assert!(ya[2].abs() < 1e-3 && ya[3].abs() < 1e-3, "{ya:?}");
         // the leg carries the weight (vertical leg: L_z = m_r g, arm unloaded)
-        assert!((last.eval.rider.peg[1] - 75.0 * 9.81).abs() < 0.01 * w);
+        assert!((last.eval.rider.l_z - 75.0 * 9.81).abs() < 0.01 * w);
     }
 
     #[test]

@@ -17,9 +17,9 @@
 //! - suspension $f_s$: front spring curve and quadri-linear damper on $(z_f, \dot z_f)$; rear
 //!   either torsional on $(\alpha_r, \dot\alpha_r)$ or through the linkage $s(\alpha_r)$
 //!   ([`crate::suspension`]);
-//! - rider: any [`Rider`] (forces of the rider on the chassis, see
+//! - rider: any [`RiderInLoop`] (forces of the rider on the chassis, see
 //!   [`RiderForces`]); the rider crate plugs in here. A rider may return forces
-//!   $f_r = f_0 + K\ddot q$ ([`Rider::loop_forces`], [`LoopForces`]); the model then solves
+//!   $f_r = f_0 + K\ddot q$ ([`RiderInLoop::loop_forces`], [`LoopForces`]); the model then solves
 //!   $(M_7 - A_r K)\,[\ddot q, \ddot\theta] = \dots$ by LU instead of Cholesky, which closes
 //!   the algebraic loop of rider B's $-m_r\ddot x_s$ exactly ([`RiderBLoop`],
 //!   [`crate::rider_loop`]);
@@ -57,12 +57,12 @@ use nalgebra::{SMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::chain::Chain;
-pub use crate::dynamics::RiderForces;
 use crate::kinematics::{AR, Body, MU, Point, Q, ZF};
 use crate::params::Bike;
 pub use crate::rider_loop::RiderBLoop;
 use crate::suspension::{Linkage, QuadriLinearDamper, Spring};
 use crate::{Error, Result};
+use rider::RiderForces;
 
 /// Length of the forward state vector.
 pub const N_STATE: usize = 12;
@@ -179,21 +179,35 @@ pub struct LoopForces {
     pub acceleration_gain: Option<AccelerationGain>,
 }
 
-/// A rider model as seen by the motorcycle: forces on the chassis at foot-peg and
-/// handlebar (see [`RiderForces`] for the sign convention).
+/// A rider in the forward model's loop, as seen by the motorcycle: forces on the chassis at
+/// foot-peg and handlebar (see [`RiderForces`] for the sign convention) from the time and
+/// the bike's state, evaluated once per right-hand side.
+///
+/// **How it differs from [`rider::Rider`].** `rider::Rider` is a rider *model*: stateless
+/// with respect to the caller (`&self`), it maps a rider state and a [`rider::ChassisMotion`]
+/// (accelerations, peg and handlebar motion in ground axes) to forces and a state derivative,
+/// so that any driver - the estimator's measured motion, [`rider::RiderA::simulate`], or this
+/// crate's forward model - can integrate it. `RiderInLoop` is the forward model's *port*
+/// (`&mut self`, from `(t, State)`): an adaptor may keep what the model needs between calls
+/// (rider A's state set by [`crate::rider_loop::RiderACoupled`], a closure's captures) and
+/// may return forces that depend linearly on the accelerations being solved for,
+/// $f_r = f_0 + K\ddot q$ ([`RiderInLoop::loop_forces`]), which the forward model moves to
+/// the left-hand side (rider B's $-m_r\ddot x_s$). [`RiderBLoop`] and
+/// [`crate::rider_loop::RiderACoupled`] put the rider crate's models into this port; a closure
+/// `FnMut(f64, &State) -> RiderForces` or [`NoRider`] also fit.
 ///
 /// A rider whose forces depend on the accelerations (rider B's $-m_r\ddot x_s$, thesis
-/// eq. 4.3.11) overrides [`Rider::loop_forces`] and returns the gain $K$; the forward model
+/// eq. 4.3.11) overrides [`RiderInLoop::loop_forces`] and returns the gain $K$; the forward model
 /// then moves $A_r K \ddot q$ to the left-hand side and solves
 /// $(M - A_r K)\,\ddot q = \dots + A_r f_0$ exactly (LU, the matrix is not symmetric), so
 /// there is no algebraic loop and no lag.
-pub trait Rider {
+pub trait RiderInLoop {
     /// Rider forces at time `t` \[s\] and bike state `state`.
     fn forces(&mut self, t: f64, state: &State) -> RiderForces;
 
     /// The forces inside the forward model, with the tyre state `contact` of this evaluation
     /// (normal forces, deflections; `aids` not yet filled): $f_0$ and the gain $K$. The
-    /// default is [`Rider::forces`] with no gain.
+    /// default is [`RiderInLoop::forces`] with no gain.
     fn loop_forces(&mut self, t: f64, state: &State, contact: &ContactForces) -> LoopForces {
         let _ = contact;
         LoopForces {
@@ -203,7 +217,7 @@ pub trait Rider {
     }
 }
 
-impl<F: FnMut(f64, &State) -> RiderForces> Rider for F {
+impl<F: FnMut(f64, &State) -> RiderForces> RiderInLoop for F {
     fn forces(&mut self, t: f64, state: &State) -> RiderForces {
         self(t, state)
     }
@@ -213,7 +227,7 @@ impl<F: FnMut(f64, &State) -> RiderForces> Rider for F {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NoRider;
 
-impl Rider for NoRider {
+impl RiderInLoop for NoRider {
     fn forces(&mut self, _t: f64, _state: &State) -> RiderForces {
         RiderForces::default()
     }
@@ -791,7 +805,7 @@ fn tyre_potential(k: f64, a: f64, d: f64) -> f64 {
     0.5 * k * (0.5 * d * d + 0.5 * (d * r - a * a * (d / a).asinh()))
 }
 
-impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
+impl<'a, G: Ground, R: RiderInLoop, C: Controller> ForwardModel<'a, G, R, C> {
     /// A model of `bike` with the forward configuration `cfg` (checked), on `ground`.
     ///
     /// Errors: a wheel spin inertia of zero (the spin equations would be singular).
@@ -1037,7 +1051,7 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
         // A_r once when the gain needs it too (one sin/cos of mu less)
         let a_r = lf.acceleration_gain.map(|_| rider_projection(b, &q));
         match &a_r {
-            Some(a) => rhs += a * nalgebra::Vector4::from(lf.forces.to_array()),
+            Some(a) => rhs += a * nalgebra::Vector4::from(lf.forces.as_array()),
             None if lf.forces != RiderForces::default() => rhs += b.rider_force(&q, &lf.forces),
             None => {}
         }
@@ -1070,11 +1084,8 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
         let rider = match &lf.acceleration_gain {
             None => lf.forces,
             Some(k) => {
-                let f = nalgebra::Vector4::from(lf.forces.to_array()) + k * qdd;
-                RiderForces {
-                    peg: [f[0], f[1]],
-                    bar: [f[2], f[3]],
-                }
+                let f = nalgebra::Vector4::from(lf.forces.as_array()) + k * qdd;
+                RiderForces::from_array([f[0], f[1], f[2], f[3]])
             }
         };
         Evaluation {
@@ -1133,7 +1144,7 @@ impl<'a, G: Ground, R: Rider, C: Controller> ForwardModel<'a, G, R, C> {
     }
 }
 
-impl<G: Ground, R: Rider, C: Controller> System<N_STATE> for ForwardModel<'_, G, R, C> {
+impl<G: Ground, R: RiderInLoop, C: Controller> System<N_STATE> for ForwardModel<'_, G, R, C> {
     fn rhs(&mut self, t: f64, y: &[f64; N_STATE], dydt: &mut [f64; N_STATE]) {
         let e = self.evaluate(t, y);
         dydt[0..5].copy_from_slice(&y[5..10]);

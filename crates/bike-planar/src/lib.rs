@@ -16,14 +16,14 @@
 //! continuous quadri-linear damper of 5.2.2 and the rear linkage ([`suspension`]); the
 //! forward model with wheel spins, unilateral tyres on a road, slip with a friction limit,
 //! drive and brake torques, speed tracking and the airborne aids of 5.2.1 ([`forward`]).
-//! Rider models plug in through [`forward::Rider`] (forces of the rider on the chassis,
-//! [`dynamics::RiderForces`]).
+//! Rider models plug in through [`forward::RiderInLoop`] (forces of the rider on the chassis,
+//! [`rider::RiderForces`]).
 //!
 //! Frames (App. B, thesis-notes erratum 10): x forward, z **down**, pitch $\mu$ about y with
 //! positive $\mu$ nose-up ($z_3 = (\sin\mu, \cos\mu)$).
 //!
 //! ```
-//! use bike_planar::{params::BikeConfig, kinematics::Q, dynamics::{Sample, RiderForces}};
+//! use bike_planar::{params::BikeConfig, kinematics::Q, dynamics::Sample};
 //! let bike = BikeConfig::default().check().unwrap();
 //! // at rest in the nominal configuration, b1 is minus the weight along z_s
 //! let b1 = bike.b1(&Sample::default());

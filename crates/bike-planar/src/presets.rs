@@ -237,7 +237,7 @@ mod tests {
         assert!(free_sag > 0.0 && free_sag < race_sag, "free sag {free_sag}");
     }
 
-    fn m_integrate<R: Rider>(
+    fn m_integrate<R: RiderInLoop>(
         ode: &Dopri5<N_STATE>,
         m: &mut ForwardModel<'_, Flat, R, Coast>,
         y0: &[f64; N_STATE],

@@ -65,21 +65,21 @@
 //! let y0 = model.resting_state(10.0);
 //! let e = model.evaluate(0.0, &y0);
 //! // the arm force is exactly -m_r times the solved forward acceleration
-//! assert!((e.rider.bar[0] + 75.0 * e.qdd[0]).abs() < 1e-9);
+//! assert!((e.rider.a_x + 75.0 * e.qdd[0]).abs() < 1e-9);
 //! ```
 
 use core_math::ode::System;
-use rider::{ChassisMotion, Rider as _, RiderA, RiderAEval, RiderB, RiderState};
+use rider::{ChassisMotion, Rider as _, RiderA, RiderAEval, RiderB, RiderForces, RiderState};
 
 use crate::forward::{
     AccelerationGain, ContactForces, Controller, Evaluation, ForwardConfig, ForwardModel, Ground,
-    LoopForces, N_STATE, Rider, RiderForces, State,
+    LoopForces, N_STATE, RiderInLoop, State,
 };
 use crate::kinematics::{MU, XS, ZS};
 use crate::params::Bike;
 use crate::{Error, Result};
 
-/// Rider B of thesis 4.3 as a [`Rider`] of the forward model, with its inertial term
+/// Rider B of thesis 4.3 as a [`RiderInLoop`] of the forward model, with its inertial term
 /// $-m_r\ddot x_s$ solved exactly (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RiderBLoop {
@@ -120,19 +120,14 @@ impl RiderBLoop {
     }
 
     fn weight_part(&self, airborne: bool, sin_cos_mu: (f64, f64)) -> RiderForces {
-        let f = self
-            .rider
-            .forces_at(0.0, sin_cos_mu, self.peg, self.bar, airborne);
-        RiderForces {
-            peg: [f.l_x, f.l_z],
-            bar: [f.a_x, f.a_z],
-        }
+        self.rider
+            .forces_at(0.0, sin_cos_mu, self.peg, self.bar, airborne)
     }
 }
 
-impl Rider for RiderBLoop {
+impl RiderInLoop for RiderBLoop {
     /// The acceleration-independent part alone, both wheels assumed on the ground:
-    /// $[0, m_r g, 0, 0]$ \[N\]. The forward model calls [`Rider::loop_forces`] instead,
+    /// $[0, m_r g, 0, 0]$ \[N\]. The forward model calls [`RiderInLoop::loop_forces`] instead,
     /// which adds the inertial term and the airborne switch.
     fn forces(&mut self, _t: f64, state: &State) -> RiderForces {
         self.weight_part(false, self.sin_cos_mu(state))
@@ -177,15 +172,11 @@ impl RiderASlot {
     }
 }
 
-impl Rider for RiderASlot {
+impl RiderInLoop for RiderASlot {
     fn forces(&mut self, _t: f64, st: &State) -> RiderForces {
         // the forces do not depend on the chassis acceleration (module docs)
         self.last = self.rider.eval(&self.state, &self.motion(st, 0.0, 0.0));
-        let f = self.last.forces;
-        RiderForces {
-            peg: [f.l_x, f.l_z],
-            bar: [f.a_x, f.a_z],
-        }
+        self.last.forces
     }
 }
 
@@ -376,9 +367,9 @@ mod tests {
         let e = m.evaluate(0.0, &y);
         assert!(!e.contact.airborne());
         let mr = bike.config().rider_mass;
-        assert!((e.rider.bar[0] + mr * e.qdd[XS]).abs() < 1e-9 * mr);
-        assert_eq!(e.rider.peg, [0.0, mr * bike.config().gravity]);
-        assert_eq!(e.rider.bar[1], 0.0);
+        assert!((e.rider.a_x + mr * e.qdd[XS]).abs() < 1e-9 * mr);
+        assert_eq!(e.rider.peg(), [0.0, mr * bike.config().gravity]);
+        assert_eq!(e.rider.a_z, 0.0);
         let fixed = e.rider;
         let mut m2 =
             ForwardModel::new(&bike, &cfg, Flat, move |_t: f64, _s: &State| fixed, ctl).unwrap();
@@ -420,18 +411,18 @@ mod tests {
         let mr = c.rider_mass;
         let w = mr * c.gravity;
         let f = e.rider;
-        assert!((f.peg[0] + f.bar[0] + mr * e.qdd[XS]).abs() < 1e-9 * w);
-        assert!((f.peg[1] + f.bar[1] - w).abs() < 1e-9 * w);
+        assert!((f.l_x + f.a_x + mr * e.qdd[XS]).abs() < 1e-9 * w);
+        assert!((f.l_z + f.a_z - w).abs() < 1e-9 * w);
         let motion = rider::ChassisMotion::from_pitch(0.0, 0.0, y[MU], 0.0, c.footpeg, c.handlebar);
         let (p, h) = (motion.peg.pos, motion.bar.pos);
         let (sn, cs) = y[MU].sin_cos();
         let g = [gb[0] * cs + gb[1] * sn, -gb[0] * sn + gb[1] * cs];
         let cross = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
         let moment =
-            cross([p[0] - g[0], p[1] - g[1]], f.peg) + cross([h[0] - g[0], h[1] - g[1]], f.bar);
+            cross([p[0] - g[0], p[1] - g[1]], f.peg()) + cross([h[0] - g[0], h[1] - g[1]], f.bar());
         assert!(moment.abs() < 1e-9 * w, "moment about G {moment}");
         // not eq. 4.3.11: the legs carry part of the inertial force
-        assert!(f.peg[0].abs() > 1.0);
+        assert!(f.l_x.abs() > 1.0);
         let fixed = e.rider;
         let mut m2 =
             ForwardModel::new(&bike, &cfg, Flat, move |_t: f64, _s: &State| fixed, ctl).unwrap();
@@ -446,7 +437,7 @@ mod tests {
     #[test]
     fn rank_one_solve_equals_lu() {
         struct TwoColumns(RiderBLoop);
-        impl Rider for TwoColumns {
+        impl RiderInLoop for TwoColumns {
             fn forces(&mut self, t: f64, s: &State) -> RiderForces {
                 self.0.forces(t, s)
             }
@@ -601,7 +592,7 @@ mod tests {
         y1[2] = 0.3; // nose up: front wheel lifts
         let e1 = m.evaluate(0.0, &y1);
         assert!(!e1.contact.touching(0) && e1.contact.touching(1));
-        assert!(e1.rider.peg[1] > 0.0);
+        assert!(e1.rider.l_z > 0.0);
     }
 
     /// Rider A in the loop settles to static equilibrium: N_f + N_r = (m + m_r) g (bound
@@ -629,8 +620,8 @@ mod tests {
         assert!(sol.y[14].abs() < 1e-5 && sol.y[15].abs() < 1e-5);
         // the rider's weight reaches the chassis through the limbs
         let (fx, fz) = (
-            e.bike.rider.peg[0] + e.bike.rider.bar[0],
-            e.bike.rider.peg[1] + e.bike.rider.bar[1],
+            e.bike.rider.l_x + e.bike.rider.a_x,
+            e.bike.rider.l_z + e.bike.rider.a_z,
         );
         assert!(fx.abs() < 1e-3 && (fz / (ra.mass() * 9.81) - 1.0).abs() < 1e-6);
     }

@@ -3,10 +3,10 @@
 //! for the contact and suspension forces.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
-use bike_planar::dynamics::RiderForces;
 use bike_planar::kinematics::{Body, MU, Point, Q};
 use bike_planar::params::{Bike, BikeConfig};
 use nalgebra::{DMatrix, DVector};
+use rider::RiderForces;
 
 /// Solves `cols * u = rhs` in the least-squares sense and returns u and the residual norm.
 fn solve(
@@ -62,10 +62,10 @@ fn static_equilibrium_on_level_ground() {
         let z = Q::zeros();
         let e = bike.equations(&q, &z, [0.0; 2]);
         let rider = RiderForces {
-            peg: [0.0, mr * g],
-            bar: [0.0, 0.0],
+            l_z: mr * g,
+            ..Default::default()
         };
-        let fr = nalgebra::Vector4::from(rider.to_array());
+        let fr = nalgebra::Vector4::from(rider.as_array());
         // 0 = A_w g + A_s f_s + A_r f_r + A_t f_t, unknowns [N_f, N_r, S_f, T_r]
         let rhs = -(e.a_w * g + e.a_r * fr);
         let cols = [
@@ -122,11 +122,8 @@ fn steady_braking_transfers_load_by_m_a_h_over_w() {
                 let qdd = Q::new(-acc, 0.0, 0.0, 0.0, 0.0);
                 let spin = [-acc / c.rear_radius, -acc / c.front_radius];
                 let e = bike.equations(&q, &qd, spin);
-                let rider = RiderForces {
-                    peg: [0.0, mr * g],
-                    bar: [mr * acc, 0.0],
-                };
-                let fr = nalgebra::Vector4::from(rider.to_array());
+                let rider = RiderForces::from_array([0.0, mr * g, mr * acc, 0.0]);
+                let fr = nalgebra::Vector4::from(rider.as_array());
                 let rhs = e.m * qdd + e.m_v - e.a_w * g - e.a_r * fr;
                 // unknowns [N_f, N_r, B_f, S_f, T_r]
                 let cols = [

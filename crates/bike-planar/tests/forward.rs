@@ -273,9 +273,9 @@ fn standing_rider_load_reaches_the_ground() {
     let bike = BikeConfig::default().check().unwrap();
     let cfg = ForwardConfig::from_bike(&bike).check().unwrap();
     let (mr, g) = (bike.config().rider_mass, bike.config().gravity);
-    let rider = move |_t: f64, _s: &State| RiderForces {
-        peg: [0.0, mr * g],
-        bar: [0.0, 0.0],
+    let rider = move |_t: f64, _s: &State| rider::RiderForces {
+        l_z: mr * g,
+        ..Default::default()
     };
     let ode = Dopri5::new(Settings::new(1e-8, 1e-10)).unwrap();
     let settle = |normal: &mut [f64; 2], with_rider: bool| {

@@ -4,7 +4,9 @@
 //! Criterion measures wall time, which on a shared machine includes the time the thread
 //! waits for a core. This example reads the thread's own CPU time from
 //! `/proc/thread-self/schedstat` (Linux) and reports the best of 15 rounds of 200 x 256
-//! solves, which is what a solve costs when it has the core.
+//! solves, which is what a solve costs when it has the core. A debug build (CI runs every
+//! example with `cargo run --example`) does 3 rounds of 20 x 256, a second or so: its
+//! numbers say only that the example runs; measure with `--release`.
 //!
 //! Run: `cargo run --release -p core-math --example nnls_cpu`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
@@ -35,11 +37,17 @@ fn main() {
             (a, b, x_prev)
         })
         .collect();
+    // (rounds, repetitions per round): the full measurement in release, a quick run in debug
+    let (rounds, reps) = if cfg!(debug_assertions) {
+        (3, 20)
+    } else {
+        (15, 200)
+    };
     for name in ["cold", "warm"] {
         let mut best = f64::INFINITY;
-        for _ in 0..15 {
+        for _ in 0..rounds {
             let t0 = cpu_ns();
-            for _ in 0..200 {
+            for _ in 0..reps {
                 for s in &samples {
                     let r = if name == "warm" {
                         nnls_fixed_warm(black_box(&s.0), black_box(&s.1), &s.2, &opts)
@@ -49,9 +57,9 @@ fn main() {
                     black_box(r.unwrap());
                 }
             }
-            let dt = (cpu_ns() - t0) as f64 / (200.0 * 256.0);
+            let dt = (cpu_ns() - t0) as f64 / (reps as f64 * 256.0);
             best = best.min(dt);
         }
-        println!("{name}: {best:.1} ns (min over 15 runs, CPU time)");
+        println!("{name}: {best:.1} ns (min over {rounds} runs, CPU time)");
     }
 }

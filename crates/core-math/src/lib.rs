@@ -16,6 +16,12 @@
 //! Bad input (NaN, mismatched sizes, impossible specifications) is an [`Error`] that names
 //! what was wrong; numerical outcomes (a stopped integration, an iteration cap) are statuses
 //! on the result types. Nothing here reads files, the clock or global state.
+//!
+//! Dense solves of general size (the polynomial fit's QR, the Lyapunov solver's Kronecker LU,
+//! the general NNLS) are written here rather than taken from faer: measured against faer 0.24
+//! at the sizes of the workspace, faer ties or loses, and it multiplies the crate's compile
+//! time by about five (`docs/architecture.md`, Dependencies). The optional feature `faer`
+//! (off by default) builds the comparison bench `benches/faer.rs`; it changes no result.
 
 #![warn(missing_docs)]
 

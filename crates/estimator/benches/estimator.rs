@@ -90,9 +90,10 @@ fn benches(c: &mut Criterion) {
             qdd: m.qdd,
             spin_acc: m.spin_acc,
             suspension: model.suspension_forces(&m.q, &m.qd),
-            rider: bike_planar::dynamics::RiderForces {
-                peg: [0.0, 735.75],
-                bar: [-75.0 * m.qdd[0], 0.0],
+            rider: rider::RiderForces {
+                l_z: 735.75,
+                a_x: -75.0 * m.qdd[0],
+                ..Default::default()
             },
         })
         .collect();

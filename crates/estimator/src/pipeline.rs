@@ -32,11 +32,11 @@
 //! assert!(s.rms8_normal_n.total > 0.0);
 //! ```
 
-use bike_planar::dynamics::{RiderForces, Sample};
+use bike_planar::dynamics::Sample;
 use bike_planar::forward::{Coast, Flat, ForwardConfig, ForwardModel, NoRider};
 use bike_planar::kinematics::ZS;
 use bike_planar::params::Bike;
-use rider::{ChassisMotion, ChassisSeries, RiderAConfig, RiderBConfig};
+use rider::{ChassisMotion, ChassisSeries, RiderAConfig, RiderBConfig, RiderForces};
 use serde::{Deserialize, Serialize};
 
 use crate::preprocess::{Kinematics, Motion, Preprocessor, Streamer};
@@ -102,14 +102,7 @@ fn rider_b_forces(
     airborne: bool,
 ) -> RiderForces {
     let c = bike.config();
-    to_bike(b.forces_at(x_dd, sin_cos_mu, c.footpeg, c.handlebar, airborne))
-}
-
-fn to_bike(f: rider::RiderForces) -> RiderForces {
-    RiderForces {
-        peg: [f.l_x, f.l_z],
-        bar: [f.a_x, f.a_z],
-    }
+    b.forces_at(x_dd, sin_cos_mu, c.footpeg, c.handlebar, airborne)
 }
 
 /// Estimates the tyre forces along `kin` (module docs). Errors: invalid settings, a
@@ -175,7 +168,7 @@ pub fn estimate_lap(
         let rider = match &riders {
             PerSample::None => RiderForces::default(),
             PerSample::B(b) => rider_b_forces(bike, b, m.qdd[0], trig.mu, airborne),
-            PerSample::Static(b) => to_bike(b.forces_from(0.0, airborne)),
+            PerSample::Static(b) => b.forces_from(0.0, airborne),
             PerSample::A(f) => f[i],
         };
         s.rider = rider;
@@ -228,12 +221,7 @@ fn rider_a_forces(
         dt,
         rider::RiderA::default_settings(),
     )?;
-    let mut out: Vec<RiderForces> = run
-        .samples
-        .iter()
-        .take(n)
-        .map(|s| to_bike(s.forces))
-        .collect();
+    let mut out: Vec<RiderForces> = run.samples.iter().take(n).map(|s| s.forces).collect();
     let last = out.last().copied().unwrap_or_default();
     out.resize(n, last);
     Ok(out)
@@ -513,9 +501,9 @@ mod tests {
         let b = estimate_lap(&bike, &susp, &RiderModel::default(), &cfg, &kin).unwrap();
         let (fa, fb) = (a.rider[0], b.rider[0]);
         // level chassis: the legs carry 1 - 0.74/0.84 of the 150 N (rider crate's example)
-        assert!((fa.peg[0] - 150.0 * 0.1 / 0.84).abs() < 1e-9, "{fa:?}");
-        assert!((fa.peg[0] + fa.bar[0] - fb.bar[0]).abs() < 1e-9);
-        assert_eq!(fb.peg[0], 0.0);
+        assert!((fa.l_x - 150.0 * 0.1 / 0.84).abs() < 1e-9, "{fa:?}");
+        assert!((fa.l_x + fa.a_x - fb.a_x).abs() < 1e-9);
+        assert_eq!(fb.l_x, 0.0);
     }
 
     /// The lap summary on a hand-made lap at 100 Hz: N_f = 1000 N except 0 N over 0.3 s

@@ -27,11 +27,12 @@
 
 mod fixtures;
 
-use bike_planar::dynamics::{RiderForces, Sample};
+use bike_planar::dynamics::Sample;
 use estimator::pipeline::{LapEstimate, LapOptions, RiderModel};
 use estimator::preprocess::PreprocessConfig;
 use estimator::solve::{EstimatorConfig, Thresholds, quarter_car_normal_forces};
 use fixtures::{FS, Fixture, Run, runs};
+use rider::RiderForces;
 
 /// The lap summary's rule (`LapOptions::default`): 10 N, 10 ms = 16 samples at 1600 Hz.
 const THRESHOLD_N: f64 = 10.0;

@@ -21,20 +21,20 @@
 
 mod fixtures;
 
-use bike_planar::dynamics::RiderForces;
 use estimator::pipeline::{LapEstimate, RiderModel};
 use estimator::solve::EstimatorConfig;
 use fixtures::{Fixture, peak, peak_abs, rel_rms_error, rms};
+use rider::RiderForces;
 
 /// Rider mass of both models and of the experiment's rider B \[kg\].
 const RIDER_MASS: f64 = 75.0;
 
 fn vertical(f: &RiderForces) -> f64 {
-    f.peg[1] + f.bar[1]
+    f.l_z + f.a_z
 }
 
 fn horizontal(f: &RiderForces) -> f64 {
-    f.peg[0] + f.bar[0]
+    f.l_x + f.a_x
 }
 
 /// RMS of `x` about its centred moving average over `w` samples (the window shrinks at
@@ -138,8 +138,8 @@ fn compare(fixture: Fixture) -> Comparison {
         in_impact(&va, false) / in_impact(&vb, false),
         in_impact(&ha, true) / in_impact(&hb, true),
     ];
-    let lz = |l: &LapEstimate| l.rider.iter().map(|f| f.peg[1]).collect::<Vec<f64>>();
-    let ax = |l: &LapEstimate| l.rider.iter().map(|f| f.bar[0]).collect::<Vec<f64>>();
+    let lz = |l: &LapEstimate| l.rider.iter().map(|f| f.l_z).collect::<Vec<f64>>();
+    let ax = |l: &LapEstimate| l.rider.iter().map(|f| f.a_x).collect::<Vec<f64>>();
     let impact_ratio_lz_ax = [
         in_impact(&lz(&a), false) / in_impact(&lz(&b), false),
         in_impact(&ax(&a), true) / in_impact(&ax(&b), true),

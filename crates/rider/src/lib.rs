@@ -236,6 +236,18 @@ impl RiderForces {
         }
     }
 
+    /// The foot-peg force $[L_x, L_z]$ \[N\].
+    #[inline]
+    pub fn peg(&self) -> [f64; 2] {
+        [self.l_x, self.l_z]
+    }
+
+    /// The handlebar force $[A_x, A_z]$ \[N\].
+    #[inline]
+    pub fn bar(&self) -> [f64; 2] {
+        [self.a_x, self.a_z]
+    }
+
     /// The vector of thesis eq. 4.3.11 (and 4.2.3 as used by the estimator): the same
     /// convention, $[L_x, L_z, A_x, A_z]$ on the chassis.
     pub fn to_thesis_4_3(&self) -> [f64; 4] {
@@ -270,6 +282,13 @@ impl RiderForces {
 /// A rider model: the forces on the foot-peg and handlebar for the current chassis motion,
 /// and, for a model with dynamics, the derivative of its state, so that a larger model can
 /// integrate the rider's states together with its own.
+///
+/// This is the rider *model* (thesis ch. 4), independent of what drives it. The planar
+/// forward model of crate `bike-planar` does not take a `Rider` directly: its port is
+/// `bike_planar::forward::RiderInLoop` (`&mut self`, from time and the bike's state, with
+/// an optional acceleration gain $f_r = f_0 + K\ddot q$ that closes rider B's algebraic loop
+/// exactly), and `bike_planar::rider_loop` adapts [`RiderB`] and [`RiderA`] to it (rider A's
+/// four states integrated together with the bike's twelve).
 ///
 /// The trait is object-safe (`&dyn Rider`) and allocation-free. A forward model evaluates
 /// [`forces`](Rider::forces) from its positions and velocities, solves for its accelerations,

@@ -4,11 +4,12 @@
 #![allow(dead_code)]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
-use bike_planar::dynamics::{RiderForces, Sample};
+use bike_planar::dynamics::Sample;
 use bike_planar::forward::*;
 use bike_planar::kinematics::{Point, Q};
 use bike_planar::params::{Bike, BikeConfig};
 use core_math::ode::{Dopri5, Grid, Settings, Status, System};
+use rider::RiderForces;
 
 pub const FS: f64 = 1600.0;
 pub const RIDER_MASS: f64 = 75.0;
@@ -125,8 +126,8 @@ impl Test {
 /// forces in the exact-kinematics tests).
 pub fn rider_load(bike: &Bike) -> RiderForces {
     RiderForces {
-        peg: [0.0, RIDER_MASS * bike.config().gravity],
-        bar: [0.0, 0.0],
+        l_z: RIDER_MASS * bike.config().gravity,
+        ..RiderForces::default()
     }
 }
 

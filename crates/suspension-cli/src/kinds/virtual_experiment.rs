@@ -594,10 +594,10 @@ fn truth_channels(r: &ExperimentResult, digits: i32, set: TruthSet) -> Vec<Chann
     if set != TruthSet::Minimal {
         c.push(col("chain_tension", "N", &|s| s.eval.chain_tension));
     }
-    c.push(col("L_x", "N", &|s| s.eval.rider.peg[0]));
-    c.push(col("L_z", "N", &|s| s.eval.rider.peg[1]));
-    c.push(col("A_x", "N", &|s| s.eval.rider.bar[0]));
-    c.push(col("A_z", "N", &|s| s.eval.rider.bar[1]));
+    c.push(col("L_x", "N", &|s| s.eval.rider.l_x));
+    c.push(col("L_z", "N", &|s| s.eval.rider.l_z));
+    c.push(col("A_x", "N", &|s| s.eval.rider.a_x));
+    c.push(col("A_z", "N", &|s| s.eval.rider.a_z));
     c.push(col("S_f", "N", &|s| s.eval.suspension[0]));
     c.push(col("T_r", "N m", &|s| s.eval.suspension[1]));
     if set != TruthSet::Full {
@@ -721,10 +721,10 @@ pub fn run(
         table = table.column(&format!("{n}_n"), pick(&|i| tr[i].f_t[k]));
     }
     table = table
-        .column("L_x_n", pick(&|i| tr[i].eval.rider.peg[0]))
-        .column("L_z_n", pick(&|i| tr[i].eval.rider.peg[1]))
-        .column("A_x_n", pick(&|i| tr[i].eval.rider.bar[0]))
-        .column("A_z_n", pick(&|i| tr[i].eval.rider.bar[1]))
+        .column("L_x_n", pick(&|i| tr[i].eval.rider.l_x))
+        .column("L_z_n", pick(&|i| tr[i].eval.rider.l_z))
+        .column("A_x_n", pick(&|i| tr[i].eval.rider.a_x))
+        .column("A_z_n", pick(&|i| tr[i].eval.rider.a_z))
         .column("S_f_n", pick(&|i| tr[i].eval.suspension[0]))
         .column("T_r_nm", pick(&|i| tr[i].eval.suspension[1]))
         .column("x_s_m", pick(&|i| tr[i].q[0]))
