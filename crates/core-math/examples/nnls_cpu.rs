@@ -44,9 +44,9 @@ fn main() {
         (15, 200)
     };
     for name in ["cold", "warm"] {
-        let mut best = f64::INFINITY;
+        let (mut best, mut best_wall) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..rounds {
-            let t0 = cpu_ns();
+            let (t0, w0) = (cpu_ns(), std::time::Instant::now());
             for _ in 0..reps {
                 for s in &samples {
                     let r = if name == "warm" {
@@ -57,9 +57,22 @@ fn main() {
                     black_box(r.unwrap());
                 }
             }
-            let dt = (cpu_ns() - t0) as f64 / (reps as f64 * 256.0);
-            best = best.min(dt);
+            let per_solve = reps as f64 * 256.0;
+            let cpu = cpu_ns() - t0;
+            best_wall = best_wall.min(w0.elapsed().as_nanos() as f64 / per_solve);
+            // the kernel updates a running thread's CPU time at scheduler ticks: a round
+            // shorter than a tick may read 0 and is not a measurement
+            if cpu > 0 {
+                best = best.min(cpu as f64 / per_solve);
+            }
         }
-        println!("{name}: {best:.1} ns (min over {rounds} runs, CPU time)");
+        if best.is_finite() {
+            println!("{name}: {best:.1} ns (min over {rounds} runs, CPU time)");
+        } else {
+            println!(
+                "{name}: {best_wall:.1} ns (min over {rounds} runs, wall time: every round was \
+                 shorter than the CPU clock's tick)"
+            );
+        }
     }
 }

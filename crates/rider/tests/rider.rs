@@ -147,6 +147,9 @@ fn conversions_between_conventions() {
     assert_eq!(f.to_thesis_4_3(), [1.0, 2.0, 3.0, 4.0]);
     assert_eq!(f.to_app_b_fr(), [-1.0, -2.0, -3.0, -4.0]);
     assert_eq!(RiderForces::from_app_b_fr(f.to_app_b_fr()), f);
+    // the peg and handlebar pairs bike-planar's A_r applies (issue 14: one RiderForces)
+    assert_eq!((f.peg(), f.bar()), ([1.0, 2.0], [3.0, 4.0]));
+    assert_eq!(f.as_array(), [1.0, 2.0, 3.0, 4.0]);
 }
 
 #[test]
