@@ -58,10 +58,10 @@ pub fn truth_channels(r: &ExperimentResult, set: TruthSet) -> Vec<TruthChannel> 
         }
         c.push(col("chain_tension", "N", &|s| s.eval.chain_tension));
     }
-    c.push(col("L_x", "N", &|s| s.eval.rider.peg[0]));
-    c.push(col("L_z", "N", &|s| s.eval.rider.peg[1]));
-    c.push(col("A_x", "N", &|s| s.eval.rider.bar[0]));
-    c.push(col("A_z", "N", &|s| s.eval.rider.bar[1]));
+    c.push(col("L_x", "N", &|s| s.eval.rider.l_x));
+    c.push(col("L_z", "N", &|s| s.eval.rider.l_z));
+    c.push(col("A_x", "N", &|s| s.eval.rider.a_x));
+    c.push(col("A_z", "N", &|s| s.eval.rider.a_z));
     c.push(col("S_f", "N", &|s| s.eval.suspension[0]));
     c.push(col("T_r", "N m", &|s| s.eval.suspension[1]));
     if set != TruthSet::Full {
