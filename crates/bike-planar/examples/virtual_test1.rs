@@ -7,12 +7,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // an example: a panic is a failed run
 
 use bike_planar::experiment::{
-    ExperimentConfig, ExperimentSummary, TruthSet, VirtualExperiment, truth_channels,
+    ExperimentSummary, TruthSet, VirtualExperiment, VirtualExperimentConfig, truth_channels,
 };
 
 fn main() -> Result<(), bike_planar::Error> {
     // the config's defaults are test 1; `check` gives the runnable experiment
-    let experiment: VirtualExperiment = ExperimentConfig::default().check()?;
+    let experiment: VirtualExperiment = VirtualExperimentConfig::default().check()?;
     let r = experiment.run()?;
     let truth = truth_channels(&r, TruthSet::Minimal);
     let s = ExperimentSummary::new(&r, experiment.bike.gravity, truth.len())?;

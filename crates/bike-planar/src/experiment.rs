@@ -36,9 +36,9 @@
 //!
 //! # Configuration and outputs
 //!
-//! [`ExperimentConfig`] is the experiment as written in a config (the CLI's
+//! [`VirtualExperimentConfig`] is the experiment as written in a config (the CLI's
 //! `[experiment.virtual-experiment]` table: a thesis test or a custom programme, speed
-//! target and track of [`road::track::SectionConfig`]s); [`ExperimentConfig::check`] checks
+//! target and track of [`road::track::SectionConfig`]s); [`VirtualExperimentConfig::check`] checks
 //! every value and gives the [`VirtualExperiment`], and its errors name their key
 //! ([`Error::key_and_reason`]). From an [`ExperimentResult`], [`truth_channels`] gives the
 //! ground truth as named channels with units and [`ExperimentSummary`] the headline numbers
@@ -77,7 +77,7 @@
 mod config;
 mod truth;
 
-pub use config::{ControlKind, ExperimentConfig, ExperimentPreset, RiderKind, TruthSet};
+pub use config::{ControlKind, ExperimentPreset, RiderKind, TruthSet, VirtualExperimentConfig};
 pub use truth::{ExperimentSummary, TruthChannel, truth_channels};
 
 use core_math::ode::{

@@ -559,15 +559,6 @@ pub struct Manoeuvre {
     max_brake: f64,
 }
 
-fn road_error(e: road::Error) -> Error {
-    let _ = e;
-    Error::Parameter {
-        name: "scenario.road",
-        value: f64::NAN,
-        reason: "the road synthesis rejected the scenario's road parameters",
-    }
-}
-
 impl Manoeuvre {
     /// The scenario `cfg` for `bike` with the reference suspension `suspension`.
     ///
@@ -594,17 +585,15 @@ impl Manoeuvre {
                 let length = 0.5 * (v0 + v1) * dur + wb + 10.0;
                 let stream = stream_id(&[0x5ce7, cfg.kind as u64]);
                 let rough = IsoRoad::new(class, length.max(100.0), 0.05, cfg.road_seed, stream)
-                    .synthesize()
-                    .map_err(road_error)?;
+                    .synthesize()?;
                 // start the road at its own level 0 (continuous with the run-in)
                 let z0 = rough.z()[0];
                 let z: Vec<f64> = rough.z().iter().map(|z| z - z0).collect();
-                let rough = road::profile::Profile::uniform(0.0, 0.05, z).map_err(road_error)?;
+                let rough = road::profile::Profile::uniform(0.0, 0.05, z)?;
                 let track = Track::new(vec![
                     Section::Flat { length: lead },
                     Section::Profile(rough),
-                ])
-                .map_err(road_error)?;
+                ])?;
                 let plan = SpeedPlan {
                     t: [ts, ts + dur, ts + dur],
                     v: [v0, v1, v1],
@@ -618,8 +607,7 @@ impl Manoeuvre {
                     cfg.whoops_wavelength,
                     cfg.whoops_amplitude,
                     WhoopShape::Sinusoidal,
-                )
-                .map_err(road_error)?;
+                )?;
                 let (v0, v1, v2) = (13.4, 10.2, 12.2);
                 let lead = wb + v0 * ts;
                 let half = 0.5 * w.length();
@@ -631,8 +619,7 @@ impl Manoeuvre {
                     Section::Flat { length: lead },
                     Section::Whoops(w),
                     Section::Flat { length: 20.0 },
-                ])
-                .map_err(road_error)?;
+                ])?;
                 let plan = SpeedPlan {
                     t: [ts, ts + t1, ts + t1 + t2],
                     v: [v0, v1, v2],
@@ -836,11 +823,11 @@ impl Manoeuvre {
     pub fn reference(&self) -> Result<ReferenceIndices> {
         match self.simulate(&REFERENCE_DESIGN)? {
             Run::Completed(tr) => Ok(ReferenceIndices {
-                rms4_acceleration: metrics_err(metrics::means::rms4(&tr.chassis_acceleration))?,
-                rms8_normal_force: metrics_err(metrics::objectives::j2_reference(
+                rms4_acceleration: metrics::means::rms4(&tr.chassis_acceleration)?,
+                rms8_normal_force: metrics::objectives::j2_reference(
                     &tr.normal_front,
                     &tr.normal_rear,
-                ))?,
+                )?,
             }),
             Run::Infeasible(_) => Err(Error::Parameter {
                 name: "scenario",
@@ -860,21 +847,17 @@ impl Manoeuvre {
 
     /// Objectives of a completed trace against `reference`.
     pub fn objectives(&self, tr: &Trace, reference: &ReferenceIndices) -> Result<Objectives> {
-        let j1 = metrics_err(metrics::objectives::j1(
-            &tr.chassis_acceleration,
-            reference.rms4_acceleration,
-        ))?;
-        let j2 = metrics_err(metrics::objectives::j2(
+        let j1 = metrics::objectives::j1(&tr.chassis_acceleration, reference.rms4_acceleration)?;
+        let j2 = metrics::objectives::j2(
             &tr.normal_front,
             &tr.normal_rear,
             reference.rms8_normal_force,
-        ))?;
+        )?;
         let (zm, sm) = (self.suspension.front_stroke, self.suspension.rear_stroke);
         // an entry into the last 2 % of the stroke, no hysteresis (metrics::tuning's rule)
         let bottom = |v: &[f64], m: f64| -> Result<usize> {
-            let params = metrics::tuning::BottomOutParams::new(0.98 * m, 0.0)
-                .map_err(|_| metrics_error())?;
-            let b = metrics::tuning::bottom_outs(v, &params).map_err(|_| metrics_error())?;
+            let params = metrics::tuning::BottomOutParams::new(0.98 * m, 0.0)?;
+            let b = metrics::tuning::bottom_outs(v, &params)?;
             Ok(b.events as usize)
         };
         let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -886,20 +869,6 @@ impl Manoeuvre {
             rear_stroke_used: max(&tr.rear_travel) / sm,
         })
     }
-}
-
-// bike-planar's error has no `metrics` variant (its lib.rs is not this module's to change):
-// the cause is named in the reason instead.
-fn metrics_error() -> Error {
-    Error::Parameter {
-        name: "scenario.objectives",
-        value: f64::NAN,
-        reason: "an objective could not be computed from the run (empty or non-finite signal)",
-    }
-}
-
-fn metrics_err(r: metrics::Result<f64>) -> Result<f64> {
-    r.map_err(|_| metrics_error())
 }
 
 #[cfg(test)]

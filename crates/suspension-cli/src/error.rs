@@ -115,12 +115,34 @@ pub enum KindError {
     /// From `optim-nsga2`.
     #[error(transparent)]
     Optimiser(#[from] optim_nsga2::Error),
+    /// From `suspension-design` (the chapter-5 optimisation).
+    #[error(transparent)]
+    Design(#[from] suspension_design::Error),
     /// Writing an output file.
     #[error(transparent)]
     Output(#[from] Box<CliError>),
+    /// An error with where it happened (`scenario braking: ...`), the cause kept typed.
+    #[error("{context}: {source}")]
+    Context {
+        /// Where: the part of the experiment that failed.
+        context: String,
+        /// The cause.
+        #[source]
+        source: Box<KindError>,
+    },
     /// A rule of the shell itself (an input file that does not fit the kind, ...).
     #[error("{0}")]
     Message(String),
+}
+
+impl KindError {
+    /// This error with `context` in front (`scenario braking: ...`).
+    pub fn context(self, context: impl Into<String>) -> Self {
+        Self::Context {
+            context: context.into(),
+            source: Box::new(self),
+        }
+    }
 }
 
 impl From<CliError> for KindError {

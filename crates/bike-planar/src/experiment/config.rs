@@ -1,6 +1,6 @@
 //! The configuration of a virtual experiment as written in a config file (the
-//! `[experiment.virtual-experiment]` table of the CLI): [`ExperimentConfig`], checked into a
-//! [`VirtualExperiment`] by [`ExperimentConfig::check`]. Each error names its key
+//! `[experiment.virtual-experiment]` table of the CLI): [`VirtualExperimentConfig`], checked into a
+//! [`VirtualExperiment`] by [`VirtualExperimentConfig::check`]. Each error names its key
 //! ([`Error::key_and_reason`]).
 
 use road::track::{SectionConfig, Track};
@@ -78,7 +78,7 @@ pub enum TruthSet {
 /// A virtual experiment as configured (every key optional, defaults documented).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct ExperimentConfig {
+pub struct VirtualExperimentConfig {
     /// `thesis-test-1` .. `thesis-test-4` or `custom`.
     pub scenario: ExperimentPreset,
     /// Recorded duration \[s\] (default 5).
@@ -144,7 +144,7 @@ pub struct ExperimentConfig {
     pub truth: TruthSet,
 }
 
-impl Default for ExperimentConfig {
+impl Default for VirtualExperimentConfig {
     fn default() -> Self {
         let solver = SolverSettings::default();
         Self {
@@ -197,7 +197,7 @@ fn finite_non_negative(key: &'static str, v: f64) -> Result<()> {
     }
 }
 
-impl ExperimentConfig {
+impl VirtualExperimentConfig {
     /// Checks every value and builds the experiment (an ISO road section is synthesised
     /// here). Errors carry their key ([`Error::key_and_reason`]).
     pub fn check(&self) -> Result<VirtualExperiment> {
@@ -312,10 +312,10 @@ mod tests {
     use super::*;
     use road::track::SectionConfig;
 
-    /// Each rule of [`ExperimentConfig::check`] rejects with its key (one line per rule).
+    /// Each rule of [`VirtualExperimentConfig::check`] rejects with its key (one line per rule).
     #[test]
     fn each_rule_rejects_at_its_key() {
-        type Edit = fn(&mut ExperimentConfig);
+        type Edit = fn(&mut VirtualExperimentConfig);
         let cases: [(&str, Edit); 17] = [
             ("rider_a", |s| {
                 s.rider = Some(RiderKind::A);
@@ -357,22 +357,22 @@ mod tests {
             }),
         ];
         for (key, edit) in cases {
-            let mut s = ExperimentConfig::default();
+            let mut s = VirtualExperimentConfig::default();
             edit(&mut s);
             match s.check() {
                 Err(e) => assert_eq!(e.key_and_reason().0, key, "{e}"),
                 Ok(_) => panic!("{key}: accepted"),
             }
         }
-        assert!(ExperimentConfig::default().check().is_ok());
-        let bad_track = ExperimentConfig {
+        assert!(VirtualExperimentConfig::default().check().is_ok());
+        let bad_track = VirtualExperimentConfig {
             scenario: ExperimentPreset::Custom,
             track: vec![SectionConfig::Whoops {
                 count: 3,
                 wavelength_m: -1.0,
                 amplitude_m: 0.1,
             }],
-            ..ExperimentConfig::default()
+            ..VirtualExperimentConfig::default()
         };
         let (key, reason) = bad_track.check().unwrap_err().key_and_reason();
         assert_eq!(key, "track[0]");
@@ -382,22 +382,22 @@ mod tests {
     /// The messages keep the value and the rule (what the CLI prints after file:line:key).
     #[test]
     fn reasons_name_value_and_rule() {
-        let s = ExperimentConfig {
+        let s = VirtualExperimentConfig {
             duration_s: 0.0,
-            ..ExperimentConfig::default()
+            ..VirtualExperimentConfig::default()
         };
         let (k, r) = s.check().unwrap_err().key_and_reason();
         assert_eq!(
             (k.as_str(), r.as_str()),
             ("duration_s", "0 must be finite and > 0")
         );
-        let s = ExperimentConfig {
+        let s = VirtualExperimentConfig {
             rider: Some(RiderKind::B),
             bike: BikeConfig {
                 rider_mass: 0.0,
                 ..BikeConfig::default()
             },
-            ..ExperimentConfig::default()
+            ..VirtualExperimentConfig::default()
         };
         assert_eq!(s.check().unwrap_err().key_and_reason().0, "bike.rider_mass");
     }
@@ -406,11 +406,11 @@ mod tests {
     /// tracks the default speed with rider B.
     #[test]
     fn defaults_build_the_thesis_test() {
-        let e = ExperimentConfig::default().check().unwrap();
+        let e = VirtualExperimentConfig::default().check().unwrap();
         assert_eq!(e, VirtualExperiment::thesis_test(1).unwrap());
-        let c = ExperimentConfig {
+        let c = VirtualExperimentConfig {
             scenario: ExperimentPreset::Custom,
-            ..ExperimentConfig::default()
+            ..VirtualExperimentConfig::default()
         }
         .check()
         .unwrap();

@@ -162,7 +162,7 @@ marker!(EstimateKind, estimate, estimate::Settings::check);
 marker!(
     VirtualExperimentKind,
     virtual_experiment,
-    virtual_experiment::Settings::check
+    virtual_experiment::check
 );
 
 impl ExperimentConfig {

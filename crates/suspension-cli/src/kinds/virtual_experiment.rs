@@ -1,5 +1,5 @@
 //! `kind = "virtual-experiment"`: a virtual experiment of thesis 3.2 with
-//! `bike_planar::experiment` (settings: [`ExperimentConfig`], the experiment and its truth
+//! `bike_planar::experiment` (settings: [`VirtualExperimentConfig`], the experiment and its truth
 //! channels: [`bike_planar::experiment::VirtualExperiment`], [`truth_channels`]), written as
 //! an MCAP log of the virtual sensors and the ground truth (`virtual.mcap`, read back with
 //! `telemetry::mcap_log`), `truth.csv` and `forces.svg` (decimated truth forces), and the
@@ -11,32 +11,22 @@
 //! `bike_planar::sensors::SensorId::name` (`a1_seat_z`, ...); `/ideal` (with
 //! `write_ideal`), the same noise-free; `/truth`, the [`truth_channels`] of `truth`.
 
-use bike_planar::experiment::{ExperimentConfig, ExperimentSummary, truth_channels};
+use bike_planar::experiment::{ExperimentSummary, VirtualExperimentConfig, truth_channels};
 use bike_planar::sensors::SensorId;
 use core_math::stats::round_significant;
-use serde::{Deserialize, Serialize};
+
 use telemetry::{Channel, Log};
 
 use crate::RunContext;
 use crate::output::Table;
 use crate::plot::{Plot, Series};
 
-/// `[experiment.virtual-experiment]` settings: the library's own config type (a transparent
-/// wrapper while `kinds/mod.rs` calls `Settings::check`; a `pub type` alias after).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct Settings(pub ExperimentConfig);
-
-impl Settings {
-    /// Checks every value; returns the offending key and why.
-    pub fn check(&self) -> Result<(), (String, String)> {
-        check(self)
-    }
-}
+/// `[experiment.virtual-experiment]` settings: the library's own config type.
+pub type Settings = VirtualExperimentConfig;
 
 /// Checks every value; returns the offending key and why.
 pub fn check(s: &Settings) -> Result<(), (String, String)> {
-    s.0.check().map(|_| ()).map_err(|e| e.key_and_reason())
+    s.check().map(|_| ()).map_err(|e| e.key_and_reason())
 }
 
 fn rounded(v: &[f64], digits: i32) -> Vec<f64> {
@@ -48,7 +38,6 @@ pub fn run(
     s: &Settings,
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
-    let s = &s.0;
     let r = s.check()?.run()?;
     if r.is_empty() {
         return Err("the run produced no samples".into());
@@ -96,10 +85,10 @@ pub fn run(
         ("B_f_n", |s| s.f_t[2]),
         ("B_r_n", |s| s.f_t[3]),
         ("D_r_n", |s| s.f_t[4]),
-        ("L_x_n", |s| s.eval.rider.peg[0]),
-        ("L_z_n", |s| s.eval.rider.peg[1]),
-        ("A_x_n", |s| s.eval.rider.bar[0]),
-        ("A_z_n", |s| s.eval.rider.bar[1]),
+        ("L_x_n", |s| s.eval.rider.l_x),
+        ("L_z_n", |s| s.eval.rider.l_z),
+        ("A_x_n", |s| s.eval.rider.a_x),
+        ("A_z_n", |s| s.eval.rider.a_z),
         ("S_f_n", |s| s.eval.suspension[0]),
         ("T_r_nm", |s| s.eval.suspension[1]),
         ("x_s_m", |s| s.q[0]),
@@ -138,12 +127,12 @@ mod tests {
     fn check_names_the_key() {
         assert!(check(&Settings::default()).is_ok());
         let mut s = Settings::default();
-        s.0.scenario = ExperimentPreset::Custom;
-        s.0.speed.front_share = 2.0;
-        let (key, reason) = s.check().unwrap_err();
+        s.scenario = ExperimentPreset::Custom;
+        s.speed.front_share = 2.0;
+        let (key, reason) = check(&s).unwrap_err();
         assert_eq!(key, "speed.front_share");
         assert_eq!(reason, "2 must be in [0, 1]");
-        s.0.duration_s = 0.0;
+        s.duration_s = 0.0;
         assert_eq!(check(&s).unwrap_err().0, "duration_s");
     }
 
@@ -152,8 +141,8 @@ mod tests {
         // transparent: the table of the library's type, defaults omitted options skipped
         let s: Settings =
             toml::from_str("scenario = \"custom\"\n[speed]\ngain_per_s = 3.0\n").unwrap();
-        assert_eq!(s.0.speed.gain_per_s, 3.0);
-        assert_eq!(s.0.speed.speeds_m_s, vec![10.0]);
+        assert_eq!(s.speed.gain_per_s, 3.0);
+        assert_eq!(s.speed.speeds_m_s, vec![10.0]);
         let text = toml::to_string(&Settings::default()).unwrap();
         assert!(
             text.starts_with("scenario = \"thesis-test-1\"\nduration_s = 5.0\n"),

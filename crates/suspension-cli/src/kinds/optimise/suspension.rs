@@ -19,19 +19,6 @@ use crate::plot::{Plot, Series, heatmap_svg};
 /// `[experiment.optimise.suspension]`: the crate's settings type.
 pub type Settings = suspension_design::DesignSettings;
 
-// Until `KindError` has a `#[from]` variant for `suspension_design::Error` (error.rs is the
-// lead's): the lower layers' errors stay typed, the crate's own become messages.
-impl From<suspension_design::Error> for KindError {
-    fn from(e: suspension_design::Error) -> Self {
-        match e {
-            suspension_design::Error::Bike(e) => KindError::Bike(e),
-            suspension_design::Error::Optimiser(e) => KindError::Optimiser(e),
-            suspension_design::Error::Metrics(e) => KindError::Metrics(e),
-            e => KindError::Message(e.to_string()),
-        }
-    }
-}
-
 /// Checks the settings; the key is relative to the `optimise` table.
 pub fn check(s: &Settings) -> Result<(), (String, String)> {
     s.check().map(|_| ()).map_err(|e| match e {
@@ -55,7 +42,7 @@ pub fn run(
     for i in 0..study.scenarios.len() {
         let name = study.scenarios[i].0.clone();
         let dir = ExperimentDir::new(ctx.dir.path(), &name);
-        let in_scenario = |e: KindError| KindError::Message(format!("scenario {name}: {e}"));
+        let in_scenario = |e: KindError| e.context(format!("scenario {name}"));
         let scenario = study.prepare(i).map_err(|e| in_scenario(e.into()))?;
         let result = super::solve(&nsga2, &settings, &study.problem(&scenario), &dir, ctx)
             .map_err(in_scenario)?;
