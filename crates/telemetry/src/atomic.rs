@@ -38,6 +38,24 @@ where
     result
 }
 
+/// Replaces `path` with `bytes` atomically like [`write_atomic`] (temporary file beside it,
+/// then a rename: a reader never sees a half-written file, a killed process leaves the old
+/// or the new one), but **without syncing to disk**: after a power cut the file may be the
+/// old one. For files rewritten many times a second whose last version is written again
+/// with [`write_atomic`] at the end (the optimiser's per-generation checkpoint: an fsync
+/// costs ~10 ms, a fast problem's generation far less).
+pub fn replace_unsynced(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = temp_path(path)?;
+    let result = fs::write(&tmp, bytes)
+        .map_err(|e| Error::io(&tmp, e))
+        .and_then(|()| fs::rename(&tmp, path).map_err(|e| Error::io(path, e)));
+    if result.is_err() {
+        // Best effort, as in `write_atomic`.
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
 fn temp_path(path: &Path) -> Result<PathBuf> {
     let name = path
         .file_name()
@@ -52,6 +70,25 @@ fn temp_path(path: &Path) -> Result<PathBuf> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn replace_unsynced_replaces_and_leaves_no_temporary_file() {
+        let p = scratch("unsynced.json");
+        replace_unsynced(&p, b"one").unwrap();
+        replace_unsynced(&p, b"two").unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"two");
+        let dir = p.parent().unwrap();
+        let leftovers = fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| {
+                e.file_name()
+                    .to_string_lossy()
+                    .starts_with(".unsynced.json.tmp")
+            })
+            .count();
+        assert_eq!(leftovers, 0);
+    }
 
     fn scratch(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("telemetry-atomic-{}", std::process::id()));

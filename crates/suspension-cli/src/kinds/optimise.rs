@@ -255,17 +255,16 @@ pub(crate) fn solve<P: Problem>(
 ) -> Result<Nsga2Result<P::Side>, KindError> {
     let checkpoint_path = dir.file("checkpoint.json");
     std::fs::create_dir_all(dir.path()).map_err(|e| format!("{}: {e}", dir.path().display()))?;
-    // Checkpoints replace the file atomically (temporary file + rename) after every
-    // generation, so a killed process loses at most one generation. They are not fsync'ed
-    // per generation - that costs ~10 ms each, 100 times a fast problem's generation - but
-    // the last one is written again through `telemetry`'s durable atomic writer at the end,
-    // so a finished run also survives a power cut.
-    let tmp = dir.file(".checkpoint.json.tmp");
+    // Checkpoints replace the file atomically after every generation, so a killed process
+    // loses at most one generation. They are not fsync'ed per generation
+    // (`telemetry::atomic::replace_unsynced`: an fsync costs ~10 ms, 100 times a fast
+    // problem's generation), but the last one is written again through the durable atomic
+    // writer at the end, so a finished run also survives a power cut.
     let mut last: Option<String> = None;
     let mut sink = |cp: &Checkpoint| -> std::io::Result<()> {
         let text = cp.to_json().map_err(std::io::Error::other)?;
-        std::fs::write(&tmp, &text)?;
-        std::fs::rename(&tmp, &checkpoint_path)?;
+        telemetry::atomic::replace_unsynced(&checkpoint_path, text.as_bytes())
+            .map_err(std::io::Error::other)?;
         last = Some(text);
         Ok(())
     };
@@ -326,14 +325,7 @@ pub(crate) fn solve<P: Problem>(
         );
     }
     if let Some(text) = last {
-        telemetry::atomic::write_atomic(&checkpoint_path, |w| {
-            use std::io::Write;
-            w.write_all(text.as_bytes())
-                .map_err(|source| telemetry::Error::Io {
-                    path: checkpoint_path.clone(),
-                    source,
-                })
-        })?;
+        crate::output::write_atomic(&checkpoint_path, text.as_bytes())?;
     }
 
     // The per-generation log of this invocation, merged with the earlier part of a

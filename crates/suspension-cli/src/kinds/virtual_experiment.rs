@@ -126,8 +126,10 @@ mod tests {
     #[test]
     fn check_names_the_key() {
         assert!(check(&Settings::default()).is_ok());
-        let mut s = Settings::default();
-        s.scenario = ExperimentPreset::Custom;
+        let mut s = Settings {
+            scenario: ExperimentPreset::Custom,
+            ..Settings::default()
+        };
         s.speed.front_share = 2.0;
         let (key, reason) = check(&s).unwrap_err();
         assert_eq!(key, "speed.front_share");
