@@ -31,7 +31,7 @@ pub(crate) fn finite_pos(key: &str, v: f64) -> Result<(), (String, String)> {
 /// those settings, and a runner that writes the kind's outputs into the experiment folder
 /// and returns the headline numbers for `summary.json`.
 ///
-/// Each kind is a zero-sized marker implementing this trait; [`kinds!`] lists them once and
+/// Each kind is a zero-sized marker implementing this trait; the `kinds!` macro lists them once and
 /// generates the `kind` enum, the config struct and every dispatch from that one list.
 pub trait ExperimentKind {
     /// The `[experiment.<KEY>]` settings.
