@@ -40,6 +40,47 @@ pub fn shared_data(manifest_dir: &str, relative: &str) -> Option<PathBuf> {
 }
 
 #[cfg(test)]
+mod shared_data_rule {
+    use std::process::Command;
+
+    /// Run only by [`ci_true_makes_a_missing_folder_a_failure`], in a child process.
+    #[test]
+    #[ignore = "run by ci_true_makes_a_missing_folder_a_failure with CI set"]
+    fn probe_missing_folder() {
+        let found = super::shared_data(env!("CARGO_MANIFEST_DIR"), "no-such-folder-here");
+        assert!(found.is_none(), "a missing folder cannot be found");
+    }
+
+    fn probe(ci: &str) -> (bool, String) {
+        let out = Command::new(std::env::current_exe().unwrap())
+            .args([
+                "--exact",
+                "shared_data_rule::probe_missing_folder",
+                "--ignored",
+            ])
+            .args(["--nocapture", "--test-threads=1"])
+            .env("CI", ci)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned()
+            + &String::from_utf8_lossy(&out.stderr);
+        (out.status.success(), text)
+    }
+
+    /// Under `CI=true` a missing `../shared/data` folder fails the test that needs it;
+    /// otherwise the test is skipped with a message.
+    #[test]
+    fn ci_true_makes_a_missing_folder_a_failure() {
+        let (ok, text) = probe("true");
+        assert!(!ok, "CI=true must fail on a missing folder:\n{text}");
+        assert!(text.contains("CI=true"), "{text}");
+        let (ok, text) = probe("false");
+        assert!(ok, "outside CI a missing folder is a skip:\n{text}");
+        assert!(text.contains("skipped:"), "{text}");
+    }
+}
+
+#[cfg(test)]
 mod architecture {
     use std::collections::BTreeSet;
     use std::path::{Path, PathBuf};
