@@ -113,7 +113,8 @@ impl Default for BikeConfig {
     }
 }
 
-fn positive(name: &'static str, value: f64) -> Result<()> {
+/// `Err` naming `name` unless `value` is finite and > 0 (the rule of every config check).
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
@@ -125,7 +126,8 @@ fn positive(name: &'static str, value: f64) -> Result<()> {
     }
 }
 
-fn non_negative(name: &'static str, value: f64) -> Result<()> {
+/// `Err` naming `name` unless `value` is finite and >= 0.
+pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {

@@ -606,13 +606,7 @@ mod tests {
             x[i] = 0.0;
         }
         x[10] = 0.0;
-        for (gap, want) in [(0, 3), (1, 3), (2, 3), (3, 2), (4, 1)] {
-            assert_eq!(
-                metrics::contact::count_detachments(&x, 10.0, 3, gap),
-                want,
-                "min_gap {gap}"
-            );
-        }
+        // (the sample counts themselves: metrics::contact's test of the same name)
         // a lap at 100 Hz with N_f of that pattern: 0.03 s merges two, 0.04 s all three
         let lap = |nf: &[f64]| LapEstimate {
             sample_rate_hz: 100.0,

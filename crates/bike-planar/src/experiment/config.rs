@@ -10,7 +10,7 @@ use super::{
     Control, RiderChoice, SolverSettings, SpeedTarget, TorquePhase, TorqueProgramme,
     VirtualExperiment, at, param, thesis_passive_rider,
 };
-use crate::params::BikeConfig;
+use crate::params::{BikeConfig, non_negative, positive};
 use crate::sensors::SensorConfig;
 use crate::{Error, Result};
 
@@ -179,38 +179,20 @@ impl Default for VirtualExperimentConfig {
     }
 }
 
-/// `Err` at `key` unless `v` is finite and > 0.
-fn finite_pos(key: &'static str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(param(key, v, "must be finite and > 0"))
-    }
-}
-
-/// `Err` at `key` unless `v` is finite and >= 0.
-fn finite_non_negative(key: &'static str, v: f64) -> Result<()> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(param(key, v, "must be finite and >= 0"))
-    }
-}
-
 impl VirtualExperimentConfig {
     /// Checks every value and builds the experiment (an ISO road section is synthesised
     /// here). Errors carry their key ([`Error::key_and_reason`]).
     pub fn check(&self) -> Result<VirtualExperiment> {
-        finite_pos("duration_s", self.duration_s)?;
-        finite_non_negative("initial_speed_m_s", self.initial_speed_m_s)?;
-        finite_non_negative("settle_s", self.settle_s)?;
-        finite_pos("rtol", self.rtol)?;
+        positive("duration_s", self.duration_s)?;
+        non_negative("initial_speed_m_s", self.initial_speed_m_s)?;
+        non_negative("settle_s", self.settle_s)?;
+        positive("rtol", self.rtol)?;
         if self.rtol > 0.1 {
             return Err(param("rtol", self.rtol, "must be <= 0.1"));
         }
-        finite_pos("atol", self.atol)?;
-        finite_pos("h_max_s", self.h_max_s)?;
-        finite_pos("flip_pitch_rad", self.flip_pitch_rad)?;
+        positive("atol", self.atol)?;
+        positive("h_max_s", self.h_max_s)?;
+        positive("flip_pitch_rad", self.flip_pitch_rad)?;
         if !(3..=17).contains(&self.digits) {
             return Err(param("digits", self.digits.into(), "must be in 3..=17"));
         }
