@@ -384,7 +384,8 @@ impl SensorData {
     /// with `repair_spikes`, repaired by linear interpolation between their neighbours; stretches of one
     /// repeated value of at least `dead_s` are reported (`saturated` when the value is
     /// the channel's maximum or minimum, `dead` otherwise), not changed. The work is
-    /// $O(N w \log w)$ for a window of $w$ samples.
+    /// $O(N w)$ for a window of $w$ samples (a sorted window kept by insertion, the MAD by
+    /// a merge of its two halves: [`hampel_outliers`]).
     pub fn check_plausibility(&mut self, cfg: &InputChecks) -> Result<Vec<InputFinding>> {
         cfg.check()?;
         let mut findings = Vec::new();
@@ -437,26 +438,10 @@ impl SensorData {
                 i = j;
             }
             // spikes (Hampel)
-            let half = cfg.spike_window / 2;
             if x.len() < cfg.spike_window {
                 continue;
             }
-            let mut outlier = vec![false; x.len()];
-            let mut win = Vec::with_capacity(cfg.spike_window);
-            let mut dev = Vec::with_capacity(cfg.spike_window);
-            for (k, o) in outlier.iter_mut().enumerate() {
-                let a = k.saturating_sub(half).min(x.len() - cfg.spike_window);
-                win.clear();
-                win.extend_from_slice(&x[a..a + cfg.spike_window]);
-                win.sort_by(f64::total_cmp);
-                let med = win[half];
-                dev.clear();
-                dev.extend(win.iter().map(|v| (v - med).abs()));
-                dev.sort_by(f64::total_cmp);
-                let sigma = 1.4826 * dev[half];
-                // a flat window (sigma 0) has no spike scale: a step there is no spike
-                *o = sigma > 0.0 && (x[k] - med).abs() > cfg.spike_mads * sigma;
-            }
+            let outlier = hampel_outliers(x, cfg.spike_window, cfg.spike_mads);
             let mut k = 0;
             while k < x.len() {
                 if !outlier[k] {
@@ -489,6 +474,78 @@ impl SensorData {
         }
         Ok(findings)
     }
+}
+
+/// The Hampel test of [`SensorData::check_plausibility`]: `out[k]` is true when
+/// $|x_k - m_k| > n_{\mathrm{MAD}} \cdot 1.4826\,\mathrm{MAD}_k > 0$, with $m_k$ and
+/// $\mathrm{MAD}_k$ the median and the median absolute deviation of the `window` samples
+/// centred on $k$ (the first or last `window` samples at the ends).
+///
+/// The window is kept sorted as it slides (one removal and one insertion by binary search
+/// per sample) and the MAD is the $h$-th smallest deviation ($h$ = `window / 2`), read by
+/// merging the deviations below and above the median, which are already sorted: $O(w)$
+/// per sample instead of two sorts. The values selected are the same as sorting the
+/// window and its deviations (every deviation is computed as $|v - m|$ as there), so the
+/// result is identical. `x` is finite (checked before) and `window` odd, at most `x.len()`.
+pub(crate) fn hampel_outliers(x: &[f64], window: usize, mads: f64) -> Vec<bool> {
+    let n = x.len();
+    let half = window / 2;
+    let mut out = vec![false; n];
+    if window == 0 || n < window {
+        return out;
+    }
+    let mut win: Vec<f64> = x[..window].to_vec();
+    win.sort_by(f64::total_cmp);
+    let mut start = 0;
+    for (k, o) in out.iter_mut().enumerate() {
+        let a = k.saturating_sub(half).min(n - window);
+        while start < a {
+            // slide by one: drop x[start], insert x[start + window]
+            let old = x[start];
+            let i = win.partition_point(|v| v.total_cmp(&old).is_lt());
+            win.remove(i);
+            let new = x[start + window];
+            let j = win.partition_point(|v| v.total_cmp(&new).is_le());
+            win.insert(j, new);
+            start += 1;
+        }
+        let med = win[half];
+        // deviations: win[half] itself (0), then merge the left side going down and the
+        // right side going up, each non-decreasing; the h-th smallest (0-based) is the MAD
+        let (mut l, mut r) = (half, half + 1); // next left index is l - 1
+        let mut mad = 0.0;
+        for _ in 0..half {
+            let dl = if l > 0 {
+                Some((win[l - 1] - med).abs())
+            } else {
+                None
+            };
+            let dr = if r < window {
+                Some((win[r] - med).abs())
+            } else {
+                None
+            };
+            match (dl, dr) {
+                (Some(a), Some(b)) if a.total_cmp(&b).is_le() => {
+                    mad = a;
+                    l -= 1;
+                }
+                (Some(a), None) => {
+                    mad = a;
+                    l -= 1;
+                }
+                (_, Some(b)) => {
+                    mad = b;
+                    r += 1;
+                }
+                (None, None) => break,
+            }
+        }
+        let sigma = 1.4826 * mad;
+        // a flat window (sigma 0) has no spike scale: a step there is no spike
+        *o = sigma > 0.0 && (x[k] - med).abs() > mads * sigma;
+    }
+    out
 }
 
 fn range_key(s: SensorId) -> &'static str {
@@ -600,6 +657,27 @@ impl Default for PreprocessConfig {
 }
 
 impl PreprocessConfig {
+    /// How many samples of a log at `sample_rate_hz` make one sample of a stored estimate
+    /// without losing what the estimate holds: $k = \max(1, \lfloor f_s / (5 f_{stop})
+    /// \rfloor)$, so that the stored rate $f_s / k$ is at least five times the lowpass'
+    /// stop edge `stop_edge_hz` (1600 Hz and 40 Hz: $k = 8$, 200 Hz).
+    ///
+    /// Why it keeps the content: every input of the per-sample solve is lowpassed with the
+    /// stop edge $f_{stop}$ ([`Preprocessor::for_rate`]), so the estimated forces, algebraic
+    /// in those inputs, carry their content below $f_{stop}$ too, and a rate of
+    /// $5 f_{stop}$ puts the Nyquist frequency at $2.5 f_{stop}$. What a stored sample
+    /// cannot show is the exact sample where a wheel detaches (the NNLS clips at 0, a corner
+    /// sharper than the filters): it is within $k / f_s$ (5 ms), and the lap summary
+    /// (detachments, flying time, rms) is always computed at the full rate.
+    pub fn content_decimation(&self, sample_rate_hz: f64) -> usize {
+        let k = (sample_rate_hz / (5.0 * self.stop_edge_hz)).floor();
+        if k.is_finite() && k >= 1.0 {
+            k.min(u32::MAX as f64) as usize
+        } else {
+            1
+        }
+    }
+
     /// Checks the settings that do not depend on the sample rate or the bike (those are
     /// checked by [`Preprocessor::for_rate`]: the cutoffs below half the sample rate, the
     /// layout on the bike). Errors: [`Error::Parameter`] naming the key.
@@ -1633,6 +1711,54 @@ impl Streamer {
 
 #[cfg(test)]
 mod tests {
+
+    /// The sorted-window Hampel test against the definition (sort the window and its
+    /// deviations per sample), on data with ties, steps, spikes and flat stretches, for
+    /// several windows: identical outputs, bit for bit.
+    #[test]
+    fn hampel_outliers_match_the_sorting_definition() {
+        let naive = |x: &[f64], w: usize, mads: f64| -> Vec<bool> {
+            let half = w / 2;
+            (0..x.len())
+                .map(|k| {
+                    let a = k.saturating_sub(half).min(x.len() - w);
+                    let mut win = x[a..a + w].to_vec();
+                    win.sort_by(f64::total_cmp);
+                    let med = win[half];
+                    let mut dev: Vec<f64> = win.iter().map(|v| (v - med).abs()).collect();
+                    dev.sort_by(f64::total_cmp);
+                    let sigma = 1.4826 * dev[half];
+                    sigma > 0.0 && (x[k] - med).abs() > mads * sigma
+                })
+                .collect()
+        };
+        let mut rng = core_math::rng::RandomStream::new(7, 0);
+        let mut x: Vec<f64> = (0..3000)
+            .map(|i| (i as f64 * 0.01).sin() + 0.05 * rng.normal())
+            .collect();
+        for v in x.iter_mut().skip(500).take(200) {
+            *v = 1.0; // flat stretch (ties, sigma 0)
+        }
+        for (i, v) in x.iter_mut().enumerate().skip(900).take(300) {
+            *v = ((i / 7) % 3) as f64; // quantised steps: many ties
+        }
+        for i in [50, 51, 1500, 2222, 2999] {
+            x[i] += 40.0; // spikes
+        }
+        x[1800] = -0.0;
+        x[1801] = 0.0;
+        for w in [5, 7, 15, 31] {
+            for mads in [3.0, 12.0] {
+                let want = naive(&x, w, mads);
+                assert!(want.iter().any(|&o| o), "window {w}: the data has spikes");
+                assert_eq!(
+                    hampel_outliers(&x, w, mads),
+                    want,
+                    "window {w}, {mads} MADs"
+                );
+            }
+        }
+    }
     use super::*;
 
     /// Issue 15: plausibility of the inputs. Noise passes untouched; an isolated spike is

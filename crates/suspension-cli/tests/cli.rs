@@ -675,6 +675,52 @@ fn estimate_mcap_encoding_and_precision() {
     }
     let err = invalid(&cfg("bad", "mcap_encoding = \"cbor\"\n"));
     assert!(err.contains("experiment.estimate.mcap_encoding"), "{err}");
+
+    // `mcap_rate_hz`: `auto` (the default above) keeps every 8th sample of the 1600 Hz log
+    // (5 x the 40 Hz stop edge: 200 Hz), `full` every sample, 400 every 4th; each stored
+    // sample is the full-rate one, and a rate that does not divide the log's is refused
+    let mut by_rate = Vec::new();
+    for (name, keys) in [
+        (
+            "full",
+            "mcap_rate_hz = \"full\"\nmcap_precision = \"double\"\n",
+        ),
+        ("r400", "mcap_rate_hz = 400\nmcap_precision = \"double\"\n"),
+    ] {
+        run(&cfg(name, keys), &d.join("out"), false);
+        let path = d.join(format!("out/{name}/estimate.mcap"));
+        by_rate.push(telemetry::mcap_log::read_mcap_file(&path).unwrap());
+    }
+    let full = by_rate[0].samples("estimate/N_f").unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/full/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(full.len() as u64, summary["records"].as_u64().unwrap());
+    assert_eq!(by_rate[0].sample_rate_hz(), 1600.0);
+    assert_eq!(logs[2].sample_rate_hz(), 200.0);
+    assert_eq!(by_rate[1].sample_rate_hz(), 400.0);
+    assert_eq!(summary["mcap_rate_hz"], 1600.0);
+    for (log, k) in [(&logs[2], 8), (&by_rate[1], 4)] {
+        let x = log.samples("estimate/N_f").unwrap();
+        assert_eq!(x.len(), full.len().div_ceil(k));
+        assert!(x.iter().zip(full.iter().step_by(k)).all(|(a, b)| a == b));
+        assert_eq!(log.start_time_ns(), by_rate[0].start_time_ns());
+    }
+    let o = bin()
+        .arg("run")
+        .arg("--out")
+        .arg(d.join("out"))
+        .arg(cfg("r300", "mcap_rate_hz = 300\n"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("mcap_rate_hz") && err.contains("does not divide"),
+        "{err}"
+    );
+    let err = invalid(&cfg("neg", "mcap_rate_hz = -5\n"));
+    assert!(err.contains("estimate.mcap_rate_hz"), "{err}");
 }
 
 #[test]

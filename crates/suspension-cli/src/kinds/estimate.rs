@@ -85,6 +85,63 @@ pub struct Settings {
     /// `config.resolved.toml` at its default.
     #[serde(skip_serializing_if = "is_single")]
     pub mcap_precision: McapPrecision,
+    /// Sample rate of `estimate.mcap`: `auto` (default: every k-th sample, the stored rate
+    /// at least five times the preprocessing's stop edge,
+    /// [`PreprocessConfig::content_decimation`]; 200 Hz for a 1600 Hz log), `full` (every
+    /// sample) or a rate in Hz that divides the log's rate. Left out of
+    /// `config.resolved.toml` at its default.
+    #[serde(skip_serializing_if = "McapRate::is_auto")]
+    pub mcap_rate_hz: McapRate,
+}
+
+/// `mcap_rate_hz`: `"auto"`, `"full"` or a rate \[Hz\].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum McapRate {
+    /// `"auto"` or `"full"`.
+    Named(RateName),
+    /// A rate \[Hz\] that divides the log's rate.
+    Hz(f64),
+}
+
+/// The named rates of [`McapRate`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RateName {
+    /// At least five times the preprocessing's stop edge.
+    Auto,
+    /// Every sample.
+    Full,
+}
+
+impl Default for McapRate {
+    fn default() -> Self {
+        McapRate::Named(RateName::Auto)
+    }
+}
+
+impl McapRate {
+    fn is_auto(&self) -> bool {
+        *self == McapRate::Named(RateName::Auto)
+    }
+
+    /// The decimation factor for a log at `fs` \[Hz\]: `(key, message)` when a rate does not
+    /// divide it.
+    fn factor(&self, fs: f64, pre: &PreprocessConfig) -> Result<usize, String> {
+        match *self {
+            McapRate::Named(RateName::Auto) => Ok(pre.content_decimation(fs)),
+            McapRate::Named(RateName::Full) => Ok(1),
+            McapRate::Hz(r) => {
+                let k = (fs / r).round();
+                if !(k >= 1.0 && (k * r - fs).abs() <= 1e-9 * fs) {
+                    return Err(format!(
+                        "mcap_rate_hz = {r} does not divide the log's rate {fs} Hz (a rate fs/k, k = 1, 2, ...; or \"auto\", \"full\")"
+                    ));
+                }
+                Ok(k.min(u32::MAX as f64) as usize)
+            }
+        }
+    }
 }
 
 fn is_protobuf(e: &McapEncoding) -> bool {
@@ -111,6 +168,7 @@ impl Default for Settings {
             decimate: 16,
             mcap_encoding: McapEncoding::Protobuf,
             mcap_precision: McapPrecision::Single,
+            mcap_rate_hz: McapRate::default(),
         }
     }
 }
@@ -160,6 +218,9 @@ impl Settings {
         }
         if self.decimate == 0 {
             return Err(("decimate".into(), "must be >= 1".into()));
+        }
+        if let McapRate::Hz(r) = self.mcap_rate_hz {
+            super::finite_pos("mcap_rate_hz", r)?;
         }
         let keyed = |table: &str, e: estimator::Error| match e.key() {
             Some(k) => (format!("{table}.{k}"), e.to_string()),
@@ -255,13 +316,24 @@ pub fn run(
     )?;
     let summary = lap.summary(&kin, &s.summary)?;
 
-    // MCAP with forces, residuals, weights, status, simple methods
+    // MCAP with forces, residuals, weights, status, simple methods, at the stored rate
     let n = lap.estimates.len();
+    let every = s
+        .mcap_rate_hz
+        .factor(fs, &s.preprocess)
+        .map_err(|e| format!("mcap_rate_hz: {e}"))?;
     let channels = lap.series().into_iter();
     let channels = channels
-        .map(|c| Channel::new(c.name, c.unit, c.samples))
+        .map(|c| {
+            let x = if every == 1 {
+                c.samples
+            } else {
+                c.samples.into_iter().step_by(every).collect()
+            };
+            Channel::new(c.name, c.unit, x)
+        })
         .collect();
-    let mut out = Log::new(fs, log.start_time_ns(), channels)?;
+    let mut out = Log::new(fs / every as f64, log.start_time_ns(), channels)?;
     out.metadata
         .insert("source".into(), path.display().to_string());
     std::fs::create_dir_all(ctx.dir.path())
@@ -291,6 +363,7 @@ pub fn run(
     summary_json["file"] = json!(path.display().to_string());
     summary_json["records"] = json!(n);
     summary_json["sample_rate_hz"] = json_number(fs);
+    summary_json["mcap_rate_hz"] = json_number(fs / every as f64);
     summary_json["input_checks"] = json!(input_checks);
     summary_json["sensor_set"] = json!(format!("{:?}", s.preprocess.set).to_lowercase());
     summary_json["preprocessing"] = json!({
