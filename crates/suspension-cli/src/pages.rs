@@ -153,10 +153,11 @@ pub fn write_index(out: &Path, experiments: &[(String, String)]) -> Result<(), C
         })
         .collect();
     let title = format!("suspension run: {}", out.display());
-    crate::output::write_atomic(
-        &out.join("index.html"),
-        report::html::index_html(&title, &entries).as_bytes(),
-    )
+    // replaced atomically, not synced (issue 16): a view of the folders, which are synced,
+    // and drawn again by `suspension report`
+    let p = out.join("index.html");
+    telemetry::atomic::replace_unsynced(&p, report::html::index_html(&title, &entries).as_bytes())?;
+    Ok(())
 }
 
 fn read_json(path: &Path) -> Option<Value> {

@@ -477,8 +477,14 @@ pub(crate) fn solve<P: Problem>(
     };
     bar.finish_and_clear();
     if let Some(cp) = &latest {
+        // the last checkpoint: replaced atomically now, synced with the experiment's other
+        // files by `ExperimentDir::finish` (one sync per experiment, issue 16); when the
+        // run stops here (interrupted), synced at once
         let text = file_text(cp)?;
-        crate::output::write_atomic(&checkpoint_path, text.as_bytes())?;
+        dir.write_text("checkpoint.json", &text)?;
+        if interrupt.requested() {
+            crate::output::write_atomic(&checkpoint_path, text.as_bytes())?;
+        }
     }
     if interrupt.requested() {
         let g = latest.as_ref().map_or(0, |c| c.generation);
