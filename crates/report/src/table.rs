@@ -1,25 +1,45 @@
 //! Tables of named columns, written as CSV with a header row; numbers in Rust's shortest
-//! round-trip representation, so a table reads back bit for bit.
+//! round-trip representation, so a table reads back bit for bit, or, for long sampled
+//! columns, at a stated number of decimals ([`Table::fixed_column`]: the precision the data
+//! has, and several times faster to write).
+
+use std::fmt::Write as _;
 
 /// One column's cells.
 #[derive(Debug, Clone, PartialEq)]
 enum Cells {
     Numbers(Vec<f64>),
+    /// Numbers written with this many decimals.
+    Fixed(Vec<f64>, usize),
     Text(Vec<String>),
 }
 
 impl Cells {
     fn len(&self) -> usize {
         match self {
-            Cells::Numbers(v) => v.len(),
+            Cells::Numbers(v) | Cells::Fixed(v, _) => v.len(),
             Cells::Text(v) => v.len(),
         }
     }
 
-    fn cell(&self, r: usize) -> Option<String> {
+    /// Appends cell `r` (nothing past the column's end).
+    fn write_cell(&self, r: usize, out: &mut String) {
         match self {
-            Cells::Numbers(v) => v.get(r).map(|x| format_number(*x)),
-            Cells::Text(v) => v.get(r).cloned(),
+            Cells::Numbers(v) => {
+                if let Some(x) = v.get(r) {
+                    write_number(out, *x);
+                }
+            }
+            Cells::Fixed(v, d) => {
+                if let Some(x) = v.get(r) {
+                    write_fixed(out, *x, *d);
+                }
+            }
+            Cells::Text(v) => {
+                if let Some(t) = v.get(r) {
+                    out.push_str(t);
+                }
+            }
         }
     }
 }
@@ -45,6 +65,15 @@ impl Table {
         self
     }
 
+    /// Adds a numeric column written with `decimals` decimals (at most 12), as
+    /// `format!("{v:.decimals$}")` writes it (the same text, by a faster path): for sampled
+    /// data stored at the precision it has (`NaN`, `inf`, `-inf` spelled out).
+    pub fn fixed_column(mut self, header: &str, values: Vec<f64>, decimals: usize) -> Self {
+        self.headers.push(header.to_string());
+        self.columns.push(Cells::Fixed(values, decimals.min(12)));
+        self
+    }
+
     /// Adds a text column (written as is: the cells must not hold commas or newlines).
     pub fn text_column(mut self, header: &str, values: Vec<String>) -> Self {
         self.headers.push(header.to_string());
@@ -61,7 +90,7 @@ impl Table {
     pub fn numbers(&self, header: &str) -> Option<&[f64]> {
         let i = self.headers.iter().position(|h| h == header)?;
         match &self.columns[i] {
-            Cells::Numbers(v) => Some(v),
+            Cells::Numbers(v) | Cells::Fixed(v, _) => Some(v),
             Cells::Text(_) => None,
         }
     }
@@ -73,16 +102,16 @@ impl Table {
 
     /// The CSV text: the header row, then one line per row.
     pub fn to_csv(&self) -> String {
-        let mut s = self.headers.join(",");
+        let rows = self.rows();
+        let mut s = String::with_capacity(rows.saturating_mul(12 * self.columns.len() + 1));
+        s.push_str(&self.headers.join(","));
         s.push('\n');
-        for r in 0..self.rows() {
+        for r in 0..rows {
             for (c, col) in self.columns.iter().enumerate() {
                 if c > 0 {
                     s.push(',');
                 }
-                if let Some(v) = col.cell(r) {
-                    s.push_str(&v);
-                }
+                col.write_cell(r, &mut s);
             }
             s.push('\n');
         }
@@ -92,12 +121,56 @@ impl Table {
 
 /// Shortest round-trip text of a number (`NaN`, `inf` and `-inf` spelled out).
 pub fn format_number(v: f64) -> String {
+    let mut s = String::new();
+    write_number(&mut s, v);
+    s
+}
+
+fn write_number(out: &mut String, v: f64) {
     if v.is_nan() {
-        "NaN".into()
+        out.push_str("NaN");
     } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
+        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
     } else {
-        format!("{v}")
+        let _ = write!(out, "{v}");
+    }
+}
+
+/// `v` with `d` decimals, the text of `format!("{v:.d$}")`: $v \cdot 10^d$ rounded to an
+/// integer and its digits written with the point inserted. The product's own rounding error
+/// is at most half an ulp ($< 10^{-7}$ for $|v \cdot 10^d| < 10^9$), so the integer is the
+/// correctly rounded one unless the product lies within $10^{-6}$ of a tie; those, and
+/// products beyond $10^9$, take the standard (exact) formatter.
+fn write_fixed(out: &mut String, v: f64, d: usize) {
+    if !v.is_finite() {
+        write_number(out, v);
+        return;
+    }
+    let scaled = v * 10f64.powi(d as i32);
+    let r = scaled.round();
+    if scaled.abs() >= 1e9 || ((scaled - r).abs() - 0.5).abs() < 1e-6 {
+        let _ = write!(out, "{v:.d$}");
+        return;
+    }
+    if v.is_sign_negative() {
+        out.push('-');
+    }
+    let mut digits = [0u8; 24];
+    let mut n = r.abs() as u64;
+    let mut len = 0;
+    loop {
+        digits[len] = b'0' + (n % 10) as u8;
+        n /= 10;
+        len += 1;
+        if n == 0 && len > d {
+            break;
+        }
+    }
+    for k in (0..len).rev() {
+        out.push(digits[k] as char);
+        if k == d && d > 0 {
+            out.push('.');
+        }
     }
 }
 
@@ -123,6 +196,55 @@ mod tests {
         let x: f64 = lines[2].split(',').next().unwrap().parse().unwrap();
         assert_eq!(x.to_bits(), (1.0f64 / 3.0).to_bits());
         assert_eq!(lines[3], "NaN,");
+    }
+
+    /// The fast fixed-decimal path gives `format!("{v:.d$}")`'s text exactly: random values
+    /// over many magnitudes and signs, exact ties (0.125, 2.5), -0.0, values that round to
+    /// -0, large and non-finite values.
+    #[test]
+    fn fixed_decimals_match_the_standard_formatter() {
+        let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.125,
+            -0.125,
+            2.5,
+            0.5,
+            1e-7,
+            -1e-7,
+            0.0005,
+            0.00049999,
+            999.9995,
+            123456.7891,
+            1e12,
+            -3e15,
+            1e300,
+            0.1,
+            0.7,
+            1.005,
+        ];
+        for _ in 0..20000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let mantissa = (x >> 11) as f64 / (1u64 << 53) as f64;
+            let exp = ((x & 0xff) as i32 % 24) - 12;
+            let sign = if x & 0x100 == 0 { 1.0 } else { -1.0 };
+            values.push(sign * mantissa * 10f64.powi(exp));
+        }
+        for d in 0..=9 {
+            for &v in &values {
+                let mut s = String::new();
+                write_fixed(&mut s, v, d);
+                assert_eq!(s, format!("{v:.d$}"), "{v:e} with {d} decimals");
+            }
+        }
+        let t = Table::new()
+            .fixed_column("a", vec![1.0, f64::NAN, -f64::INFINITY], 3)
+            .column("b", vec![0.1]);
+        assert_eq!(t.to_csv(), "a,b\n1.000,0.1\nNaN,\n-inf,\n");
+        assert_eq!(t.numbers("a").unwrap().len(), 3);
     }
 
     #[test]

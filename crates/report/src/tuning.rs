@@ -116,7 +116,11 @@ pub fn artifacts(
     let mut ts = Table::new();
     if timeseries {
         let n = ends.first().map_or(0, |e| e.travel.len());
-        ts = ts.column("time_s", (0..n).map(|i| start_s + i as f64 / fs).collect());
+        ts = ts.fixed_column(
+            "time_s",
+            (0..n).map(|i| start_s + i as f64 / fs).collect(),
+            time_decimals(fs),
+        );
     }
     for (index, end) in ends.iter().enumerate() {
         let name = end.name;
@@ -378,19 +382,21 @@ pub fn artifacts(
                 .colored(color),
             );
         if timeseries {
+            // 1 um and 10 um/s: far below the resolution of a 12-bit angle sensor's travel
             ts = ts
-                .column(
+                .fixed_column(
                     &format!("{name}_travel_mm"),
                     end.travel.iter().map(|x| 1e3 * x).collect(),
+                    3,
                 )
-                .column(&format!("{name}_velocity_m_s"), r.velocity.clone());
+                .fixed_column(&format!("{name}_velocity_m_s"), r.velocity.clone(), 5);
         }
     }
     if timeseries {
         let flag = |v: &[bool]| v.iter().map(|b| f64::from(u8::from(*b))).collect();
         ts = ts
-            .column("idle", flag(&report.flags.idle))
-            .column("airtime", flag(&report.flags.airtime));
+            .fixed_column("idle", flag(&report.flags.idle), 0)
+            .fixed_column("airtime", flag(&report.flags.airtime), 0);
         out = out.table("timeseries.csv", ts);
     }
     out.table(
@@ -443,6 +449,17 @@ pub fn artifacts(
 
 /// The idle runs (palette colour 8) and the airtimes (colour 3) of a report as time spans
 /// \[s\] from `start_s`.
+/// Decimals that write every sample time of a log at `fs` \[Hz\] exactly: the fewest $d \le
+/// 9$ with $10^d / f_s$ an integer (1000 Hz: 3, 1600 Hz: 6, 0.000625 s), 9 (ns) otherwise.
+fn time_decimals(fs: f64) -> usize {
+    (0..=9usize)
+        .find(|&d| {
+            let q = 10f64.powi(d as i32) / fs;
+            q >= 1.0 && (q - q.round()).abs() < 1e-9 * q
+        })
+        .unwrap_or(9)
+}
+
 fn idle_and_airtime_spans(report: &TunerReport, start_s: f64, fs: f64) -> Vec<(f64, f64, usize)> {
     let mut out = Vec::new();
     let mut from: Option<usize> = None;
@@ -561,4 +578,15 @@ pub fn comparison_figures(reports: &[(&str, &TunerReport)], ends: &[&str]) -> Ar
                 panel_height: 400,
             },
         )
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn sample_times_are_written_exactly() {
+        assert_eq!(super::time_decimals(1000.0), 3);
+        assert_eq!(super::time_decimals(1600.0), 6);
+        assert_eq!(super::time_decimals(1.0), 0);
+        assert_eq!(super::time_decimals(3.0), 9);
+    }
 }

@@ -131,6 +131,26 @@ impl ExperimentDir {
         Ok(p)
     }
 
+    /// Writes an MCAP log into the folder, atomically, synced by [`ExperimentDir::finish`].
+    pub fn write_mcap(
+        &self,
+        name: &str,
+        log: &telemetry::Log,
+        options: &telemetry::mcap_log::McapOptions,
+    ) -> Result<PathBuf, CliError> {
+        let p = self.file(name);
+        std::fs::create_dir_all(&self.path).map_err(|source| CliError::Write {
+            path: self.path.clone(),
+            source,
+        })?;
+        telemetry::mcap_log::write_mcap_file_unsynced(log, &p, options)?;
+        let mut unsynced = self.unsynced.lock().unwrap_or_else(PoisonError::into_inner);
+        if !unsynced.contains(&p) {
+            unsynced.push(p.clone());
+        }
+        Ok(p)
+    }
+
     /// Writes pretty-printed JSON atomically (keys in sorted order: deterministic).
     pub fn write_json(&self, name: &str, value: &serde_json::Value) -> Result<PathBuf, CliError> {
         let mut text = serde_json::to_string_pretty(value).map_err(|e| CliError::Json {

@@ -50,6 +50,29 @@ where
     result
 }
 
+/// [`write_atomic`] without the sync: `fill` writes a buffered temporary file that is then
+/// renamed over `path` (complete or absent after a kill, possibly the old file after a
+/// power cut). For outputs that the caller syncs together with others
+/// ([`sync_files_and_dir`], once per experiment).
+pub fn write_atomic_unsynced<F>(path: &Path, fill: F) -> Result<()>
+where
+    F: FnOnce(&mut BufWriter<File>) -> Result<()>,
+{
+    let tmp = temp_path(path)?;
+    let result = (|| {
+        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        let mut w = BufWriter::new(file);
+        fill(&mut w)?;
+        w.flush().map_err(|e| Error::io(&tmp, e))?;
+        drop(w);
+        fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
 /// Replaces `path` with `bytes` atomically like [`write_atomic`] (temporary file beside it,
 /// then a rename: a reader never sees a half-written file, a killed process leaves the old
 /// or the new one), but **without syncing to disk**: after a power cut the file may be the

@@ -41,6 +41,7 @@ pub mod csv_log;
 pub mod error;
 pub mod log;
 pub mod mcap_log;
+mod mcap_write;
 mod protobuf;
 pub mod sst;
 pub mod sufni;

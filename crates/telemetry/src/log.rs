@@ -80,6 +80,12 @@ pub struct Log {
 /// Metadata key under which writers store the experiment configuration (TOML text).
 pub const CONFIG_KEY: &str = "config.toml";
 
+/// Start time of simulated logs (the `virtual-experiment` kind): 2020-01-01T00:00:00Z, the
+/// year of the thesis, in ns since the Unix epoch. A fixed epoch rather than the run's
+/// clock, so that a rerun writes the same bytes; rather than 0, so that Foxglove and the
+/// other viewers do not show 1970 (issue 16). Logs of earlier versions start at 0.
+pub const VIRTUAL_EPOCH_NS: u64 = 1_577_836_800_000_000_000;
+
 impl Log {
     /// A log from its sample rate \[Hz\], start time [ns since the Unix epoch; 0 for simulated
     /// logs] and channels, with empty metadata. Checks the rules of the module docs.

@@ -105,7 +105,7 @@ use std::fmt;
 use std::io::{Cursor, Read, Seek, Write};
 use std::path::Path;
 
-use mcap::records::{MessageHeader, Metadata, Record, op};
+use mcap::records::{Record, op};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, Visitor};
 
@@ -331,18 +331,12 @@ fn schema_json(log: &Log, p: &TopicPlan) -> Result<Vec<u8>> {
 /// Writes `log` as MCAP to `writer` (see the module docs for the layout) and returns the
 /// writer. The file is complete only when this returns `Ok`.
 pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) -> Result<W> {
-    let compression = match options.compression {
-        McapCompression::Zstd => Some(mcap::Compression::Zstd),
-        McapCompression::Lz4 => Some(mcap::Compression::Lz4),
-        McapCompression::None => None,
-    };
-    let wrap = |e: mcap::McapError| Error::InvalidLog(format!("MCAP writer: {e}"));
-    let mut w = mcap::WriteOptions::new()
-        .compression(compression)
-        .chunk_size(Some(options.chunk_size.max(1)))
-        .compression_threads(0)
-        .create(writer)
-        .map_err(wrap)?;
+    let mut w = crate::mcap_write::Writer::new(
+        writer,
+        options.compression,
+        options.chunk_size,
+        concat!("telemetry/", env!("CARGO_PKG_VERSION")),
+    )?;
     let plans = plan(log, options)?;
     let mut ids = Vec::with_capacity(plans.len());
     let protobuf = options.encoding == McapEncoding::Protobuf;
@@ -359,8 +353,7 @@ pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) 
                 "jsonschema",
                 &schema_json(log, p)?,
             )
-        }
-        .map_err(wrap)?;
+        }?;
         let names: Vec<&str> = p
             .indices
             .iter()
@@ -389,16 +382,9 @@ pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) 
             ),
         ]);
         let encoding = if protobuf { "protobuf" } else { "json" };
-        ids.push(
-            w.add_channel(schema_id, &p.topic, encoding, &meta)
-                .map_err(wrap)?,
-        );
+        ids.push(w.add_channel(schema_id, &p.topic, encoding, &meta)?);
     }
-    w.write_metadata(&Metadata {
-        name: METADATA_NAME.to_string(),
-        metadata: log.metadata.clone(),
-    })
-    .map_err(wrap)?;
+    w.write_metadata(METADATA_NAME, &log.metadata)?;
     let mut buf = Vec::with_capacity(32 * log.channels().len() + 2);
     for i in 0..log.len() {
         let t = log.timestamp_ns(i).ok_or_else(|| {
@@ -442,20 +428,10 @@ pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) 
                 }
                 buf.push(b'}');
             }
-            w.write_to_known_channel(
-                &MessageHeader {
-                    channel_id,
-                    sequence: u32::try_from(i).unwrap_or(u32::MAX),
-                    log_time: t,
-                    publish_time: t,
-                },
-                &buf,
-            )
-            .map_err(wrap)?;
+            w.message(channel_id, u32::try_from(i).unwrap_or(u32::MAX), t, t, &buf)?;
         }
     }
-    w.finish().map_err(wrap)?;
-    Ok(w.into_inner())
+    w.finish()
 }
 
 /// Sample `i` of channel `ci` as `f32` (round to nearest); an error beyond the `f32` range.
@@ -479,6 +455,12 @@ pub fn to_mcap_bytes(log: &Log, options: &McapOptions) -> Result<Vec<u8>> {
 /// Writes `log` as an MCAP file at `path`, atomically (temporary file, then rename).
 pub fn write_mcap_file(log: &Log, path: &Path, options: &McapOptions) -> Result<()> {
     write_atomic(path, |w| write_mcap(log, w, options).map(|_| ()))
+}
+
+/// [`write_mcap_file`] without syncing the file: the caller syncs it with the other outputs
+/// of its folder ([`crate::atomic::sync_files_and_dir`]).
+pub fn write_mcap_file_unsynced(log: &Log, path: &Path, options: &McapOptions) -> Result<()> {
+    crate::atomic::write_atomic_unsynced(path, |w| write_mcap(log, w, options).map(|_| ()))
 }
 
 /// Reads an MCAP file from a reader (see the module docs).
@@ -1271,6 +1253,7 @@ pub fn read_mcap_bytes(bytes: &[u8]) -> Result<Log> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mcap::records::MessageHeader;
 
     fn demo() -> Log {
         let n = 50;

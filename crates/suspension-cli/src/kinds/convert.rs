@@ -82,14 +82,8 @@ impl Settings {
 /// Reads the log and writes it as MCAP; the summary names the channels.
 pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, KindError> {
     let (log, _) = load(s.format, &s.file, s.sufni.as_ref(), s.csv.as_ref(), ctx)?;
-    std::fs::create_dir_all(ctx.dir.path())
-        .map_err(|e| format!("{}: {e}", ctx.dir.path().display()))?;
-    let path = ctx.dir.file(&s.out);
-    telemetry::mcap_log::write_mcap_file(
-        &log,
-        &path,
-        &telemetry::mcap_log::McapOptions::default(),
-    )?;
+    ctx.dir
+        .write_mcap(&s.out, &log, &telemetry::mcap_log::McapOptions::default())?;
     Ok(json!({
         "file": ctx.input(&s.file).display().to_string(),
         "mcap": s.out,

@@ -343,7 +343,7 @@ pub fn run(
         precision: s.mcap_precision,
         ..McapOptions::default()
     };
-    telemetry::mcap_log::write_mcap_file(&out, &ctx.dir.file("estimate.mcap"), &mcap)?;
+    ctx.dir.write_mcap("estimate.mcap", &out, &mcap)?;
 
     let (w, l_r) = (bike.config().wheelbase, bike.config().swingarm_length);
     let thr = s.summary.detachment_threshold_n;

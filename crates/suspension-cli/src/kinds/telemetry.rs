@@ -495,12 +495,12 @@ fn write_mcap(
     let t0 = log.start_time_ns() + (first as f64 / fs * 1e9).round() as u64;
     let mut out = Log::new(fs, t0, channels)?;
     out.metadata = log.metadata.clone();
-    std::fs::create_dir_all(dir.path()).map_err(|e| format!("{}: {e}", dir.path().display()))?;
-    telemetry::mcap_log::write_mcap_file(
-        &out,
-        &dir.file("telemetry.mcap"),
-        &telemetry::mcap_log::McapOptions::default(),
-    )?;
+    // single precision: the 12-bit angle sensors resolve ~0.05 mm, f32 ~1e-8 m at 0.2 m
+    let options = telemetry::mcap_log::McapOptions {
+        precision: telemetry::mcap_log::McapPrecision::Single,
+        ..Default::default()
+    };
+    dir.write_mcap("telemetry.mcap", &out, &options)?;
     Ok(())
 }
 

@@ -61,15 +61,14 @@ pub fn run(
                 rounded(&c.values, digits),
             )
         }));
-        let mut log = Log::new(r.rate_hz, 0, channels)?;
+        // not 1970: a documented epoch (issue 16), the same on every run (reproducible files)
+        let mut log = Log::new(r.rate_hz, telemetry::log::VIRTUAL_EPOCH_NS, channels)?;
         let cfg = toml::to_string(s).map_err(|e| format!("cannot serialise settings: {e}"))?;
         log.metadata.insert(telemetry::CONFIG_KEY.into(), cfg);
         log.metadata
             .insert("virtual_experiment.status".into(), r.status.as_str().into());
-        std::fs::create_dir_all(ctx.dir.path())
-            .map_err(|e| format!("cannot create {}: {e}", ctx.dir.path().display()))?;
         let options = telemetry::mcap_log::McapOptions::default();
-        telemetry::mcap_log::write_mcap_file(&log, &ctx.dir.file("virtual.mcap"), &options)?;
+        ctx.dir.write_mcap("virtual.mcap", &log, &options)?;
     }
 
     // decimated truth forces: CSV and plot
