@@ -370,6 +370,29 @@ fn time_grid(times: &[f64], pos: &[(u64, u64)], col: &str) -> Result<(f64, u64)>
     if t0 < 0.0 {
         return Err(at(0, format!("negative start time {t0} s")));
     }
+    // A gap first, against the median step (issue 15: fitting the rate across a gap at row
+    // 5002 shifted the grid so that the error named row 92): a step beyond 1.5 median
+    // steps is a gap or a dropout, named at its row. Jitter of a logger's clock stays far
+    // below half a period.
+    let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    if !steps.is_empty() {
+        let mid = steps.len() / 2;
+        let (_, &mut median, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
+        for (i, w) in times.windows(2).enumerate() {
+            let step = w[1] - w[0];
+            if step > 1.5 * median {
+                return Err(at(
+                    i + 1,
+                    format!(
+                        "time {} s follows {} s: a gap of {step:.6} s, {:.1} times the median                          step {median:.6} s (a dropout or a restart; cut the log there)",
+                        w[1],
+                        w[0],
+                        step / median
+                    ),
+                ));
+            }
+        }
+    }
     let rel: Vec<f64> = times.iter().map(|t| t - t0).collect();
     let rate = nominal_rate(&rel).ok_or_else(|| {
         at(
@@ -602,7 +625,17 @@ mod tests {
         assert!(matches!(e, Error::Table { line: 4, .. }), "{e}");
         // A gap of two periods.
         let e = read_csv_bytes(b"time [s],a\n0,1\n0.1,1\n0.2,1\n0.5,1\n0.6,1\n", &d).unwrap_err();
-        assert!(e.to_string().contains("off the uniform grid"), "{e}");
+        assert!(e.to_string().contains("a gap of"), "{e}");
+        assert!(matches!(e, Error::Table { line: 5, .. }), "{e}");
+        // issue 15: a gap at data row 5000 of a 100 Hz log is named at its line (5002 with
+        // the header), not where a rate fitted across it first leaves the grid
+        let mut text = String::from("time [s],a\n");
+        for i in 0..10_000 {
+            let t = i as f64 * 0.01 + if i >= 5000 { 0.05 } else { 0.0 };
+            text.push_str(&format!("{t},{i}\n"));
+        }
+        let e = read_csv_bytes(text.as_bytes(), &d).unwrap_err();
+        assert!(matches!(e, Error::Table { line: 5002, .. }), "{e}");
         // One row only.
         let e = read_csv_bytes(b"time [s],a\n0,1\n", &d).unwrap_err();
         assert!(e.to_string().contains("at least two"), "{e}");
