@@ -14,6 +14,7 @@
 #   RUNS=3 LONG=0 scripts/bench-e2e.sh   (LONG=0 leaves out the 30-minute lap)
 #   just bench-e2e
 #
+# `--max-memory 8GiB`: the 30-minute lap is beyond the default 4 GiB budget (issue 15).
 # Timings depend on the machine and its load: compare before/after on the same machine,
 # quiet. Results of this script are recorded in docs/validation.md, "End-to-end speed".
 set -euo pipefail
@@ -98,7 +99,7 @@ run() {
     local name=$1 cfg=$2 out=$3 n=${4:-$runs} i
     : > "$tmp/times"
     for ((i = 0; i < n; i++)); do
-        /usr/bin/time -f "%e %U %S %M" -o "$tmp/t" "$bin" run "$cfg" --out "$out" --fresh \
+        /usr/bin/time -f "%e %U %S %M" -o "$tmp/t" "$bin" run "$cfg" --out "$out" --fresh --max-memory 8GiB \
             > /dev/null 2> "$tmp/stderr" || { cat "$tmp/stderr" >&2; exit 1; }
         tail -n 1 "$tmp/t" >> "$tmp/times"
     done

@@ -359,10 +359,19 @@ impl LapEstimate {
     /// (`weights/W_11` ...), the solve status code (`status/code`,
     /// [`crate::solve::Status::code`]) and the simple methods (`simple/`).
     pub fn series(&self) -> Vec<NamedSeries> {
+        self.series_every(1)
+    }
+
+    /// [`LapEstimate::series`] of every `every`-th sample (0 is taken as 1), built directly
+    /// at that rate: a stored estimate at the content rate
+    /// ([`crate::preprocess::PreprocessConfig::content_decimation`]) without the full-rate
+    /// copies (26 values per sample: 600 MB for a 30-minute lap at 1600 Hz).
+    pub fn series_every(&self, every: usize) -> Vec<NamedSeries> {
+        let every = every.max(1);
         let col = |name: String, unit, f: &dyn Fn(&Estimate) -> f64| NamedSeries {
             name,
             unit,
-            samples: self.estimates.iter().map(f).collect(),
+            samples: self.estimates.iter().step_by(every).map(f).collect(),
         };
         let mut out = Vec::with_capacity(26);
         for (k, name) in FORCE_NAMES.iter().enumerate() {
@@ -382,7 +391,7 @@ impl LapEstimate {
             out.push(NamedSeries {
                 name: format!("simple/{name}"),
                 unit: "N",
-                samples: self.simple.iter().map(|f| f[k]).collect(),
+                samples: self.simple.iter().step_by(every).map(|f| f[k]).collect(),
             });
         }
         out

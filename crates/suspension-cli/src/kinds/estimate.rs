@@ -301,10 +301,31 @@ pub fn run(
     {
         input_checks.push(json!(f));
     }
+    // what the rest needs of the log, then the log is dropped (issue 16: peak memory; the
+    // views are decimated, the truth is 5 of its channels)
+    let views = {
+        let inputs: Vec<(&str, &str, &[f64])> = log
+            .channels()
+            .iter()
+            .filter(|c| !c.name.starts_with("truth/"))
+            .map(|c| (c.name.as_str(), c.unit.as_str(), c.samples.as_slice()))
+            .collect();
+        report::estimate::sensor_views(fs, &inputs)
+    };
+    let truth: Option<Vec<Vec<f64>>> = FORCE_NAMES
+        .iter()
+        .map(|name| {
+            log.channel(&format!("truth/{name}"))
+                .map(|c| c.samples.clone())
+        })
+        .collect();
+    let start_time_ns = log.start_time_ns();
+    drop(log);
     let bike = BikeConfig::virtual_experiment().check()?;
     let pre = Preprocessor::for_rate(&s.preprocess, fs, &bike)
         .map_err(|e| format!("preprocessing: {e}"))?;
     let kin = pre.run(&data).map_err(|e| format!("preprocessing: {e}"))?;
+    drop(data);
     let susp = ForwardConfig::from_bike(&bike).check()?;
     let lap = estimate_lap_with(
         &bike,
@@ -322,18 +343,12 @@ pub fn run(
         .mcap_rate_hz
         .factor(fs, &s.preprocess)
         .map_err(|e| format!("mcap_rate_hz: {e}"))?;
-    let channels = lap.series().into_iter();
-    let channels = channels
-        .map(|c| {
-            let x = if every == 1 {
-                c.samples
-            } else {
-                c.samples.into_iter().step_by(every).collect()
-            };
-            Channel::new(c.name, c.unit, x)
-        })
+    let channels = lap
+        .series_every(every)
+        .into_iter()
+        .map(|c| Channel::new(c.name, c.unit, c.samples))
         .collect();
-    let mut out = Log::new(fs / every as f64, log.start_time_ns(), channels)?;
+    let mut out = Log::new(fs / every as f64, start_time_ns, channels)?;
     out.metadata
         .insert("source".into(), path.display().to_string());
     std::fs::create_dir_all(ctx.dir.path())
@@ -349,14 +364,7 @@ pub fn run(
     let thr = s.summary.detachment_threshold_n;
     let files = report::estimate::artifacts(&lap, s.decimate, thr, w, l_r);
     ctx.dir.write_artifacts(&files)?;
-    let inputs: Vec<(&str, &str, &[f64])> = log
-        .channels()
-        .iter()
-        .filter(|c| !c.name.starts_with("truth/"))
-        .map(|c| (c.name.as_str(), c.unit.as_str(), c.samples.as_slice()))
-        .collect();
-    ctx.dir
-        .write_artifacts(&report::estimate::sensor_views(fs, &inputs))?;
+    ctx.dir.write_artifacts(&views)?;
 
     // the lap summary (`estimator::LapSummary`'s keys) and what this run read and used
     let mut summary_json = json!(summary);
@@ -372,7 +380,7 @@ pub fn run(
         "streaming_latency_s": json_number(pre.streamer().latency_s()),
     });
     // A virtual-experiment log carries the true tyre forces (`truth/N_f` ...): compare.
-    if let Some(t) = truth_comparison(&log, &lap, pre.lowpass(), ctx)? {
+    if let Some(t) = truth_comparison(truth.as_deref(), &lap, pre.lowpass(), ctx)? {
         summary_json["truth_comparison"] = t;
     }
     Ok(summary_json)
@@ -383,17 +391,20 @@ pub fn run(
 /// ([`estimator::truth::compare_with_truth`]) for `summary.json`, and `truth.svg`
 /// ([`report::estimate::truth_artifacts`]).
 fn truth_comparison(
-    log: &Log,
+    truth: Option<&[Vec<f64>]>,
     lap: &LapEstimate,
     lowpass: &core_math::signal::Fir,
     ctx: &RunContext<'_>,
 ) -> Result<Option<serde_json::Value>, crate::error::KindError> {
+    let Some(channels) = truth else {
+        return Ok(None);
+    };
     let mut truth: [&[f64]; 5] = [&[]; 5];
-    for (k, name) in FORCE_NAMES.iter().enumerate() {
-        match log.channel(&format!("truth/{name}")) {
-            Some(c) if c.samples.len() == lap.estimates.len() => truth[k] = &c.samples,
-            _ => return Ok(None),
+    for (k, c) in channels.iter().enumerate().take(5) {
+        if c.len() != lap.estimates.len() {
+            return Ok(None);
         }
+        truth[k] = c;
     }
     let errors = estimator::truth::compare_with_truth(lap, truth, lowpass)?;
     ctx.dir
