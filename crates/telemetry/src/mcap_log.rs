@@ -64,8 +64,11 @@
 //! `fixtures/laps/lap.mcap` (24 channels at 1600 Hz, values rounded to 7 digits) and the
 //! estimate's output: docs/validation.md, "End-to-end speed".
 //!
-//! Compression threads are fixed at 0 (zstd in the calling thread), so the bytes of a file
-//! depend only on the log and the options, not on the machine.
+//! Writing is done by this crate's own chunk writer (`mcap_write`: each chunk's records
+//! built in memory and compressed in one call, zstd level 3 or lz4, in the calling thread;
+//! `mcap::Writer`'s per-message cost was 60 % of a write, issue 16), so the bytes of a file
+//! depend only on the log and the options, not on the machine. Files of earlier versions
+//! (written by `mcap::Writer`) read as before.
 //!
 //! # Reading
 //!

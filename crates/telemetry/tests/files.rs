@@ -130,3 +130,111 @@ fn fixture_laps_of_earlier_versions_read_and_convert_to_protobuf() {
     }
     assert_eq!(n, 5);
 }
+
+/// `target/venv-mcap/bin/python` (made by `scripts/install-mcap-python.sh`, which `.ci/run`
+/// calls) or `$MCAP_PYTHON`, when it imports Foxglove's `mcap` reader with protobuf support;
+/// otherwise the test is skipped, saying so - except under `CI=true`, where it fails.
+fn python_with_mcap() -> Option<PathBuf> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let candidates = [
+        std::env::var_os("MCAP_PYTHON").map(PathBuf::from),
+        Some(root.join("target/venv-mcap/bin/python")),
+    ];
+    for python in candidates.into_iter().flatten() {
+        let ok = std::process::Command::new(&python)
+            .args(["-c", "import mcap, mcap_protobuf, google.protobuf"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if ok {
+            return Some(python);
+        }
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!(
+            "Foxglove's Python MCAP reader not found (scripts/install-mcap-python.sh), and \
+             CI=true: the protobuf profile must be decoded by a second reader"
+        );
+    }
+    eprintln!(
+        "skipped: no python with mcap + mcap-protobuf-support (scripts/install-mcap-python.sh)"
+    );
+    None
+}
+
+/// Issue 16, done when: the protobuf profile opens in Foxglove's data model. Foxglove's own
+/// Python reader (`mcap` 1.6.0 with `mcap-protobuf-support`'s `DecoderFactory`) decodes
+/// every message of files we write - at double and single precision, one chunk and many -
+/// with the `FileDescriptorSet` of the file's schema records: as many messages as the
+/// summary's statistics, every `timestamp` equal to the message's log time, and per field
+/// as many values as samples, their sum ours (double: to 1e-12 relative, the order of the
+/// sums differs; single: the f32 rounding, 2^-24 relative per value).
+#[test]
+fn foxglove_python_reader_decodes_every_message() {
+    let Some(python) = python_with_mcap() else {
+        return;
+    };
+    let script =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scripts/mcap_foxglove_check.py");
+    // a real start time (not 1970), values of both signs
+    let mut log = Log::new(
+        1600.0,
+        telemetry::log::VIRTUAL_EPOCH_NS,
+        lap().channels().to_vec(),
+    )
+    .unwrap();
+    log.metadata.insert("source".into(), "test".into());
+    for (name, precision, chunk_size) in [
+        ("double", mcap_log::McapPrecision::Double, 1 << 26),
+        ("single", mcap_log::McapPrecision::Single, 1 << 26),
+        ("single-small-chunks", mcap_log::McapPrecision::Single, 4096),
+    ] {
+        let path = scratch(&format!("foxglove-{name}.mcap"));
+        let options = McapOptions {
+            precision,
+            chunk_size,
+            ..McapOptions::default()
+        };
+        mcap_log::write_mcap_file(&log, &path, &options).unwrap();
+        let out = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let topics = 2; // `/log` (s0..s9) and `/truth`
+        assert_eq!(r["messages"], (topics * log.len()) as u64, "{name}: {r}");
+        assert_eq!(r["statistics"], r["messages"], "{name}");
+        assert_eq!(r["timestamp_mismatches"], 0, "{name}");
+        assert_eq!(
+            r["chunks"].as_u64().unwrap() > 1,
+            chunk_size == 4096,
+            "{name}: {}",
+            r["chunks"]
+        );
+        for c in log.channels() {
+            let key = match c.name.split_once('/') {
+                Some((group, field)) => format!("/{group}.{field}"),
+                None => format!("/log.{}", c.name),
+            };
+            let field = &r["fields"][&key];
+            assert_eq!(field["count"], log.len() as u64, "{name}: {key}");
+            let theirs = field["sum"].as_f64().unwrap();
+            let ours: f64 = match precision {
+                mcap_log::McapPrecision::Double => c.samples.iter().sum(),
+                mcap_log::McapPrecision::Single => {
+                    c.samples.iter().map(|&v| f64::from(v as f32)).sum()
+                }
+            };
+            let scale: f64 = c.samples.iter().map(|v| v.abs()).sum();
+            assert!(
+                (theirs - ours).abs() <= 1e-12 * scale,
+                "{name}: {key}: sum {theirs} (Python) vs {ours} (ours)"
+            );
+        }
+    }
+}
