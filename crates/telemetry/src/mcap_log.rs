@@ -65,7 +65,7 @@
 //! estimate's output: docs/validation.md, "End-to-end speed".
 //!
 //! Writing is done by this crate's own chunk writer (`mcap_write`: each chunk's records
-//! built in memory and compressed in one call, zstd level 3 or lz4, in the calling thread;
+//! built in memory and compressed in one call, zstd level 1 (chosen on measurement) or lz4, in the calling thread;
 //! `mcap::Writer`'s per-message cost was 60 % of a write, issue 16), so the bytes of a file
 //! depend only on the log and the options, not on the machine. Files of earlier versions
 //! (written by `mcap::Writer`) read as before.
@@ -131,7 +131,7 @@ const KEY_INDICES: &str = "telemetry.indices";
 /// Chunk compression of a written file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum McapCompression {
-    /// zstd at its default level (the MCAP default; Foxglove reads it).
+    /// zstd (level 1: on sampled values as small as level 3 and faster; Foxglove reads it).
     #[default]
     Zstd,
     /// lz4: faster, larger.

@@ -33,6 +33,9 @@ use crate::mcap_log::McapCompression;
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
+/// The zstd level of the chunks (see [`Writer::new`]).
+const ZSTD_LEVEL: i32 = 1;
+
 mod op {
     pub const HEADER: u8 = 0x01;
     pub const FOOTER: u8 = 0x02;
@@ -137,8 +140,12 @@ impl<W: Write> Writer<W> {
         library: &str,
     ) -> Result<Self> {
         let zstd = match compression {
-            // level 3: zstd's default and the `mcap` crate's (level 0 = default)
-            McapCompression::Zstd => Some(zstd::bulk::Compressor::new(3).map_err(io)?),
+            // level 1, chosen on measurement (issue 16): on sampled values, whose low
+            // mantissa bits are noise, level 3 (zstd's and the `mcap` crate's default)
+            // compressed no better - a one-hour Sufni log's telemetry.mcap 140.8 MB at 3,
+            // 139.9 MB at 1; the 55 s estimate 2.277 vs 2.276 MB - and the whole telemetry
+            // run took 3.3-3.9 s CPU at 3 against 2.7 s at 1
+            McapCompression::Zstd => Some(zstd::bulk::Compressor::new(ZSTD_LEVEL).map_err(io)?),
             _ => None,
         };
         let mut w = Self {

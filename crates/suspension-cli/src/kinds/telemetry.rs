@@ -460,8 +460,10 @@ fn travel_spectrum(
     )))
 }
 
-/// `telemetry.mcap`: per end `<name>/travel` \[m\] and `<name>/velocity` \[m/s\], and
-/// `phases/idle`, `phases/airtime` (0 or 1), from the log's start time plus the range.
+/// `telemetry.mcap`: one topic `/suspension` (one message per sample: a third of the
+/// records of a topic per end, issue 16) with per end `<name>_travel` \[m\] and
+/// `<name>_velocity` \[m/s\], and `idle`, `airtime` (0 or 1), from the log's start time
+/// plus the range.
 fn write_mcap(
     report: &TunerReport,
     input: &[SuspensionTravel<'_>],
@@ -474,21 +476,25 @@ fn write_mcap(
     for i in input {
         if let Some(r) = report.suspensions.get(i.name) {
             channels.push(Channel::new(
-                format!("{}/travel", i.name),
+                format!("suspension/{}_travel", i.name),
                 "m",
                 i.travel.to_vec(),
             ));
             channels.push(Channel::new(
-                format!("{}/velocity", i.name),
+                format!("suspension/{}_velocity", i.name),
                 "m/s",
                 r.velocity.clone(),
             ));
         }
     }
     let flag = |v: &[bool]| v.iter().map(|b| f64::from(u8::from(*b))).collect();
-    channels.push(Channel::new("phases/idle", "1", flag(&report.flags.idle)));
     channels.push(Channel::new(
-        "phases/airtime",
+        "suspension/idle",
+        "1",
+        flag(&report.flags.idle),
+    ));
+    channels.push(Channel::new(
+        "suspension/airtime",
         "1",
         flag(&report.flags.airtime),
     ));
