@@ -2365,3 +2365,121 @@ fn sweep_folder_name_cannot_be_reused() {
         "{err}"
     );
 }
+
+/// Issue 15, item 5's property: random configs built from the documented keys, with values
+/// drawn across and beyond their documented ranges (negative, zero, tiny, huge, NaN-free
+/// TOML numbers), either run within the budget given on the command line or fail with an
+/// error naming a key (a backticked dotted key in the message) - never a panic (exit 101),
+/// a signal, or a run past the limits. Kinds: road, quarter-car and optimise on test
+/// problems (cheap enough for tens of cases in the debug binary). `PROPTEST_CASES` sets
+/// the number of configs (default 24); the generator is a fixed-seed xorshift, so a failure
+/// reproduces, and the failing config is printed.
+#[test]
+fn random_documented_configs_run_within_the_budget_or_name_a_key() {
+    let d = scratch("random-configs");
+    let cases: usize = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(24);
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    // a number across and beyond a documented range [lo, hi]
+    let mut value = |lo: f64, hi: f64, next: &mut dyn FnMut() -> u64| -> String {
+        let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
+        let x = match next() % 8 {
+            0 => -u * hi.abs().max(1.0),
+            1 => 0.0,
+            2 => hi * (1.0 + 1e3 * u),
+            3 => lo * 1e-6,
+            _ => lo + u * (hi - lo),
+        };
+        format!("{x:?}")
+    };
+    let mut int = |lo: u64, hi: u64, next: &mut dyn FnMut() -> u64| -> String {
+        match next() % 6 {
+            0 => "0".into(),
+            1 => (hi * 1000 + next() % 1000).to_string(),
+            _ => (lo + next() % (hi - lo + 1)).to_string(),
+        }
+    };
+    let (mut ran, mut refused) = (0, 0);
+    for case in 0..cases {
+        let name = format!("c{case}");
+        let body = match next() % 3 {
+            0 => format!(
+                "kind = \"road\"\n[experiment.road]\nclass = \"{}\"\nlength_m = {}\nspacing_m = {}\n\
+                 waviness = {}\nseed = {}\nmethod = \"{}\"\n",
+                ["A", "C", "E", "H"][(next() % 4) as usize],
+                value(10.0, 5000.0, &mut next),
+                value(0.01, 0.5, &mut next),
+                value(1.5, 3.0, &mut next),
+                next() % 100,
+                if next() % 4 == 0 { "sines" } else { "fft" },
+            ),
+            1 => format!(
+                "kind = \"quarter-car\"\n[experiment.quarter-car]\nm_c = {}\nm_w = {}\nk_t = {}\n\
+                 k_s = {}\nc_s = {}\nsweep_c_s = [{}, {}, {}]\n",
+                value(50.0, 150.0, &mut next),
+                value(5.0, 30.0, &mut next),
+                value(5e4, 3e5, &mut next),
+                value(5e3, 5e4, &mut next),
+                value(100.0, 5000.0, &mut next),
+                value(10.0, 500.0, &mut next),
+                value(1000.0, 5000.0, &mut next),
+                int(2, 60, &mut next),
+            ),
+            _ => format!(
+                "kind = \"optimise\"\n[experiment.optimise]\nproblem = \"{}\"\n\
+                 [experiment.optimise.nsga2]\npopulation_size = {}\nmax_generations = {}\n\
+                 seed = {}\ncrossover_eta = {}\n",
+                ["zdt1", "zdt2", "dtlz2", "srn", "bnh"][(next() % 5) as usize],
+                int(4, 40, &mut next),
+                int(1, 10, &mut next),
+                next() % 10,
+                value(2.0, 30.0, &mut next),
+            ),
+        };
+        let text = format!("[[experiment]]\nname = \"{name}\"\n{body}");
+        let cfg = write(&d, &format!("{name}.toml"), &text);
+        let out = bin()
+            .arg("run")
+            .arg("--out")
+            .arg(d.join("out"))
+            .arg("--max-work")
+            .arg("2e8")
+            .arg("--max-memory")
+            .arg("512MiB")
+            .arg(&cfg)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        match out.status.code() {
+            Some(0) => {
+                ran += 1;
+                assert!(
+                    d.join(format!("out/{name}/summary.json")).is_file(),
+                    "case {case}: exit 0 without a summary\n{text}"
+                );
+            }
+            Some(1 | 2) => {
+                refused += 1;
+                assert!(
+                    err.contains('`') && err.contains("error"),
+                    "case {case}: an error that names no key:\n{err}\n{text}"
+                );
+            }
+            other => panic!("case {case}: exit {other:?} (a panic or a signal)\n{err}\n{text}"),
+        }
+    }
+    eprintln!("{cases} random configs: {ran} ran, {refused} refused naming a key");
+    // the generator reaches both sides of the documented ranges
+    assert!(
+        cases < 12 || (ran > 0 && refused > 0),
+        "{ran} ran, {refused} refused"
+    );
+}
