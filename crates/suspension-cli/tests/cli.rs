@@ -2389,7 +2389,7 @@ fn random_documented_configs_run_within_the_budget_or_name_a_key() {
         state
     };
     // a number across and beyond a documented range [lo, hi]
-    let mut value = |lo: f64, hi: f64, next: &mut dyn FnMut() -> u64| -> String {
+    let value = |lo: f64, hi: f64, next: &mut dyn FnMut() -> u64| -> String {
         let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
         let x = match next() % 8 {
             0 => -u * hi.abs().max(1.0),
@@ -2400,7 +2400,7 @@ fn random_documented_configs_run_within_the_budget_or_name_a_key() {
         };
         format!("{x:?}")
     };
-    let mut int = |lo: u64, hi: u64, next: &mut dyn FnMut() -> u64| -> String {
+    let int = |lo: u64, hi: u64, next: &mut dyn FnMut() -> u64| -> String {
         match next() % 6 {
             0 => "0".into(),
             1 => (hi * 1000 + next() % 1000).to_string(),
