@@ -20,8 +20,9 @@
 //!   summary (rms4 of the chassis acceleration, rms8 of the normal forces, detachments,
 //!   flying time, braking and driving impulses);
 //! - [`truth`]: the estimate against the true forces of a virtual-experiment log.
-//! - [`ensemble`]: the lap summary's spread under perturbed bike parameters (masses,
-//!   inertias, centre of mass; issue 20).
+//! - [`ensemble`]: the lap summary's spread under perturbed inputs (bike masses, inertias
+//!   and centre of mass, sensor positions, sensor noise and bias, the rider model's
+//!   parameters) and the Sobol indices of which input moves it most (issue 20).
 //!
 //! Units SI; frames of App. B (x forward, z down, pitch $\mu$ nose-up positive). See
 //! `docs/models/estimator.md` for the equations and every choice made where the thesis is
