@@ -614,9 +614,11 @@ impl EnsembleConfig {
 }
 
 /// Operations per sample of one estimate of the lap, preprocessing included, for the cost
-/// estimate: ~12 us per sample measured in release on the fixture laps (redundant set,
-/// rider B, 1600 Hz; `docs/validation.md`), at the budget's 1e9 operations per second.
-pub const OPS_PER_SAMPLE: f64 = 12_000.0;
+/// estimate: 1.4 us of CPU per sample measured in release (`configs/uncertainty.toml`:
+/// 353 estimates of the 4801-sample fixture jump, every one preprocessed again, 2.3 s of
+/// user time; redundant set, rider B, 1600 Hz), rounded up to 2 us at the budget's 1e9
+/// operations per second.
+pub const OPS_PER_SAMPLE: f64 = 2_000.0;
 
 /// Values held per sample by one run in flight (13 channels, 17 kinematic values, the
 /// estimate's forces, residuals, weights, simple methods, rider and suspension forces,

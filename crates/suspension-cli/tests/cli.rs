@@ -2319,3 +2319,102 @@ fn sweep_folder_name_cannot_be_reused() {
         "{err}"
     );
 }
+
+/// `kind = "uncertainty"` (issue 20, item 4) on the fixture jump: the same summary, tables
+/// and indices on 1 and 2 threads; each number's nominal value is the `estimate` kind's
+/// summary of the same lap exactly; every output is written; and a bad spread or a rider
+/// parameter the rider model does not read is a configuration error naming its key.
+#[test]
+fn uncertainty_kind_is_deterministic_and_its_nominal_is_the_estimate() {
+    let d = scratch("uncertainty");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/laps/jump.mcap");
+    let file = format!("{:?}", file.display().to_string());
+    let cfg = write(
+        &d,
+        "u.toml",
+        &format!(
+            "[[experiment]]\nname = \"e\"\nkind = \"estimate\"\n[experiment.estimate]\nfile = {file}\n\n\
+             [[experiment]]\nname = \"u\"\nkind = \"uncertainty\"\n\
+             [experiment.uncertainty.estimate]\nfile = {file}\n\
+             [experiment.uncertainty.ensemble]\nmembers = 4\nseed = 5\nsobol_samples = 2\n\
+             [experiment.uncertainty.ensemble.bike]\nchassis_mass = 2.0\n\
+             [experiment.uncertainty.ensemble.layout]\nseat_x = 0.01\n\
+             [experiment.uncertainty.ensemble.rider]\nmass = 3.0\n\
+             [experiment.uncertainty.ensemble.noise]\naccelerometer = 0.05\n\
+             [experiment.uncertainty.ensemble.bias]\na1_seat_z = 0.05\n"
+        ),
+    );
+    let files = [
+        "u/summary.json",
+        "u/uncertainty.csv",
+        "u/members.csv",
+        "u/sobol.csv",
+    ];
+    let mut outs = Vec::new();
+    for jobs in ["1", "2"] {
+        let out_dir = d.join(format!("out{jobs}"));
+        let o = bin()
+            .args(["run", "--fresh", "--jobs", jobs, "--out"])
+            .arg(&out_dir)
+            .arg(&cfg)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        outs.push(
+            files
+                .map(|f| std::fs::read_to_string(out_dir.join(f)).unwrap())
+                .to_vec(),
+        );
+        for f in ["u/spread.svg", "u/sobol.svg"] {
+            assert!(out_dir.join(f).is_file(), "{f} missing");
+        }
+    }
+    assert_eq!(outs[0], outs[1]);
+    let u = read_json(&d.join("out1/u/summary.json"));
+    let e = read_json(&d.join("out1/e/summary.json"));
+    assert_eq!(u["estimates"], 4 + 1 + 2 * (5 + 2));
+    assert_eq!(u["sobol"]["evaluations"], 2 * (5 + 2));
+    assert_eq!(u["factors"].as_array().unwrap().len(), 5);
+    for (name, pointer) in [
+        ("rms4_accel_m_s2", "/rms4_accel_m_s2"),
+        ("rms8_normal_n.front", "/rms8_normal_n/front"),
+        ("rms8_normal_n.total", "/rms8_normal_n/total"),
+        ("detachments.rear", "/detachments/rear"),
+        ("flying_time_s.both", "/flying_time_s/both"),
+    ] {
+        let nominal = u["numbers"][name]["nominal"].as_f64().unwrap();
+        assert_eq!(
+            nominal,
+            e.pointer(pointer).unwrap().as_f64().unwrap(),
+            "{name}"
+        );
+    }
+    let std = u["numbers"]["rms8_normal_n.total"]["std"].as_f64().unwrap();
+    assert!(std > 0.0, "{u}");
+    // errors name the key
+    for (bad, key) in [
+        (
+            "[experiment.uncertainty.ensemble.bike]\ncom_height = -0.1\n",
+            "uncertainty.ensemble.bike.com_height",
+        ),
+        (
+            "[experiment.uncertainty.ensemble.rider]\nk_leg = 100.0\n",
+            "uncertainty.ensemble.rider.k_leg",
+        ),
+        (
+            "[experiment.uncertainty.ensemble]\nmembers = 1\n",
+            "uncertainty.ensemble.members",
+        ),
+    ] {
+        let cfg = write(
+            &d,
+            "bad.toml",
+            &format!(
+                "[[experiment]]\nname = \"u\"\nkind = \"uncertainty\"\n\
+                 [experiment.uncertainty.estimate]\nfile = {file}\n{bad}"
+            ),
+        );
+        let err = invalid(&cfg);
+        assert!(err.contains(key), "{key}: {err}");
+    }
+}

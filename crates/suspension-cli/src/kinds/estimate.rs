@@ -174,7 +174,7 @@ impl Settings {
 }
 
 /// The sensors of the set from the log, converted to SI by their channel maps.
-fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::KindError> {
+pub(crate) fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::KindError> {
     let mut d = SensorData::new(log.sample_rate_hz(), log.len());
     for sensor in SensorId::ALL {
         if !s.preprocess.set.contains(sensor) {

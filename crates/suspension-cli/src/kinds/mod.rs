@@ -17,6 +17,7 @@ pub mod optimise;
 pub mod quarter_car;
 pub mod road;
 pub mod telemetry;
+pub mod uncertainty;
 pub mod virtual_experiment;
 
 impl RunContext<'_> {
@@ -296,6 +297,8 @@ kinds! {
     VirtualExperiment = "virtual-experiment" => VirtualExperimentKind, virtual_experiment;
     #[doc = "Chosen chapter-5 designs run again beside the reference (issue 19)."] Evaluate = "evaluate" => EvaluateKind, evaluate;
     #[doc = "A suspension log (SST, CSV, MCAP) written as MCAP for Foxglove (issue 21)."] Convert = "convert" => ConvertKind, convert;
+    /// The uncertainty of a lap estimate under perturbed inputs (issue 20).
+    Uncertainty = "uncertainty" => UncertaintyKind, uncertainty;
 }
 
 /// `impl ExperimentKind` for a marker whose module has `Settings`, `check` and `run`.
@@ -347,6 +350,12 @@ marker!(
 );
 marker!(EstimateKind, estimate, estimate::Settings::check);
 marker!(EvaluateKind, evaluate, evaluate::Settings::check);
+marker!(
+    UncertaintyKind,
+    uncertainty,
+    uncertainty::Settings::check,
+    uncertainty::Settings::cost
+);
 marker!(
     VirtualExperimentKind,
     virtual_experiment,

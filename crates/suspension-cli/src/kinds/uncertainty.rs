@@ -1,0 +1,311 @@
+//! `kind = "uncertainty"`: the uncertainty of a lap estimate (issue 20, item 4) - the
+//! estimator run on one log under an ensemble of perturbed inputs (bike parameters, sensor
+//! positions, sensor noise and bias, the rider model's parameters), with
+//! [`estimator::ensemble`]. This file reads the log as `kind = "estimate"` does (the same
+//! `[experiment.uncertainty.estimate]` keys, the same input checks, so the nominal summary
+//! is the estimate kind's), runs the ensemble and, when `sobol_samples` > 0, the Sobol
+//! indices, and writes:
+//!
+//! - `summary.json`: per lap summary number its nominal value, ensemble mean, standard
+//!   deviation and 5/50/95 % quantiles (`numbers`), the factors and their spreads, and the
+//!   Sobol first-order and total indices per number and factor with the sample size
+//!   (`sobol`);
+//! - `uncertainty.csv` (one row per summary number), `members.csv` (one row per member),
+//!   `sobol.csv` (one row per number and factor);
+//! - `spread.svg` (the 5-95 % range of each number in % of its nominal value) and
+//!   `sobol.svg` (the indices per factor, a panel per number that varies).
+//!
+//! A kind of its own rather than a table on `estimate`: its outputs (statistics, no
+//! per-sample forces), its cost (hundreds of estimates, budgeted by `validate`) and its
+//! summary differ from the estimate's, and the estimate kind's outputs and resolved
+//! configs stay as they are.
+
+use estimator::ensemble::{
+    EnsembleConfig, EnsembleResult, LapInputs, LapSensitivity, NUMBER_NAMES, ensemble_lap_with,
+    lap_sensitivity_with, numbers,
+};
+use estimator::{BikeConfig, ForwardConfig};
+use report::plot::Bars;
+use report::{Artifacts, Plot, Table, json_number};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use super::estimate;
+use crate::RunContext;
+use crate::error::KindError;
+
+/// `[experiment.uncertainty]` settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Settings {
+    /// The log and the plain estimate: the keys of `[experiment.estimate]` (its output keys
+    /// `decimate`, `mcap_encoding`, `mcap_precision` are not used here).
+    pub estimate: estimate::Settings,
+    /// The ensemble: members, seed, Sobol sample size, spreads
+    /// ([`estimator::ensemble::EnsembleConfig`]).
+    pub ensemble: EnsembleConfig,
+    /// Duration of the log the budget of `validate` assumes \[s\] (default 60); once the
+    /// log is read, its own length is checked against the limits before anything runs.
+    pub budget_lap_s: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            estimate: estimate::Settings::default(),
+            ensemble: EnsembleConfig::default(),
+            budget_lap_s: 60.0,
+        }
+    }
+}
+
+impl Settings {
+    /// Validation: `(key, message)` of the first problem (keys relative to the
+    /// `uncertainty` table).
+    pub fn check(&self) -> Result<(), (String, String)> {
+        self.estimate
+            .check()
+            .map_err(|(k, m)| (format!("estimate.{k}"), m))?;
+        self.ensemble
+            .check(&self.estimate.rider)
+            .map_err(|e| match e.key() {
+                Some(k) => (format!("ensemble.{k}"), e.to_string()),
+                None => ("ensemble".to_string(), e.to_string()),
+            })?;
+        super::finite_pos("budget_lap_s", self.budget_lap_s)
+    }
+
+    /// The ensemble's cost on a log of `budget_lap_s` at `expected_rate_hz` (default 1600
+    /// Hz) ([`EnsembleConfig::cost`]).
+    pub fn cost(&self) -> core_math::budget::Cost {
+        let rate = self.estimate.expected_rate_hz.unwrap_or(1600.0);
+        self.ensemble
+            .cost(self.budget_lap_s * rate)
+            .prefixed("ensemble")
+    }
+}
+
+/// Runs the study, writes the outputs, returns the summary.
+pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, KindError> {
+    let e = &s.estimate;
+    let path = ctx.input(&e.file);
+    let log = match (e.format, &e.csv) {
+        (estimate::Format::Csv, Some(csv)) => telemetry::csv_log::read_csv_file(&path, csv)?,
+        (estimate::Format::Csv, None) => {
+            return Err(
+                "estimate.format = \"csv\" needs [experiment.uncertainty.estimate.csv]".into(),
+            );
+        }
+        (estimate::Format::Mcap, _) => telemetry::mcap_log::read_mcap_file(&path)?,
+    };
+    let fs = log.sample_rate_hz();
+    if let Some(r) = e.expected_rate_hz
+        && (fs - r).abs() > 1e-9 * r
+    {
+        return Err(format!(
+            "{}: sample rate {fs} Hz, expected_rate_hz = {r}",
+            path.display()
+        )
+        .into());
+    }
+    // the log's own length against the limits, before anything runs
+    s.ensemble
+        .cost(log.len() as f64)
+        .prefixed("uncertainty.ensemble")
+        .check(&ctx.limits)
+        .map_err(|x| format!("{}: {} samples: {x}", path.display(), log.len()))?;
+    let mut data = estimate::sensor_data(e, &log)?;
+    // the estimate kind's input checks (repair, plausibility), so the nominal is its summary
+    let checks = &e.preprocess.input_checks;
+    if checks.enabled {
+        data.repair_gaps(checks.max_spike_samples)
+            .map_err(|x| format!("{}: input checks: {x}", path.display()))?;
+    }
+    data.check_plausibility(checks)
+        .map_err(|x| format!("{}: input checks: {x}", path.display()))?;
+    let bike = BikeConfig::virtual_experiment();
+    let susp = ForwardConfig::from_bike(&bike.check()?).check()?;
+    let lap = LapInputs {
+        bike: &bike,
+        suspension: &susp,
+        rider: &e.rider,
+        estimator: &e.estimator,
+        preprocess: &e.preprocess,
+        data: &data,
+        summary: &e.summary,
+    };
+    let bar = ctx.bar("estimates");
+    let ens = ensemble_lap_with(&lap, &s.ensemble, &bar)?;
+    let sens = if s.ensemble.sobol_samples >= 2 {
+        Some(lap_sensitivity_with(&lap, &s.ensemble, &bar)?)
+    } else {
+        None
+    };
+    drop(bar);
+    ctx.dir.write_artifacts(&artifacts(&ens, sens.as_ref()))?;
+
+    let factors: Vec<serde_json::Value> = s
+        .ensemble
+        .factors()
+        .into_iter()
+        .map(|(f, std)| json!({"key": f.key(), "std": json_number(std)}))
+        .collect();
+    let mut nums = serde_json::Map::new();
+    for (name, sp) in &ens.spreads {
+        nums.insert(
+            (*name).to_string(),
+            json!({
+                "nominal": json_number(sp.nominal),
+                "mean": json_number(sp.mean),
+                "std": json_number(sp.std),
+                "q05": json_number(sp.q05),
+                "q50": json_number(sp.q50),
+                "q95": json_number(sp.q95),
+            }),
+        );
+    }
+    let mut summary = json!({
+        "file": path.display().to_string(),
+        "records": log.len(),
+        "sample_rate_hz": json_number(fs),
+        "sensor_set": format!("{:?}", e.preprocess.set).to_lowercase(),
+        "members": s.ensemble.members,
+        "seed": s.ensemble.seed,
+        "estimates": s.ensemble.runs(),
+        "factors": factors,
+        "numbers": nums,
+    });
+    if let Some(sens) = &sens {
+        summary["sobol"] = sobol_json(sens);
+    }
+    Ok(summary)
+}
+
+/// The Sobol indices for `summary.json`: sample size, estimates, and per summary number the
+/// first-order and total index of each factor (by its key; `null` when the number does not
+/// vary).
+fn sobol_json(sens: &LapSensitivity) -> serde_json::Value {
+    let mut per = serde_json::Map::new();
+    for (name, ix) in &sens.indices {
+        let by_key = |v: &[f64]| -> serde_json::Map<String, serde_json::Value> {
+            sens.factors
+                .iter()
+                .zip(v)
+                .map(|(f, x)| (f.key().to_string(), json_number(*x)))
+                .collect()
+        };
+        per.insert(
+            (*name).to_string(),
+            json!({
+                "first_order": by_key(&ix.first_order),
+                "total": by_key(&ix.total),
+                "variance": json_number(ix.variance),
+            }),
+        );
+    }
+    let evaluations = sens.indices.values().next().map_or(0, |i| i.evaluations);
+    json!({
+        "samples": sens.samples,
+        "evaluations": evaluations,
+        "factors": sens.factors.iter().map(|f| f.key()).collect::<Vec<_>>(),
+        "indices": per,
+    })
+}
+
+/// The tables and figures of the study.
+fn artifacts(ens: &EnsembleResult, sens: Option<&LapSensitivity>) -> Artifacts {
+    let col = |f: fn(&estimator::ensemble::Spread) -> f64| -> Vec<f64> {
+        NUMBER_NAMES.iter().map(|n| f(&ens.spreads[n])).collect()
+    };
+    let table = Table::new()
+        .text_column(
+            "number",
+            NUMBER_NAMES.iter().map(|n| n.to_string()).collect(),
+        )
+        .column("nominal", col(|s| s.nominal))
+        .column("mean", col(|s| s.mean))
+        .column("std", col(|s| s.std))
+        .column("q05", col(|s| s.q05))
+        .column("q50", col(|s| s.q50))
+        .column("q95", col(|s| s.q95));
+    let mut members =
+        Table::new().column("member", (0..ens.members.len()).map(|m| m as f64).collect());
+    for (k, name) in NUMBER_NAMES.iter().enumerate() {
+        members = members.column(name, ens.members.iter().map(|m| numbers(m)[k].1).collect());
+    }
+    // the 5-95 % range in % of the nominal value, one bar per number (numbered as the rows
+    // of uncertainty.csv)
+    let range: Vec<(f64, f64)> = NUMBER_NAMES
+        .iter()
+        .enumerate()
+        .map(|(k, n)| {
+            let s = &ens.spreads[n];
+            let r = if s.nominal != 0.0 {
+                100.0 * (s.q95 - s.q05) / s.nominal.abs()
+            } else {
+                f64::NAN
+            };
+            ((k + 1) as f64, r)
+        })
+        .collect();
+    let mut spread = Plot::new(
+        "Ensemble spread of the lap summary",
+        "summary number",
+        "5-95 % range [% of nominal]",
+    )
+    .with_bars(Bars::new("q95 - q05", range, 0.6));
+    for (k, n) in NUMBER_NAMES.iter().enumerate() {
+        spread = spread.with_note(format!("{} = {n}", k + 1));
+    }
+    let mut out = Artifacts::new()
+        .table("uncertainty.csv", table)
+        .table("members.csv", members)
+        .figure("spread.svg", spread);
+    if let Some(sens) = sens {
+        let (mut num, mut fac, mut s1, mut st) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut panels = Vec::new();
+        for name in NUMBER_NAMES {
+            let Some(ix) = sens.indices.get(name) else {
+                continue;
+            };
+            for (i, f) in sens.factors.iter().enumerate() {
+                num.push(name.to_string());
+                fac.push(f.key().to_string());
+                s1.push(ix.first_order[i]);
+                st.push(ix.total[i]);
+            }
+            if ix.variance.is_nan() || ix.variance <= 0.0 {
+                continue;
+            }
+            let at = |v: &[f64], dx: f64| -> Vec<(f64, f64)> {
+                v.iter()
+                    .enumerate()
+                    .map(|(i, y)| ((i + 1) as f64 + dx, *y))
+                    .collect()
+            };
+            let mut p = Plot::new(&format!("Sobol indices of {name}"), "factor", "index")
+                .with_bars(Bars::new("first order", at(&ix.first_order, -0.2), 0.35).colored(0))
+                .with_bars(Bars::new("total", at(&ix.total, 0.2), 0.35).colored(1));
+            for (i, f) in sens.factors.iter().enumerate() {
+                p = p.with_note(format!("{} = {}", i + 1, f.key()));
+            }
+            panels.push(p);
+        }
+        let table = Table::new()
+            .text_column("number", num)
+            .text_column("factor", fac)
+            .column("first_order", s1)
+            .column("total", st);
+        out = out.table("sobol.csv", table);
+        if !panels.is_empty() {
+            out = out.figure(
+                "sobol.svg",
+                report::Figure::Stack {
+                    panels,
+                    panel_height: 300,
+                },
+            );
+        }
+    }
+    out
+}
