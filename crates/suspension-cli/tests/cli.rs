@@ -2482,6 +2482,7 @@ fn random_documented_configs_run_within_the_budget_or_name_a_key() {
         cases < 12 || (ran > 0 && refused > 0),
         "{ran} ran, {refused} refused"
     );
+}
 
 /// `kind = "uncertainty"` (issue 20, item 4) on the fixture jump: the same summary, tables
 /// and indices on 1 and 2 threads; each number's nominal value is the `estimate` kind's
