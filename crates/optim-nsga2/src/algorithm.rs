@@ -44,9 +44,12 @@ use serde::{Deserialize, Serialize};
 use crate::checkpoint::{Checkpoint, CheckpointSink, real, real_vec};
 use crate::error::{Error, Result};
 use crate::indicators::{generalized_spread, hypervolume, spread};
+use crate::nsga3::{associate, hyperplane_normalisation, niching};
 use crate::operators::{polynomial_mutation, sbx};
 use crate::problem::Problem;
-use crate::settings::{Nsga2Params, Nsga2Settings, StallIndicator};
+use crate::settings::{
+    Algorithm, Nsga2Params, Nsga2Settings, ReferenceDirectionSettings, StallIndicator,
+};
 use crate::sorting::Sorter;
 
 const PURPOSE_INIT: u64 = 0;
@@ -54,6 +57,7 @@ const PURPOSE_SELECTION: u64 = 1;
 const PURPOSE_CROSSOVER: u64 = 2;
 const PURPOSE_MUTATION: u64 = 3;
 const PURPOSE_REMATING: u64 = 4;
+const PURPOSE_NICHING: u64 = 5;
 
 /// Attempts to replace a duplicate child before it is kept as it is (pymoo's
 /// `n_max_iterations` of its duplicate elimination is also 100).
@@ -425,7 +429,12 @@ struct Engine<'p, P: Problem + ?Sized> {
     odd_child: Vec<f64>,
     /// Hashes of the parents' and accepted children's designs (duplicate elimination).
     hashes: Vec<u64>,
+    /// NSGA-III's reference directions (empty for NSGA-II).
+    directions: Vec<Vec<f64>>,
 }
+
+/// A binary tournament between two members of the population.
+type Tournament<S> = fn(&[Individual<S>], usize, usize, &mut RandomStream) -> usize;
 
 /// Bounds, number of objectives and of constraints of a problem that can be optimised.
 type Shape = (Vec<(f64, f64)>, usize, usize);
@@ -517,6 +526,21 @@ fn recompute_side<P: Problem + ?Sized>(problem: &P, ind: &mut Individual<P::Side
     };
 }
 
+/// NSGA-III's tournament (pymoo's `comp_by_cv_then_random`): two feasible contestants are
+/// decided by a coin, otherwise the smaller violation wins, a coin on ties.
+fn tournament_cv_then_random<S>(
+    pop: &[Individual<S>],
+    a: usize,
+    b: usize,
+    rng: &mut RandomStream,
+) -> usize {
+    let (va, vb) = (pop[a].violation, pop[b].violation);
+    if va != vb {
+        return if va < vb { a } else { b };
+    }
+    if rng.bernoulli(0.5) { a } else { b }
+}
+
 /// The crowded-comparison tournament: lower rank, then larger crowding, then a coin.
 fn tournament<S>(pop: &[Individual<S>], a: usize, b: usize, rng: &mut RandomStream) -> usize {
     let (ia, ib) = (&pop[a], &pop[b]);
@@ -580,6 +604,13 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
             ));
         }
         let n = settings.population_size;
+        let directions = match settings.algorithm {
+            Algorithm::Nsga2 => Vec::new(),
+            Algorithm::Nsga3 => settings
+                .reference_directions
+                .unwrap_or_else(|| ReferenceDirectionSettings::for_population(n_obj, n))
+                .directions(n_obj)?,
+        };
         let make = || {
             (0..2 * n)
                 .map(|_| Individual::empty(n_var, n_obj, n_con))
@@ -605,11 +636,19 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
             contestants: Vec::with_capacity(4 * n + 4),
             odd_child: vec![0.0; n_var],
             hashes: Vec::with_capacity(2 * n),
+            directions,
         })
     }
 
     fn n(&self) -> usize {
         self.settings.population_size
+    }
+
+    fn tournament(&self) -> Tournament<P::Side> {
+        match self.settings.algorithm {
+            Algorithm::Nsga2 => tournament,
+            Algorithm::Nsga3 => tournament_cv_then_random,
+        }
     }
 
     fn stream(&self, generation: usize, index: usize, purpose: u64) -> RandomStream {
@@ -686,6 +725,7 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
             self.contestants.extend(0..n);
             sel.shuffle(&mut self.contestants[start..]);
         }
+        let tournament = self.tournament();
         let (parents, offspring) = self.pool.split_at_mut(n);
         for k in 0..pairs {
             let c = &self.contestants[4 * k..4 * k + 4];
@@ -747,7 +787,10 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
         state.evaluations += n;
         state.failed_evaluations += offspring.iter().filter(|i| i.failed()).count();
 
-        self.survive();
+        match s.algorithm {
+            Algorithm::Nsga2 => self.survive(),
+            Algorithm::Nsga3 => self.survive_nsga3(generation),
+        }
         state.generation = generation;
     }
 
@@ -767,6 +810,7 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
                     .rotate_left(29)
             })
         };
+        let tournament = self.tournament();
         let (parents, offspring) = self.pool.split_at_mut(n);
         self.hashes.clear();
         self.hashes.extend(parents.iter().map(|p| hash(&p.x)));
@@ -837,6 +881,77 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
                 break;
             }
         }
+        self.place_survivors();
+    }
+
+    /// NSGA-III's environmental selection of N survivors from the 2N of the pool
+    /// ([`nsga3`](crate::nsga3) module docs, "Survival").
+    fn survive_nsga3(&mut self, generation: usize) {
+        let n = self.n();
+        self.rank_and_crowd(2 * n);
+        self.selected.clear();
+        let mut last = None;
+        for (k, front) in self.sorter.fronts().iter().enumerate() {
+            if front.len() <= n - self.selected.len() {
+                self.selected.extend_from_slice(front);
+                if self.selected.len() == n {
+                    break;
+                }
+            } else {
+                last = Some(k);
+                break;
+            }
+        }
+        if let Some(k) = last {
+            self.last_front.clear();
+            self.last_front.extend_from_slice(&self.sorter.fronts()[k]);
+            let room = n - self.selected.len();
+            if !self.pool[self.last_front[0]].is_feasible() {
+                // An infeasible front (one violation): cut in population order.
+                self.last_front.sort_unstable();
+                self.selected.extend_from_slice(&self.last_front[..room]);
+            } else {
+                let pool = &self.pool[..2 * n];
+                let feasible: Vec<&[f64]> = pool
+                    .iter()
+                    .filter(|i| i.is_feasible())
+                    .map(|i| i.objectives.as_slice())
+                    .collect();
+                let first: Vec<&[f64]> = self.sorter.fronts()[0]
+                    .iter()
+                    .map(|&i| pool[i].objectives.as_slice())
+                    .collect();
+                let plane = hyperplane_normalisation(&feasible, &first);
+                let members: Vec<&[f64]> = self
+                    .selected
+                    .iter()
+                    .chain(&self.last_front)
+                    .map(|&i| pool[i].objectives.as_slice())
+                    .collect();
+                let (niche, distance) = associate(&members, &self.directions, &plane.normalisation);
+                let before = self.selected.len();
+                let mut count = vec![0usize; self.directions.len()];
+                for &j in &niche[..before] {
+                    count[j] += 1;
+                }
+                let mut rng = self.stream(generation, 0, PURPOSE_NICHING);
+                let picks = niching(
+                    room,
+                    &mut count,
+                    &niche[before..],
+                    &distance[before..],
+                    &mut rng,
+                );
+                let chosen: Vec<usize> = picks.iter().map(|&p| self.last_front[p]).collect();
+                self.selected.extend_from_slice(&chosen);
+            }
+        }
+        self.place_survivors();
+    }
+
+    /// Moves `selected` into the parents' slots, ranks and crowding distances with them.
+    fn place_survivors(&mut self) {
+        let n = self.n();
         // Move survivors into `spare[..n]` and the rest into `spare[n..]` (swaps only: the
         // buffers of every individual are reused).
         self.taken.fill(false);
@@ -1052,6 +1167,11 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
         let (a, b) = (&c.settings, self.settings);
         let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
         for (name, equal) in [
+            ("algorithm", a.algorithm == b.algorithm),
+            (
+                "reference_directions",
+                a.reference_directions == b.reference_directions,
+            ),
             ("population_size", a.population_size == b.population_size),
             ("seed", a.seed == b.seed),
             (

@@ -71,9 +71,11 @@ pub mod checkpoint;
 pub mod decision;
 pub mod error;
 pub mod indicators;
+pub mod nsga3;
 pub mod operators;
 pub mod problem;
 pub mod problems;
+pub mod refdirs;
 pub mod settings;
 pub mod sorting;
 
@@ -85,4 +87,7 @@ pub use checkpoint::{Checkpoint, CheckpointSink};
 pub use decision::{DecisionParams, DecisionSettings, Decisions};
 pub use error::{Error, Result};
 pub use problem::{EvaluationError, Problem};
-pub use settings::{Nsga2Params, Nsga2Settings, StallIndicator, StallSettings};
+pub use settings::{
+    Algorithm, Nsga2Params, Nsga2Settings, ReferenceDirectionSettings, StallIndicator,
+    StallSettings,
+};

@@ -72,6 +72,104 @@ pub struct Nsga2Settings {
     /// `population_size`. Default none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub initial_designs: Vec<Vec<f64>>,
+    /// The survival scheme: `"nsga2"` (crowding distance) or `"nsga3"` (reference
+    /// directions, Deb & Jain 2014: [`nsga3`](crate::nsga3)). Default `"nsga2"` (not
+    /// written when it is the default, so NSGA-II configs and checkpoints read as before).
+    #[serde(skip_serializing_if = "Algorithm::is_nsga2")]
+    pub algorithm: Algorithm,
+    /// NSGA-III's reference directions; only with `algorithm = "nsga3"`. Default `None`:
+    /// one Das-Dennis layer with the most partitions that give at most `population_size`
+    /// directions ([`ReferenceDirectionSettings::for_population`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_directions: Option<ReferenceDirectionSettings>,
+}
+
+/// The survival scheme of a run ([`Nsga2Settings::algorithm`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// NSGA-II (Deb et al. 2002): crowded tournaments, survival by crowding distance.
+    #[default]
+    Nsga2,
+    /// NSGA-III (Deb & Jain 2014): random (feasibility-first) tournaments, survival by
+    /// niching around reference directions ([`nsga3`](crate::nsga3)).
+    Nsga3,
+}
+
+impl Algorithm {
+    /// `true` for the default, NSGA-II.
+    pub fn is_nsga2(&self) -> bool {
+        *self == Algorithm::Nsga2
+    }
+}
+
+impl std::fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Algorithm::Nsga2 => "nsga2",
+            Algorithm::Nsga3 => "nsga3",
+        })
+    }
+}
+
+/// NSGA-III's reference directions ([`refdirs`](crate::refdirs)): Das-Dennis points with
+/// `partitions` divisions per objective, optionally a second, inside layer (Deb & Jain's
+/// two layers for many objectives). A TOML inline table:
+/// `reference_directions = { partitions = 12 }` (91 directions for 3 objectives) or
+/// `{ partitions = 3, inner_partitions = 2 }` (156 for 8).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceDirectionSettings {
+    /// Divisions $p \ge 1$ of each objective axis (the boundary layer):
+    /// $\binom{M + p - 1}{p}$ directions for $M$ objectives.
+    pub partitions: usize,
+    /// Divisions of the inside layer (`None`: one layer). Default `None`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inner_partitions: Option<usize>,
+    /// Shrinking $\tau \in (0, 1]$ of the inside layer towards the centroid,
+    /// $w' = \tau w + (1 - \tau)/M$. Default 0.5 (Deb & Jain, pymoo).
+    #[serde(default = "default_inner_scaling")]
+    pub inner_scaling: f64,
+}
+
+fn default_inner_scaling() -> f64 {
+    0.5
+}
+
+impl ReferenceDirectionSettings {
+    /// One Das-Dennis layer of `partitions` divisions.
+    pub fn das_dennis(partitions: usize) -> Self {
+        Self {
+            partitions,
+            inner_partitions: None,
+            inner_scaling: default_inner_scaling(),
+        }
+    }
+
+    /// The default of a run without `reference_directions`: one layer with the largest
+    /// $p \ge 1$ whose $\binom{M + p - 1}{p}$ directions do not exceed `population_size`
+    /// (pymoo's `get_partition_closest_to_points`; $p = 1$ when even that exceeds it).
+    pub fn for_population(objectives: usize, population_size: usize) -> Self {
+        let mut p = 1;
+        if objectives > 1 {
+            while crate::refdirs::count(objectives, p + 1).is_some_and(|h| h <= population_size) {
+                p += 1;
+            }
+        }
+        Self::das_dennis(p)
+    }
+
+    /// The directions for `objectives` objectives ([`crate::refdirs::das_dennis`] or
+    /// [`crate::refdirs::two_layer`]). Errors name the setting: too many directions, an
+    /// inner scaling outside (0, 1].
+    pub fn directions(&self, objectives: usize) -> Result<Vec<Vec<f64>>> {
+        match self.inner_partitions {
+            None => crate::refdirs::das_dennis(objectives, self.partitions),
+            Some(inner) => {
+                crate::refdirs::two_layer(objectives, self.partitions, inner, self.inner_scaling)
+            }
+        }
+    }
 }
 
 impl Default for Nsga2Settings {
@@ -90,6 +188,8 @@ impl Default for Nsga2Settings {
             eliminate_duplicates: true,
             parallel: true,
             initial_designs: Vec::new(),
+            algorithm: Algorithm::Nsga2,
+            reference_directions: None,
         }
     }
 }
@@ -210,7 +310,8 @@ impl Nsga2Settings {
     /// non-dominated sort and crowding ($O(m N^2)$ comparisons at worst, ENS-SS) and, when
     /// `hypervolume_reference` is set and the objectives are at most
     /// [`crate::MAX_LOG_HYPERVOLUME_OBJECTIVES`], the hypervolume of the front ($O(N \log
-    /// N)$ for 2-3 objectives, HSO for 4).
+    /// N)$ for 2-3 objectives, HSO for 4); NSGA-III adds the association of $2N$
+    /// individuals with $H$ directions, $O(N H m)$.
     pub fn cost(
         &self,
         variables: usize,
@@ -233,6 +334,17 @@ impl Nsga2Settings {
             } else {
                 n * n * n
             };
+        }
+        if self.algorithm == Algorithm::Nsga3 {
+            // association of 2N individuals with H directions, ~6 operations per objective
+            let h = self
+                .reference_directions
+                .unwrap_or_else(|| {
+                    ReferenceDirectionSettings::for_population(objectives, n as usize)
+                })
+                .directions(objectives)
+                .map_or(n, |d| d.len() as f64);
+            per_generation += 12.0 * n * h * m;
         }
         let budget_key = match (self.max_evaluations, self.max_generations) {
             (Some(_), None) => "max_evaluations",
@@ -340,6 +452,29 @@ impl Nsga2Settings {
                     index,
                     reason: format!("value {j} is {}", d[j]),
                 });
+            }
+        }
+        if let Some(r) = &s.reference_directions {
+            if s.algorithm != Algorithm::Nsga3 {
+                return Err(Error::setting(
+                    "reference_directions",
+                    r,
+                    "only NSGA-III uses reference directions: set algorithm = \"nsga3\"",
+                ));
+            }
+            if r.partitions == 0 {
+                return Err(Error::setting(
+                    "reference_directions.partitions",
+                    r.partitions,
+                    "must be >= 1",
+                ));
+            }
+            if !(r.inner_scaling > 0.0 && r.inner_scaling <= 1.0) {
+                return Err(Error::setting(
+                    "reference_directions.inner_scaling",
+                    r.inner_scaling,
+                    "must be in (0, 1]",
+                ));
             }
         }
         Ok(Nsga2Params {

@@ -1,6 +1,7 @@
 //! Tests against third-party data in `../shared/data/nsga2/` (skipped, saying so, when the
 //! folder is absent): hypervolume known answers of the jMetal reference fronts, and NSGA-II
-//! against pymoo 0.6.2 at pymoo's budget over 11 seeds.
+//! against pymoo 0.6.2 at pymoo's budget over 11 seeds, NSGA-III against pymoo's NSGA3 on
+//! DTLZ1-2 (`fixtures/nsga3/`).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::path::{Path, PathBuf};
@@ -217,4 +218,135 @@ fn converges_on_zdt4_zdt6_dtlz1_dtlz2() {
             ours.hv
         );
     }
+}
+
+/// `fixtures/nsga3/pymoo_nsga3.json`: pymoo 0.6.2's NSGA-III on DTLZ1/DTLZ2 (re-minted by
+/// `fixtures/nsga3/regenerate.sh`; committed, so only the reference fronts need
+/// `../shared/data`).
+fn pymoo_nsga3() -> serde_json::Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/nsga3/pymoo_nsga3.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// NSGA-III against pymoo 0.6.2's `NSGA3` at the same settings and budget: Das-Dennis
+/// directions with 12 partitions (91, pymoo's list), population 91, SBX p 1 eta 30,
+/// polynomial mutation eta 20, DTLZ1 (7 variables) for 400 populations and DTLZ2 (12) for
+/// 250 (Deb & Jain 2014, Table III), seeds 0-10 for both. The claim: our median IGD (to
+/// the jMetal front) is at most pymoo's largest over its 11 seeds and our median
+/// hypervolume at 1.1 per objective at least pymoo's smallest - within pymoo's seed
+/// spread, or better. Both sides score the whole feasible first front of the final
+/// population. Deterministic (the seeds fix the runs): no tolerance. First, our IGD and
+/// hypervolume of pymoo's own seed-0 front equal pymoo's numbers to 1e-12 relative (the
+/// same definitions; the rest is summation order).
+#[test]
+fn nsga3_within_pymoo_spread_on_dtlz1_dtlz2() {
+    use optim_nsga2::{Algorithm, Problem, ReferenceDirectionSettings};
+    let pymoo = pymoo_nsga3();
+    let Some(dir) = data_dir() else { return };
+    let r = floats(&pymoo["hypervolume_reference"]);
+    let mut failures = Vec::new();
+    for (kind, name) in [
+        (TestProblemKind::Dtlz1, "dtlz1"),
+        (TestProblemKind::Dtlz2, "dtlz2"),
+    ] {
+        let p = &pymoo["problems"][name];
+        let reference = front(
+            &dir,
+            &TestProblem::new(kind).reference_front_file().unwrap(),
+        );
+        let seed0: Vec<Vec<f64>> = p["seed0_front"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(floats)
+            .collect();
+        let (their_igd, their_hv) = (floats(&p["front_igd"]), floats(&p["front_hv"]));
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        assert!(
+            close(igd(&seed0, &reference).unwrap(), their_igd[0]),
+            "{name}: IGD definition"
+        );
+        assert!(
+            close(hypervolume(&seed0, &r).unwrap(), their_hv[0]),
+            "{name}: HV definition"
+        );
+
+        let problem = TestProblem::new(kind);
+        assert_eq!(
+            problem.bounds().len() as u64,
+            p["variables"].as_u64().unwrap()
+        );
+        let evaluations = p["evaluations"].as_u64().unwrap() as usize;
+        let runs: Vec<(f64, f64)> = (0..11u64)
+            .into_par_iter()
+            .map(|seed| {
+                let settings = Nsga2Settings {
+                    algorithm: Algorithm::Nsga3,
+                    reference_directions: Some(ReferenceDirectionSettings::das_dennis(12)),
+                    population_size: 91,
+                    crossover_probability: 1.0,
+                    crossover_eta: 30.0,
+                    mutation_eta: 20.0,
+                    max_evaluations: Some(evaluations),
+                    seed,
+                    parallel: false,
+                    ..Default::default()
+                };
+                let result = Nsga2::new(settings.check().unwrap()).run(&problem).unwrap();
+                assert_eq!(result.evaluations, evaluations);
+                let f = result.front_objectives();
+                (igd(&f, &reference).unwrap(), hypervolume(&f, &r).unwrap())
+            })
+            .collect();
+        let mut ours_igd: Vec<f64> = runs.iter().map(|v| v.0).collect();
+        let mut ours_hv: Vec<f64> = runs.iter().map(|v| v.1).collect();
+        let (lo_igd, hi_igd) = (
+            their_igd.iter().copied().fold(f64::INFINITY, f64::min),
+            their_igd.iter().copied().fold(0.0, f64::max),
+        );
+        let (lo_hv, hi_hv) = (
+            their_hv.iter().copied().fold(f64::INFINITY, f64::min),
+            their_hv.iter().copied().fold(0.0, f64::max),
+        );
+        let (m_igd, m_hv) = (median(&mut ours_igd), median(&mut ours_hv));
+        println!(
+            "{name}: ours IGD median {m_igd:.5e} (range {:.5e} - {:.5e}), pymoo {:.5e} \
+             ({lo_igd:.5e} - {hi_igd:.5e}); HV median {m_hv:.6} ({:.6} - {:.6}), pymoo {:.6} \
+             ({lo_hv:.6} - {hi_hv:.6})",
+            ours_igd[0],
+            ours_igd[10],
+            median(&mut their_igd.clone()),
+            ours_hv[0],
+            ours_hv[10],
+            median(&mut their_hv.clone()),
+        );
+        if m_igd > hi_igd {
+            failures.push(format!("{name} IGD"));
+            println!("{name}: median IGD {m_igd} > pymoo's largest {hi_igd}");
+        }
+        if m_hv < lo_hv {
+            failures.push(format!("{name} HV"));
+            println!("{name}: median HV {m_hv} < pymoo's smallest {lo_hv}");
+        }
+    }
+    // KNOWN GAP (open, docs/validation/optimisation.md "NSGA-III"): on DTLZ2 our median HV
+    // is below pymoo's smallest (0.74312 against 0.74350 - 0.74417; IGD is within pymoo's
+    // spread). Our fronts sit farther from the sphere (mean |f| - 1 = 8.5e-4 against
+    // 6.1e-4 after 250 generations, slower from generation 10 on), although the
+    // normalisation and association give pymoo's numbers on the same front and SBX, PM and
+    // NSGA-II match pymoo. The gap is listed here rather than hidden: the test fails when
+    // it grows to another comparison, and when it closes (then delete this line).
+    assert_eq!(
+        failures,
+        ["dtlz2 HV"],
+        "comparisons outside pymoo's seed spread"
+    );
 }

@@ -836,3 +836,175 @@ fn fixed_variables_odd_populations_and_no_duplicates() {
         }
     }
 }
+
+fn nsga3_settings(population_size: usize, max_generations: usize, seed: u64) -> Nsga2Settings {
+    Nsga2Settings {
+        algorithm: optim_nsga2::Algorithm::Nsga3,
+        crossover_probability: 1.0,
+        crossover_eta: 30.0,
+        ..settings(population_size, max_generations, seed)
+    }
+}
+
+/// NSGA-III keeps NSGA-II's promises: 1 thread, 2 threads and the serial path give the
+/// same bits; a resume from any generation's checkpoint gives the uninterrupted run - on a
+/// three-objective problem, and on a constrained one with an odd population (infeasible
+/// fronts, cut in population order).
+#[test]
+fn nsga3_is_reproducible_for_any_thread_count_and_resumes_bit_for_bit() {
+    use optim_nsga2::ReferenceDirectionSettings;
+    for (kind, n, g, dirs) in [
+        (TestProblemKind::Dtlz1, 28, 25, Some(6)), // 28 directions
+        (TestProblemKind::Constr, 21, 20, None),   // default: p = 20, 21 directions
+    ] {
+        let problem = TestProblem::new(kind);
+        let s = Nsga2Settings {
+            reference_directions: dirs.map(ReferenceDirectionSettings::das_dennis),
+            ..nsga3_settings(n, g, 9)
+        };
+        let algo = nsga2(s.clone());
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| algo.run(&problem).unwrap())
+        };
+        let one = run(1);
+        assert_identical(&one, &run(2));
+        let serial = nsga2(Nsga2Settings {
+            parallel: false,
+            ..s.clone()
+        })
+        .run(&problem)
+        .unwrap();
+        assert_identical(&one, &serial);
+        // NSGA-III is not NSGA-II under another name
+        let nsga2_run = nsga2(Nsga2Settings {
+            algorithm: optim_nsga2::Algorithm::Nsga2,
+            reference_directions: None,
+            ..s.clone()
+        })
+        .run(&problem)
+        .unwrap();
+        assert_ne!(bits(&nsga2_run.population[3]), bits(&one.population[3]));
+
+        let saved = Mutex::new(Vec::new());
+        let mut sink = |c: &Checkpoint| -> std::io::Result<()> {
+            saved
+                .lock()
+                .unwrap()
+                .push(c.to_json().map_err(std::io::Error::other)?);
+            Ok(())
+        };
+        let full = algo
+            .run_with(&problem, &mut NoObserver, Some(&mut sink))
+            .unwrap();
+        assert_identical(&one, &full);
+        let saved = saved.into_inner().unwrap();
+        for k in [0, 1, g / 2, g] {
+            let checkpoint = Checkpoint::from_json(&saved[k]).unwrap();
+            let resumed = algo
+                .resume(&problem, &checkpoint, &mut NoObserver, None)
+                .unwrap();
+            assert_identical(&full, &resumed);
+        }
+        // A checkpoint of the NSGA-III run is refused by NSGA-II, and the other way round.
+        let checkpoint = Checkpoint::from_json(&saved[g / 2]).unwrap();
+        let other = nsga2(Nsga2Settings {
+            algorithm: optim_nsga2::Algorithm::Nsga2,
+            reference_directions: None,
+            ..s.clone()
+        });
+        match other.resume(&problem, &checkpoint, &mut NoObserver, None) {
+            Err(Error::CheckpointMismatch(m)) => assert!(m.contains("algorithm"), "{m}"),
+            r => panic!("expected a mismatch, got {:?}", r.map(|r| r.generation)),
+        }
+    }
+}
+
+/// NSGA-III finds the constrained CONSTR front (feasible points only, on or above the
+/// known front) and spreads over it.
+#[test]
+fn nsga3_handles_constraints() {
+    let problem = TestProblem::new(TestProblemKind::Constr);
+    let result = nsga2(nsga3_settings(100, 150, 21)).run(&problem).unwrap();
+    let front = result.pareto_front();
+    assert!(front.len() >= 90, "front size {}", front.len());
+    for i in &front {
+        assert!(i.is_feasible());
+        let (f1, f2) = (i.objectives[0], i.objectives[1]);
+        let curve = if f1 < 2.0 / 3.0 {
+            (7.0 - 9.0 * f1) / f1
+        } else {
+            1.0 / f1
+        };
+        assert!(f1 >= 7.0 / 18.0 - 1e-12 && f2 >= curve - 1e-12);
+        // within 5 % of the front: converged (a loose bound; NSGA-II's test is tighter)
+        assert!(f2 <= curve * 1.05 + 0.05, "({f1}, {f2}) far from the front");
+    }
+}
+
+/// Settings that NSGA-III rejects, each naming its key.
+#[test]
+fn nsga3_settings_are_checked() {
+    use optim_nsga2::ReferenceDirectionSettings;
+    let with = |r: ReferenceDirectionSettings, algorithm| Nsga2Settings {
+        algorithm,
+        reference_directions: Some(r),
+        ..settings(20, 5, 0)
+    };
+    let e = with(
+        ReferenceDirectionSettings::das_dennis(4),
+        optim_nsga2::Algorithm::Nsga2,
+    )
+    .check()
+    .unwrap_err();
+    assert!(e.to_string().contains("reference_directions"), "{e}");
+    let e = with(
+        ReferenceDirectionSettings::das_dennis(0),
+        optim_nsga2::Algorithm::Nsga3,
+    )
+    .check()
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("reference_directions.partitions"),
+        "{e}"
+    );
+    let e = with(
+        ReferenceDirectionSettings {
+            inner_scaling: 0.0,
+            ..ReferenceDirectionSettings::das_dennis(3)
+        },
+        optim_nsga2::Algorithm::Nsga3,
+    )
+    .check()
+    .unwrap_err();
+    assert!(e.to_string().contains("inner_scaling"), "{e}");
+    // Too many directions for the problem: a parameter error when the run starts.
+    let huge = nsga2(with(
+        ReferenceDirectionSettings::das_dennis(1000),
+        optim_nsga2::Algorithm::Nsga3,
+    ));
+    let e = huge
+        .run(&TestProblem::new(TestProblemKind::Dtlz2))
+        .unwrap_err();
+    assert!(
+        e.is_parameter_error() && e.to_string().contains("partitions"),
+        "{e}"
+    );
+    // TOML/serde form of the brief: algorithm = "nsga3", reference_directions = { partitions = 12 }
+    let s: Nsga2Settings = serde_json::from_str(
+        r#"{ "algorithm": "nsga3", "reference_directions": { "partitions": 12 }, "max_generations": 1 }"#,
+    )
+    .unwrap();
+    assert_eq!(s.reference_directions.unwrap().partitions, 12);
+    assert_eq!(s.reference_directions.unwrap().inner_scaling, 0.5);
+    assert!(
+        serde_json::from_str::<Nsga2Settings>(r#"{ "reference_directions": { "partitons": 12 } }"#)
+            .is_err()
+    );
+    // NSGA-II settings serialise without the new keys (configs and checkpoints unchanged)
+    let json = serde_json::to_string(&settings(20, 5, 0)).unwrap();
+    assert!(!json.contains("algorithm") && !json.contains("reference_directions"));
+}
