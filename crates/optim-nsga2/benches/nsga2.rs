@@ -6,7 +6,8 @@
 //! ```
 //!
 //! Targets: ZDT1 at 25,000 evaluations on one thread <= 50 ms (pymoo 0.6.2 takes about 1.2 s
-//! on the same machine). The evaluation-overhead check (1 ms evaluations, 2 threads) is the
+//! on the same machine). NSGA-III on DTLZ2 at the pymoo comparison's budget (91 directions,
+//! 22,750 evaluations) beside NSGA-II on the same problem. The evaluation-overhead check (1 ms evaluations, 2 threads) is the
 //! example `eval_overhead`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
@@ -18,7 +19,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use optim_nsga2::indicators::hypervolume;
 use optim_nsga2::problems::{TestProblem, TestProblemKind};
 use optim_nsga2::sorting::{crowding_distances, non_dominated_ranks};
-use optim_nsga2::{Nsga2, Nsga2Settings};
+use optim_nsga2::{Algorithm, Nsga2, Nsga2Settings, ReferenceDirectionSettings};
 
 fn config() -> Criterion {
     Criterion::default()
@@ -56,6 +57,26 @@ fn runs(c: &mut Criterion) {
     let dtlz2 = TestProblem::new(TestProblemKind::Dtlz2);
     g.bench_function("dtlz2_25000_evaluations_serial", |b| {
         b.iter(|| black_box(serial.run(black_box(&dtlz2)).expect("runs")))
+    });
+    // NSGA-III at the budget of fixtures/nsga3 (pymoo 0.6.2 took 6 s for this run and the
+    // DTLZ1 one together, single seed, measured when the fixture was minted)
+    let nsga3 = Nsga2::new(
+        Nsga2Settings {
+            algorithm: Algorithm::Nsga3,
+            reference_directions: Some(ReferenceDirectionSettings::das_dennis(12)),
+            population_size: 91,
+            crossover_probability: 1.0,
+            crossover_eta: 30.0,
+            max_evaluations: Some(22_750),
+            seed: 1,
+            parallel: false,
+            ..Default::default()
+        }
+        .check()
+        .expect("valid settings"),
+    );
+    g.bench_function("nsga3_dtlz2_22750_evaluations_serial", |b| {
+        b.iter(|| black_box(nsga3.run(black_box(&dtlz2)).expect("runs")))
     });
     g.finish();
 }
