@@ -33,6 +33,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod combined;
 pub mod error;
 pub mod evaluate;
 pub mod knees;

@@ -47,6 +47,10 @@ pub struct DesignSettings {
     /// reference point over $[J_1, J_2]$, target pseudo-weights (default: equal weights,
     /// reference the front's ideal point).
     pub picks: DecisionSettings,
+    /// One more optimisation over all scenarios at once, after the per-scenario runs
+    /// ([`crate::combined`], issue 19). Default `None` (none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub combined: Option<crate::combined::CombinedSettings>,
 }
 
 impl Default for DesignSettings {
@@ -65,6 +69,7 @@ impl Default for DesignSettings {
             bike: BikeConfig::default(),
             preset: None,
             picks: DecisionSettings::default(),
+            combined: None,
         }
     }
 }
@@ -104,6 +109,8 @@ pub struct DesignStudy {
     pub scenarios: Vec<(String, ManoeuvreConfig)>,
     /// The pick rules on the $[J_1, J_2]$ fronts.
     pub picks: DecisionParams,
+    /// The all-scenarios optimisation, if asked for.
+    pub combined: Option<crate::combined::CombinedParams>,
 }
 
 impl DesignSettings {
@@ -185,6 +192,11 @@ impl DesignSettings {
             bounds: bounds(self.spring_range, self.damper_range),
             max_bottom_outs: self.max_bottom_outs,
             seed_reference: self.seed_reference,
+            combined: self
+                .combined
+                .as_ref()
+                .map(|c| c.check(scenarios.len()))
+                .transpose()?,
             scenarios,
             picks,
         })
@@ -214,6 +226,45 @@ fn check_picks(p: &DecisionSettings) -> Result<DecisionParams> {
 }
 
 impl DesignStudy {
+    /// The problem over all prepared `scenarios` at once ([`crate::combined`]); `None`
+    /// when the study has no `combined` table.
+    pub fn combined_problem<'a>(
+        &self,
+        scenarios: &'a [crate::problem::StudyScenario],
+    ) -> Option<crate::combined::CombinedProblem<'a>> {
+        self.combined
+            .clone()
+            .map(|params| crate::combined::CombinedProblem {
+                scenarios,
+                bounds: self.bounds.clone(),
+                max_bottom_outs: self.max_bottom_outs,
+                params,
+            })
+    }
+
+    /// The settings of the combined run: the `combined.nsga2` table if given, else `base`
+    /// (the scenarios' table) with NSGA-III for per-scenario objectives when `base` leaves
+    /// the algorithm at its default; the hypervolume reference 1.1 per objective when at
+    /// most [`optim_nsga2::MAX_LOG_HYPERVOLUME_OBJECTIVES`] (none beyond), and the seeded
+    /// reference design as for the scenarios. `None` without a `combined` table.
+    pub fn combined_nsga2_settings(&self, base: &Nsga2Settings) -> Option<Nsga2Settings> {
+        let c = self.combined.as_ref()?;
+        let mut s = match c.nsga2() {
+            Some(own) => self.nsga2_settings(own),
+            None => {
+                let mut s = self.nsga2_settings(base);
+                if s.algorithm == optim_nsga2::Algorithm::Nsga2 {
+                    s.algorithm = c.default_algorithm();
+                }
+                s
+            }
+        };
+        let m = c.num_objectives(self.scenarios.len());
+        s.hypervolume_reference =
+            (m <= optim_nsga2::MAX_LOG_HYPERVOLUME_OBJECTIVES).then(|| vec![1.1; m]);
+        Some(s)
+    }
+
     /// The NSGA-II settings of every scenario's run: `base` with the hypervolume reference
     /// $[1.1, 1.1]$ (the objectives are 1 at the reference design) and, with
     /// `seed_reference`, the design $x = 1$ among the initial designs.

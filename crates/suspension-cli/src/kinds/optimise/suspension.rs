@@ -58,11 +58,81 @@ pub fn run(
     let cross = cross_scenario(&done)?;
     ctx.dir
         .write_artifacts(&report::design::cross_artifacts(&done, &cross))?;
-    Ok(json!({
+    let mut summary = json!({
         "problem": "suspension",
         "seed": settings.seed,
         "variables": VARIABLE_NAMES,
         "scenarios": per,
         "cross_scenario": serde_json::to_value(&cross)?,
-    }))
+    });
+    if let Some(c) = combined(&study, base, &done, ctx)? {
+        summary["combined"] = c;
+    }
+    Ok(summary)
+}
+
+/// The all-scenarios run of `[experiment.optimise.suspension.combined]` in `DIR/combined/`
+/// (issue 19): its population and front, and what each scenario gives up for the
+/// combined pick against its own best ([`suspension_design::combined`]).
+fn combined(
+    study: &suspension_design::DesignStudy,
+    base: &Nsga2Settings,
+    done: &[suspension_design::ScenarioAnalysis],
+    ctx: &RunContext<'_>,
+) -> Result<Option<serde_json::Value>, KindError> {
+    use suspension_design::combined::{combined_pick, give_up};
+    let scenarios: Vec<_> = done.iter().map(|a| a.scenario.clone()).collect();
+    let (Some(problem), Some(settings)) = (
+        study.combined_problem(&scenarios),
+        study.combined_nsga2_settings(base),
+    ) else {
+        return Ok(None);
+    };
+    let dir = ctx.dir.sub("combined");
+    let in_combined = |e: KindError| e.context("combined");
+    let nsga2 = Nsga2::new(settings.check()?);
+    let result = super::solve(&nsga2, &settings, &problem, &dir, ctx).map_err(in_combined)?;
+    let names = problem.params.objective_names(&scenarios);
+    let front: Vec<_> = result.pareto_front().into_iter().cloned().collect();
+    let front_f: Vec<Vec<f64>> = front.iter().map(|i| i.objectives.clone()).collect();
+    let pick = combined_pick(&front_f).map_err(|e| in_combined(e.into()))?;
+    let own_best: Vec<(f64, f64)> = done
+        .iter()
+        .map(|a| (a.summary.best_j1.j1, a.summary.best_j2.j2))
+        .collect();
+    let scenario_names: Vec<String> = scenarios.iter().map(|s| s.name.clone()).collect();
+    let pick_side = front[pick].side.clone().unwrap_or_default();
+    let losses =
+        give_up(&scenario_names, &own_best, &pick_side).map_err(|e| in_combined(e.into()))?;
+    let files = Artifacts::new()
+        .table(
+            "population.csv",
+            population_table(
+                &result.population,
+                &VARIABLE_NAMES,
+                &names.iter().map(String::as_str).collect::<Vec<_>>(),
+            ),
+        )
+        .table(
+            "front.csv",
+            population_table(
+                &front,
+                &VARIABLE_NAMES,
+                &names.iter().map(String::as_str).collect::<Vec<_>>(),
+            ),
+        );
+    dir.write_artifacts(&files)?;
+    let summary = json!({
+        "objectives": names,
+        "algorithm": settings.algorithm.to_string(),
+        "weights": problem.params.weights(),
+        "front_size": front.len(),
+        "evaluations": result.evaluations,
+        "failed_evaluations": result.failed_evaluations,
+        "termination": result.termination.to_string(),
+        "pick": { "x": front[pick].x, "objectives": front_f[pick] },
+        "give_up": serde_json::to_value(&losses)?,
+    });
+    dir.write_json("summary.json", &summary)?;
+    Ok(Some(summary))
 }
