@@ -39,6 +39,7 @@ pub mod evaluate;
 pub mod knees;
 pub mod picks;
 pub mod problem;
+pub mod robust;
 pub mod settings;
 pub mod space;
 

@@ -67,6 +67,13 @@ impl DesignStudy {
                 "no such scenario",
             ));
         };
+        self.prepare_config(name, cfg)
+    }
+
+    /// A scenario of the given settings (not necessarily one of the study's: another road
+    /// seed, say), prepared as [`prepare`](Self::prepare) does.
+    pub fn prepare_config(&self, name: &str, cfg: &ManoeuvreConfig) -> Result<StudyScenario> {
+        let name = &name.to_string();
         let base = Manoeuvre::new(&self.bike, self.suspension.clone(), cfg)?;
         let (knees, knee_source) = match self.knees {
             KneeRule::Fixed(v) => (v, KneeSource::Fixed),

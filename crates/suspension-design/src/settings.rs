@@ -51,6 +51,10 @@ pub struct DesignSettings {
     /// ([`crate::combined`], issue 19). Default `None` (none).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub combined: Option<crate::combined::CombinedSettings>,
+    /// Robust to the road: one more optimisation per scenario on several road seeds, and
+    /// the fronts checked on fresh seeds ([`crate::robust`], issue 19). Default `None`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<crate::robust::RobustSettings>,
 }
 
 impl Default for DesignSettings {
@@ -70,6 +74,7 @@ impl Default for DesignSettings {
             preset: None,
             picks: DecisionSettings::default(),
             combined: None,
+            robust: None,
         }
     }
 }
@@ -111,6 +116,8 @@ pub struct DesignStudy {
     pub picks: DecisionParams,
     /// The all-scenarios optimisation, if asked for.
     pub combined: Option<crate::combined::CombinedParams>,
+    /// The robust study, if asked for (checked).
+    pub robust: Option<crate::robust::RobustSettings>,
 }
 
 impl DesignSettings {
@@ -197,6 +204,13 @@ impl DesignSettings {
                 .as_ref()
                 .map(|c| c.check(scenarios.len()))
                 .transpose()?,
+            robust: match &self.robust {
+                Some(r) => {
+                    r.check()?;
+                    Some(r.clone())
+                }
+                None => None,
+            },
             scenarios,
             picks,
         })

@@ -68,7 +68,93 @@ pub fn run(
     if let Some(c) = combined(&study, base, &done, ctx)? {
         summary["combined"] = c;
     }
+    if let Some(r) = robust(&study, base, &done, ctx)? {
+        summary["robust"] = r;
+    }
     Ok(summary)
+}
+
+/// The robust runs of `[experiment.optimise.suspension.robust]` in
+/// `DIR/robust/<scenario>/` (issue 19): each scenario optimised on the statistic over its
+/// road seeds, and - with `fresh_seeds` - the single-seed front and the robust front
+/// checked on the fresh seeds ([`suspension_design::robust`]).
+fn robust(
+    study: &suspension_design::DesignStudy,
+    base: &Nsga2Settings,
+    done: &[suspension_design::ScenarioAnalysis],
+    ctx: &RunContext<'_>,
+) -> Result<Option<serde_json::Value>, KindError> {
+    use suspension_design::robust::{RobustProblem, fresh_seed_check};
+    let Some(r) = &study.robust else {
+        return Ok(None);
+    };
+    let settings = study.nsga2_settings(base);
+    let nsga2 = Nsga2::new(settings.check()?);
+    let mut per = serde_json::Map::new();
+    for (i, single) in done.iter().enumerate() {
+        let name = study.scenarios[i].0.clone();
+        let dir = ctx.dir.sub("robust").sub(&name);
+        let in_robust = |e: KindError| e.context(format!("robust {name}"));
+        let scenario = study
+            .prepare_robust(i, &r.seeds)
+            .map_err(|e| in_robust(e.into()))?;
+        let problem = RobustProblem {
+            scenario: &scenario,
+            statistic: r.statistic,
+            bounds: study.bounds.clone(),
+            max_bottom_outs: study.max_bottom_outs,
+        };
+        let result = super::solve(&nsga2, &settings, &problem, &dir, ctx).map_err(in_robust)?;
+        let front = result.pareto_front();
+        let files = Artifacts::new()
+            .table(
+                "population.csv",
+                population_table(&result.population, &VARIABLE_NAMES, &["J1", "J2"]),
+            )
+            .table(
+                "front.csv",
+                population_table(
+                    &front.iter().map(|i| (*i).clone()).collect::<Vec<_>>(),
+                    &VARIABLE_NAMES,
+                    &["J1", "J2"],
+                ),
+            );
+        dir.write_artifacts(&files)?;
+        let pairs = |f: &mut dyn Iterator<Item = (&[f64], &[f64])>| -> Vec<(Vec<f64>, [f64; 2])> {
+            f.map(|(x, o)| (x.to_vec(), [o[0], o[1]])).collect()
+        };
+        let robust_front = pairs(
+            &mut front
+                .iter()
+                .map(|i| (i.x.as_slice(), i.objectives.as_slice())),
+        );
+        let mut s = json!({
+            "seeds": r.seeds,
+            "statistic": serde_json::to_value(r.statistic)?,
+            "front_size": front.len(),
+            "evaluations": result.evaluations,
+            "failed_evaluations": result.failed_evaluations,
+            "termination": result.termination.to_string(),
+        });
+        if !r.fresh_seeds.is_empty() {
+            let fresh = study
+                .prepare_robust(i, &r.fresh_seeds)
+                .map_err(|e| in_robust(e.into()))?;
+            let single_front = pairs(
+                &mut single
+                    .front
+                    .iter()
+                    .map(|i| (i.x.as_slice(), i.objectives.as_slice())),
+            );
+            s["fresh_seeds"] = json!({
+                "single_seed_front": serde_json::to_value(fresh_seed_check(&single_front, &fresh, r.statistic))?,
+                "robust_front": serde_json::to_value(fresh_seed_check(&robust_front, &fresh, r.statistic))?,
+            });
+        }
+        dir.write_json("summary.json", &s)?;
+        per.insert(name, s);
+    }
+    Ok(Some(serde_json::Value::Object(per)))
 }
 
 /// The all-scenarios run of `[experiment.optimise.suspension.combined]` in `DIR/combined/`

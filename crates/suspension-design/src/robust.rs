@@ -1,0 +1,447 @@
+//! Robust to the road (issue 19, item 4): objectives over several road realisations.
+//!
+//! The braking and acceleration scenarios run on one seeded ISO 8608 road
+//! (`ManoeuvreConfig::road_seed`); a front found on one realisation may not hold on the
+//! next. Here a scenario stands for $N$ realisations with the seeds
+//! $s_1 \dots s_N$ fixed for the run (so the search stays deterministic), each prepared
+//! with its own reference indices (eq. 5.2.8-5.2.9), and a design's objectives are a
+//! statistic over them:
+//!
+//! - the mean $\bar J_k = \frac1N \sum_i J_k^{(s_i)}$ (default), or
+//! - the empirical quantile $J_k^{(q)}$ of level $q$ (linear interpolation between order
+//!   statistics, as `numpy.quantile`'s default): a high $q$ asks for designs good on the
+//!   worse roads.
+//!
+//! Because every realisation is normalised by the reference design's own indices on it,
+//! the reference design $x = 1$ scores exactly 1 on every seed, hence exactly 1 robustly
+//! (test). The realisations of one evaluation run in parallel (rayon), the designs of a
+//! generation too (the optimiser); the result does not depend on the thread count.
+//!
+//! [`fresh_seed_check`] answers "does the front hold on roads it was not optimised on?":
+//! each front design is evaluated on other seeds, and the Spearman rank correlation of its
+//! objectives there with those it was optimised on is reported per objective, with the
+//! share of the front that stays non-dominated.
+
+use bike_planar::scenario::{Design, ManoeuvreConfig, Objectives, Outcome};
+use optim_nsga2::{EvaluationError, Problem};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::problem::StudyScenario;
+use crate::settings::DesignStudy;
+
+/// The statistic over the realisations.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind")]
+pub enum RoadStatistic {
+    /// The mean.
+    #[default]
+    Mean,
+    /// The empirical quantile of `level` in $[0, 1]$.
+    Quantile {
+        /// $q$.
+        level: f64,
+    },
+}
+
+impl RoadStatistic {
+    /// The statistic of `values` (non-empty, finite).
+    pub fn of(&self, values: &[f64]) -> f64 {
+        match *self {
+            RoadStatistic::Mean => values.iter().sum::<f64>() / values.len() as f64,
+            RoadStatistic::Quantile { level } => {
+                let mut v = values.to_vec();
+                v.sort_by(f64::total_cmp);
+                let h = level * (v.len() - 1) as f64;
+                let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+                v[lo] + (h - lo as f64) * (v[hi] - v[lo])
+            }
+        }
+    }
+}
+
+/// Road realisations of a robust study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustSettings {
+    /// The road seeds of the optimisation, at least one, distinct.
+    pub seeds: Vec<u64>,
+    /// The statistic (default the mean).
+    #[serde(default)]
+    pub statistic: RoadStatistic,
+    /// Seeds the fronts are checked on afterwards ([`fresh_seed_check`]), none of
+    /// `seeds`. Default none (no check).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fresh_seeds: Vec<u64>,
+}
+
+impl RobustSettings {
+    /// Checks the settings; keys `robust.<key>`.
+    pub fn check(&self) -> Result<()> {
+        if self.seeds.is_empty() {
+            return Err(Error::parameter("robust.seeds", "give at least one seed"));
+        }
+        let mut s = self.seeds.clone();
+        s.sort_unstable();
+        if s.windows(2).any(|w| w[0] == w[1]) {
+            return Err(Error::parameter("robust.seeds", "a seed is given twice"));
+        }
+        if self.fresh_seeds.iter().any(|f| self.seeds.contains(f)) {
+            return Err(Error::parameter(
+                "robust.fresh_seeds",
+                "a fresh seed is one of the optimisation's seeds",
+            ));
+        }
+        let mut f = self.fresh_seeds.clone();
+        f.sort_unstable();
+        if f.windows(2).any(|w| w[0] == w[1]) {
+            return Err(Error::parameter(
+                "robust.fresh_seeds",
+                "a seed is given twice",
+            ));
+        }
+        if let RoadStatistic::Quantile { level } = self.statistic
+            && !(0.0..=1.0).contains(&level)
+        {
+            return Err(Error::parameter(
+                "robust.statistic.level",
+                format!("{level}: must be in [0, 1]"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One scenario on several road realisations.
+#[derive(Debug, Clone)]
+pub struct RobustScenario {
+    /// The scenario's name.
+    pub name: String,
+    /// One prepared scenario per seed, in the order of the seeds.
+    pub realisations: Vec<StudyScenario>,
+    /// The seeds.
+    pub seeds: Vec<u64>,
+}
+
+impl DesignStudy {
+    /// Scenario `index` on the road seeds `seeds` (each realisation with its own knees, as
+    /// [`prepare`](Self::prepare), and reference indices), prepared in parallel.
+    pub fn prepare_robust(&self, index: usize, seeds: &[u64]) -> Result<RobustScenario> {
+        let Some((name, cfg)) = self.scenarios.get(index) else {
+            return Err(Error::parameter(
+                format!("scenarios[{index}]"),
+                "no such scenario",
+            ));
+        };
+        let realisations = seeds
+            .par_iter()
+            .map(|&seed| {
+                let c = ManoeuvreConfig {
+                    road_seed: seed,
+                    ..cfg.clone()
+                };
+                self.prepare_config(name, &c)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(RobustScenario {
+            name: name.clone(),
+            realisations,
+            seeds: seeds.to_vec(),
+        })
+    }
+}
+
+/// The robust problem of one scenario (module docs): objectives $[J_1, J_2]$ as the
+/// statistic over the realisations; the bottom-out constraint on the most bottom-outs of
+/// any realisation; side output each realisation's [`Objectives`].
+#[derive(Debug, Clone)]
+pub struct RobustProblem<'a> {
+    /// The realisations.
+    pub scenario: &'a RobustScenario,
+    /// The statistic.
+    pub statistic: RoadStatistic,
+    /// The bounds of the ten gains.
+    pub bounds: Vec<(f64, f64)>,
+    /// The bottom-out constraint, if any.
+    pub max_bottom_outs: Option<usize>,
+}
+
+/// Each realisation's objectives of design `x`, in parallel; `Err` when `x` is infeasible
+/// on one of them.
+pub fn evaluate_realisations(
+    realisations: &[StudyScenario],
+    x: &[f64],
+) -> std::result::Result<Vec<Objectives>, EvaluationError> {
+    let d: Design = x
+        .try_into()
+        .map_err(|_| EvaluationError::new(format!("{} variables, expected 10", x.len())))?;
+    realisations
+        .par_iter()
+        .map(|s| {
+            match s
+                .manoeuvre
+                .evaluate(&d, &s.reference)
+                .map_err(|e| EvaluationError::new(e.to_string()))?
+            {
+                Outcome::Feasible(o) => Ok(o),
+                Outcome::Infeasible(i) => Err(EvaluationError::new(format!(
+                    "infeasible on road seed {}: {i}",
+                    s.config.road_seed
+                ))),
+            }
+        })
+        .collect()
+}
+
+impl Problem for RobustProblem<'_> {
+    type Side = Vec<Objectives>;
+    fn bounds(&self) -> Vec<(f64, f64)> {
+        self.bounds.clone()
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn num_constraints(&self) -> usize {
+        usize::from(self.max_bottom_outs.is_some())
+    }
+    fn evaluate(
+        &self,
+        x: &[f64],
+        f: &mut [f64],
+        g: &mut [f64],
+    ) -> std::result::Result<Vec<Objectives>, EvaluationError> {
+        let all = evaluate_realisations(&self.scenario.realisations, x)?;
+        let j1: Vec<f64> = all.iter().map(|o| o.j1).collect();
+        let j2: Vec<f64> = all.iter().map(|o| o.j2).collect();
+        f[0] = self.statistic.of(&j1);
+        f[1] = self.statistic.of(&j2);
+        if let Some(m) = self.max_bottom_outs {
+            g[0] = all.iter().map(|o| o.bottom_outs).max().unwrap_or(0) as f64 - m as f64;
+        }
+        Ok(all)
+    }
+}
+
+/// How a front holds on fresh seeds ([`fresh_seed_check`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FreshSeeds {
+    /// The fresh seeds.
+    pub seeds: Vec<u64>,
+    /// Front designs evaluated (those infeasible on a fresh seed are left out).
+    pub designs: usize,
+    /// Designs infeasible on some fresh seed.
+    pub infeasible: usize,
+    /// Spearman's rank correlation of $J_1$ on the optimisation's seeds with $J_1$ on the
+    /// fresh ones, over the front.
+    pub spearman_j1: f64,
+    /// The same for $J_2$.
+    pub spearman_j2: f64,
+    /// Share of the evaluated designs still non-dominated among themselves on the fresh
+    /// seeds.
+    pub still_non_dominated: f64,
+    /// The fresh objectives of each evaluated design (`None`: infeasible), in front order.
+    pub fresh: Vec<Option<[f64; 2]>>,
+}
+
+/// Ranks in `[1, n]`, ties sharing their mean rank.
+fn ranks(v: &[f64]) -> Vec<f64> {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    let mut r = vec![0.0; v.len()];
+    let mut i = 0;
+    while i < idx.len() {
+        let mut j = i;
+        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+            j += 1;
+        }
+        let mean = (i + j) as f64 / 2.0 + 1.0;
+        for &k in &idx[i..=j] {
+            r[k] = mean;
+        }
+        i = j + 1;
+    }
+    r
+}
+
+/// Spearman's rank correlation (Pearson's on the ranks); NaN for fewer than two values or
+/// a constant column.
+pub fn spearman(a: &[f64], b: &[f64]) -> f64 {
+    let (ra, rb) = (ranks(a), ranks(b));
+    let n = ra.len() as f64;
+    if ra.len() < 2 {
+        return f64::NAN;
+    }
+    let (ma, mb) = (ra.iter().sum::<f64>() / n, rb.iter().sum::<f64>() / n);
+    let cov: f64 = ra.iter().zip(&rb).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = ra.iter().map(|x| (x - ma) * (x - ma)).sum();
+    let vb: f64 = rb.iter().map(|y| (y - mb) * (y - mb)).sum();
+    cov / (va * vb).sqrt()
+}
+
+/// Evaluates each front design `(x, optimised objectives)` on `fresh` realisations with
+/// `statistic`, in parallel over the designs, and compares (module docs).
+pub fn fresh_seed_check(
+    front: &[(Vec<f64>, [f64; 2])],
+    fresh: &RobustScenario,
+    statistic: RoadStatistic,
+) -> FreshSeeds {
+    let values: Vec<Option<[f64; 2]>> = front
+        .par_iter()
+        .map(|(x, _)| {
+            evaluate_realisations(&fresh.realisations, x)
+                .ok()
+                .map(|all| {
+                    let j1: Vec<f64> = all.iter().map(|o| o.j1).collect();
+                    let j2: Vec<f64> = all.iter().map(|o| o.j2).collect();
+                    [statistic.of(&j1), statistic.of(&j2)]
+                })
+        })
+        .collect();
+    let kept: Vec<(usize, [f64; 2])> = values
+        .iter()
+        .enumerate()
+        .filter_map(|(i, v)| v.map(|v| (i, v)))
+        .collect();
+    let old = |k: usize| -> Vec<f64> { kept.iter().map(|&(i, _)| front[i].1[k]).collect() };
+    let new = |k: usize| -> Vec<f64> { kept.iter().map(|&(_, v)| v[k]).collect() };
+    let pts: Vec<[f64; 2]> = kept.iter().map(|&(_, v)| v).collect();
+    let nd = pts
+        .iter()
+        .filter(|p| {
+            !pts.iter()
+                .any(|q| optim_nsga2::sorting::dominates(q, &p[..]))
+        })
+        .count();
+    FreshSeeds {
+        seeds: fresh.seeds.clone(),
+        designs: kept.len(),
+        infeasible: front.len() - kept.len(),
+        spearman_j1: spearman(&old(0), &new(0)),
+        spearman_j2: spearman(&old(1), &new(1)),
+        still_non_dominated: if kept.is_empty() {
+            f64::NAN
+        } else {
+            nd as f64 / kept.len() as f64
+        },
+        fresh: values,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::DesignSettings;
+    use bike_planar::scenario::{ManoeuvreKind, N_VARIABLES};
+
+    #[test]
+    fn statistics_and_settings() {
+        assert_eq!(RoadStatistic::Mean.of(&[1.0, 2.0, 6.0]), 3.0);
+        let q = |l: f64| RoadStatistic::Quantile { level: l }.of(&[4.0, 1.0, 3.0, 2.0]);
+        // numpy.quantile([1, 2, 3, 4], [0, 0.5, 0.9, 1]) = 1, 2.5, 3.7, 4
+        assert_eq!((q(0.0), q(0.5), q(1.0)), (1.0, 2.5, 4.0));
+        assert!((q(0.9) - 3.7).abs() < 1e-12);
+        assert!(
+            RobustSettings {
+                seeds: vec![],
+                statistic: RoadStatistic::Mean,
+                fresh_seeds: vec![],
+            }
+            .check()
+            .is_err()
+        );
+        assert!(
+            RobustSettings {
+                seeds: vec![1, 1],
+                statistic: RoadStatistic::Mean,
+                fresh_seeds: vec![],
+            }
+            .check()
+            .is_err()
+        );
+        let bad = RobustSettings {
+            seeds: vec![1],
+            statistic: RoadStatistic::Quantile { level: 1.5 },
+            fresh_seeds: vec![],
+        };
+        let overlap = RobustSettings {
+            seeds: vec![1, 2],
+            statistic: RoadStatistic::Mean,
+            fresh_seeds: vec![2],
+        };
+        assert!(
+            overlap
+                .check()
+                .unwrap_err()
+                .to_string()
+                .contains("robust.fresh_seeds")
+        );
+        assert!(
+            bad.check()
+                .unwrap_err()
+                .to_string()
+                .contains("robust.statistic.level")
+        );
+        assert!((spearman(&[1.0, 2.0, 3.0], &[10.0, 30.0, 20.0]) - 0.5).abs() < 1e-12);
+        assert_eq!(spearman(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]), -1.0);
+    }
+
+    /// The issue's check: the reference design's robust objectives are exactly 1 for every
+    /// seed (each realisation normalised by its own reference indices), so exactly 1 as a
+    /// mean or any quantile; realisations differ (the seeds matter); parallel and serial
+    /// evaluation agree bit for bit.
+    #[test]
+    fn reference_design_is_exactly_one_on_every_seed() {
+        let s = DesignSettings {
+            scenarios: vec![ManoeuvreConfig {
+                settle_time: 0.3,
+                ..ManoeuvreConfig::new(ManoeuvreKind::Braking)
+            }],
+            ..Default::default()
+        };
+        let study = s.check().unwrap();
+        let seeds = [3, 11, 29];
+        let sc = study.prepare_robust(0, &seeds).unwrap();
+        assert_eq!(sc.realisations.len(), 3);
+        let all = evaluate_realisations(&sc.realisations, &[1.0; N_VARIABLES]).unwrap();
+        assert!(all.iter().all(|o| o.j1 == 1.0 && o.j2 == 1.0), "{all:?}");
+        for statistic in [RoadStatistic::Mean, RoadStatistic::Quantile { level: 0.9 }] {
+            let p = RobustProblem {
+                scenario: &sc,
+                statistic,
+                bounds: study.bounds.clone(),
+                max_bottom_outs: None,
+            };
+            let mut f = [f64::NAN; 2];
+            p.evaluate(&[1.0; N_VARIABLES], &mut f, &mut []).unwrap();
+            assert_eq!(f, [1.0, 1.0]);
+        }
+        assert_ne!(
+            sc.realisations[0].reference, sc.realisations[1].reference,
+            "different seeds, different roads"
+        );
+        let x = [1.05, 0.95, 1.1, 0.9, 1.0, 1.0, 1.15, 0.85, 1.0, 1.0];
+        let par = evaluate_realisations(&sc.realisations, &x).unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| evaluate_realisations(&sc.realisations, &x).unwrap());
+        assert_eq!(par, one);
+        // The fresh-seed check of a two-design "front" on other seeds
+        let fresh = study.prepare_robust(0, &[101, 202]).unwrap();
+        let front = vec![
+            (vec![1.0; N_VARIABLES], [1.0, 1.0]),
+            (
+                x.to_vec(),
+                [
+                    RoadStatistic::Mean.of(&par.iter().map(|o| o.j1).collect::<Vec<_>>()),
+                    RoadStatistic::Mean.of(&par.iter().map(|o| o.j2).collect::<Vec<_>>()),
+                ],
+            ),
+        ];
+        let check = fresh_seed_check(&front, &fresh, RoadStatistic::Mean);
+        assert_eq!(check.designs + check.infeasible, 2);
+        assert_eq!(check.fresh[0], Some([1.0, 1.0]));
+    }
+}
