@@ -33,11 +33,13 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod combined;
 pub mod error;
 pub mod evaluate;
 pub mod knees;
 pub mod picks;
 pub mod problem;
+pub mod robust;
 pub mod settings;
 pub mod space;
 
