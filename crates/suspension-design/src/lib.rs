@@ -38,6 +38,7 @@ pub mod evaluate;
 pub mod knees;
 pub mod picks;
 pub mod problem;
+pub mod ratios;
 pub mod settings;
 pub mod space;
 

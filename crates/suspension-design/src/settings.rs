@@ -47,6 +47,11 @@ pub struct DesignSettings {
     /// reference point over $[J_1, J_2]$, target pseudo-weights (default: equal weights,
     /// reference the front's ideal point).
     pub picks: DecisionSettings,
+    /// Report each front's damping ratios of the single-wheel station, the H2 optimum's
+    /// ratios and the routine rule with its error ([`crate::ratios`], issue 19 item 6) in
+    /// the summary (default false; one extra simulation per scenario and rule).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub damping_ratios: bool,
 }
 
 impl Default for DesignSettings {
@@ -65,6 +70,7 @@ impl Default for DesignSettings {
             bike: BikeConfig::default(),
             preset: None,
             picks: DecisionSettings::default(),
+            damping_ratios: false,
         }
     }
 }
@@ -104,6 +110,8 @@ pub struct DesignStudy {
     pub scenarios: Vec<(String, ManoeuvreConfig)>,
     /// The pick rules on the $[J_1, J_2]$ fronts.
     pub picks: DecisionParams,
+    /// Report the damping ratios and the routine rule ([`crate::ratios`]).
+    pub damping_ratios: bool,
 }
 
 impl DesignSettings {
@@ -187,6 +195,7 @@ impl DesignSettings {
             seed_reference: self.seed_reference,
             scenarios,
             picks,
+            damping_ratios: self.damping_ratios,
         })
     }
 }

@@ -58,11 +58,17 @@ pub fn run(
     let cross = cross_scenario(&done)?;
     ctx.dir
         .write_artifacts(&report::design::cross_artifacts(&done, &cross))?;
-    Ok(json!({
+    let mut out = json!({
         "problem": "suspension",
         "seed": settings.seed,
         "variables": VARIABLE_NAMES,
         "scenarios": per,
         "cross_scenario": serde_json::to_value(&cross)?,
-    }))
+    });
+    // issue 19 item 6: the routine rule, only when asked (existing summaries unchanged)
+    if study.damping_ratios {
+        let r = suspension_design::ratios::ratio_study(&done, &study.bike)?;
+        out["damping_ratios"] = serde_json::to_value(&r)?;
+    }
+    Ok(out)
 }
