@@ -60,7 +60,7 @@ use crate::chain::Chain;
 use crate::kinematics::{AR, Body, MU, Point, Q, ZF};
 use crate::params::Bike;
 pub use crate::rider_loop::RiderBLoop;
-use crate::suspension::{Linkage, QuadriLinearDamper, Spring};
+use crate::suspension::{ElementExtras, Linkage, QuadriLinearDamper, Spring};
 use crate::{Error, Result};
 use rider::RiderForces;
 
@@ -395,6 +395,10 @@ pub struct ForwardConfig {
     /// drive torque between swingarm and rear wheel); `Some` carries the drive torque
     /// through the chain's pull between chassis and wheel.
     pub chain: Option<Chain>,
+    /// Friction, position-dependent damping and inerter of `[front, rear]`
+    /// ([`ElementExtras`], issue 19 item 5; all off by default; the rear's act on the
+    /// shock through the linkage, or on $\alpha_r$ for the torsional rear).
+    pub extras: [ElementExtras; 2],
 }
 
 impl ForwardConfig {
@@ -415,6 +419,7 @@ impl ForwardConfig {
             pitch_aid: None,
             vertical_aid: None,
             chain: None,
+            extras: [ElementExtras::default(); 2],
         }
     }
 
@@ -431,6 +436,9 @@ impl ForwardConfig {
         for t in [&mut self.front_tyre, &mut self.rear_tyre] {
             t.damping = 0.0;
             t.friction = 0.0;
+        }
+        for e in &mut self.extras {
+            e.friction = None;
         }
         self
     }
@@ -477,6 +485,9 @@ impl ForwardConfig {
         }
         if let Some(ch) = &self.chain {
             ch.check()?;
+        }
+        for e in self.extras {
+            e.check()?;
         }
         if !(self.brake_smoothing.is_finite() && self.brake_smoothing > 0.0) {
             return Err(Error::Parameter {
@@ -842,21 +853,38 @@ impl<'a, G: Ground, R: RiderInLoop, C: Controller> ForwardModel<'a, G, R, C> {
         self.bike.config()
     }
 
-    /// Suspension forces $[S_f, T_r]$ at $(q, \dot q)$ \[N, N m\].
+    /// Suspension forces $[S_f, T_r]$ at $(q, \dot q)$ \[N, N m\]: springs, dampers and
+    /// the extras' friction and position dependence (not the inerters' $b\ddot z$, which
+    /// are part of the mass matrix).
     pub fn suspension_forces(&self, q: &Q, qd: &Q) -> [f64; 2] {
         let c = self.cfg;
-        let sf = c.front_spring.force(q[ZF]) + c.front_damper.force(qd[ZF]);
+        let [ef, er] = &c.extras;
+        let sf = c.front_spring.force(q[ZF])
+            + ef.damping_force(c.front_damper.force(qd[ZF]), q[ZF], qd[ZF]);
         let tr = match &c.rear {
             RearSuspension::Torsional { spring, damper } => {
-                spring.force(q[AR]) + damper.force(qd[AR])
+                spring.force(q[AR]) + er.damping_force(damper.force(qd[AR]), q[AR], qd[AR])
             }
             RearSuspension::Linkage {
                 linkage,
                 spring,
                 damper,
-            } => linkage.torque(q[AR], qd[AR], |s, sd| spring.force(s) + damper.force(sd)),
+            } => linkage.torque(q[AR], qd[AR], |s, sd| {
+                spring.force(s) + er.damping_force(damper.force(sd), s, sd)
+            }),
         };
         [sf, tr]
+    }
+
+    /// The rear inerter's shock geometry $[s', s'']$ at $\alpha_r$ (torsional rear: $[1, 0]$).
+    fn rear_inerter_ratio(&self, alpha_r: f64) -> [f64; 2] {
+        match &self.cfg.rear {
+            RearSuspension::Torsional { .. } => [1.0, 0.0],
+            RearSuspension::Linkage { linkage, .. } => {
+                let [_, ds, dds] = linkage.shock(alpha_r);
+                [ds, dds]
+            }
+        }
     }
 
     /// A state at forward speed `v` \[m/s\] with the wheels rolling and the suspension at
@@ -966,13 +994,23 @@ impl<'a, G: Ground, R: RiderInLoop, C: Controller> ForwardModel<'a, G, R, C> {
         let st = State::from_array(y);
         let (q, qd) = (st.q, st.qd);
         let it = b.inertia_terms(&q, &qd);
-        let (m5, coriolis, a_w) = (it.m, it.coriolis, it.a_w);
+        let (mut m5, coriolis, a_w) = (it.m, it.coriolis, it.a_w);
         let fs = self.suspension_forces(&q, &qd);
         let ctl = self.controller.controls(t, &st);
         // A_s f_s = [0, 0, 0, -S_f, -T_r]
         let mut rhs = a_w * c.gravity - coriolis;
         rhs[ZF] -= fs[0];
         rhs[AR] -= fs[1];
+        // parallel inerters (crate::suspension): T = b_f zf'^2 / 2 + b_r (s' ar')^2 / 2
+        let [b_f, b_r] = [self.cfg.extras[0].inerter, self.cfg.extras[1].inerter];
+        if b_f != 0.0 {
+            m5[(ZF, ZF)] += b_f;
+        }
+        if b_r != 0.0 {
+            let [ds, dds] = self.rear_inerter_ratio(q[AR]);
+            m5[(AR, AR)] += b_r * ds * ds;
+            rhs[AR] -= b_r * ds * dds * qd[AR] * qd[AR];
+        }
         // smoothed Coulomb brakes (the tanh only when a brake acts)
         let brake = |t_b: f64, spin: f64| {
             if t_b == 0.0 {
@@ -1105,7 +1143,8 @@ impl<'a, G: Ground, R: RiderInLoop, C: Controller> ForwardModel<'a, G, R, C> {
     }
 
     /// Mechanical energy (kinetic + gravity + springs + tyres) \[J\], for conservation
-    /// checks; the rear linkage spring energy is integrated along the shock stroke.
+    /// checks; the rear linkage spring energy is integrated along the shock stroke; the
+    /// inerters' $\tfrac12 b \dot z^2$ count as kinetic energy.
     pub fn energy(&self, y: &[f64; N_STATE]) -> f64 {
         let b = self.bike;
         let c = b.config();
@@ -1113,9 +1152,12 @@ impl<'a, G: Ground, R: RiderInLoop, C: Controller> ForwardModel<'a, G, R, C> {
         let m = b.mass_matrix(&st.q);
         let cpl = b.spin_coupling();
         let sp = Vector2::from(st.spin);
+        let [b_f, b_r] = [self.cfg.extras[0].inerter, self.cfg.extras[1].inerter];
+        let s_dot = self.rear_inerter_ratio(st.q[AR])[0] * st.qd[AR];
         let kinetic = 0.5 * st.qd.dot(&(m * st.qd))
             + st.qd.dot(&(cpl * sp))
-            + 0.5 * (c.rear_wheel_inertia * sp[0] * sp[0] + c.front_wheel_inertia * sp[1] * sp[1]);
+            + 0.5 * (c.rear_wheel_inertia * sp[0] * sp[0] + c.front_wheel_inertia * sp[1] * sp[1])
+            + 0.5 * (b_f * st.qd[ZF] * st.qd[ZF] + b_r * s_dot * s_dot);
         let z = Q::zeros();
         let mut v = 0.0;
         for body in Body::ALL {

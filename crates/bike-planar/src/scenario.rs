@@ -95,7 +95,7 @@ use crate::forward::{
 };
 use crate::kinematics::{AR, MU, Q, ZF, ZS};
 use crate::params::Bike;
-use crate::suspension::{Linkage, QuadriLinearDamper, Spring, SpringCurve};
+use crate::suspension::{ElementExtras, Linkage, QuadriLinearDamper, Spring, SpringCurve};
 use crate::{Error, Result};
 
 /// Number of design variables.
@@ -133,6 +133,10 @@ pub struct SuspensionSet {
     pub front_stroke: f64,
     /// Shock stroke $s_M$ \[m\].
     pub rear_stroke: f64,
+    /// Friction, position-dependent damping and inerters of `[fork, shock]`
+    /// ([`ElementExtras`], issue 19 item 5): all off in [`SuspensionSet::reference`] and
+    /// [`SuspensionSet::mx450`]; handed to [`ForwardConfig::extras`] as they are.
+    pub extras: [ElementExtras; 2],
 }
 
 fn progressive(rate: f64, stroke: f64) -> Spring {
@@ -164,6 +168,7 @@ impl SuspensionSet {
             linkage_quadratic: 0.0,
             front_stroke: 0.30,
             rear_stroke: 0.13,
+            extras: [ElementExtras::default(); 2],
         }
     }
 
@@ -189,6 +194,7 @@ impl SuspensionSet {
             linkage_quadratic: MX450_LINK_C2,
             front_stroke: MX450_FORK_STROKE,
             rear_stroke: s_max,
+            extras: [ElementExtras::default(); 2],
         }
     }
 
@@ -283,6 +289,9 @@ impl SuspensionSet {
         self.rear_spring.clone().check()?;
         self.front_damper.check()?;
         self.rear_damper.check()?;
+        for e in self.extras {
+            e.check()?;
+        }
         Ok(self)
     }
 
@@ -302,6 +311,7 @@ impl SuspensionSet {
                 spring: self.rear_spring.clone(),
                 damper: self.rear_damper,
             },
+            extras: self.extras,
             ..ForwardConfig::from_bike(bike)
         }
         .check()

@@ -19,6 +19,23 @@
 //!   suspension torque about the pivot follows by virtual work,
 //!   $T_r = F_{shock}(s, \dot s)\\, s'(\alpha_r)$ with $\dot s = s'(\alpha_r)\dot\alpha_r$.
 //!
+//! - **Extras** ([`ElementExtras`], issue 19 item 5; thesis 6.2's future work), each off
+//!   by default and, when off, not evaluated at all (results bit for bit as without):
+//!   - smooth Coulomb friction ([`Friction`]) $F = F_c \tanh(v / v_\varepsilon)$ added to
+//!     the damper force;
+//!   - position-dependent damping ([`PositionDamping`]): the damper force times
+//!     $m(z) = \max\big(0, 1 + d\,(2\,\mathrm{clamp}(z / z_M, 0, 1) - 1)\big)$, softer in
+//!     the first half of the stroke and harder in the second for $d > 0$ (a bottom-out
+//!     cone / position-sensitive valving), $m \equiv 1$ for $d = 0$;
+//!   - a parallel inerter (Smith 2002, *Synthesis of mechanical networks: the inerter*,
+//!     IEEE TAC 47(10)) of inertance $b$ \[kg\]: $F = b\,(\ddot x_1 - \ddot x_2)$ along the
+//!     element, here $F = b\,\ddot z$ on the fork and $F = b\,\ddot s$ on the shock. It
+//!     stores the kinetic energy $\tfrac12 b \dot z^2$, so in the forward model it adds
+//!     to the mass matrix (`crate::forward`): $M_{z_f z_f} \mathrel{+}= b_f$ and, through
+//!     the linkage $s(\alpha_r)$, $M_{\alpha_r\alpha_r} \mathrel{+}= b_r s'^2$ with the
+//!     velocity term $b_r s' s'' \dot\alpha_r^2$ (Lagrange's equation of
+//!     $T = \tfrac12 b_r (s'\dot\alpha_r)^2$).
+//!
 //! ```
 //! use bike_planar::suspension::QuadriLinearDamper;
 //! let d = QuadriLinearDamper::thesis_front().check().unwrap();
@@ -312,6 +329,132 @@ impl QuadriLinearDamper {
     }
 }
 
+/// Smooth Coulomb friction of a suspension element (seals and bushings; thesis 6.2):
+/// $F = F_c \tanh(v / v_\varepsilon)$, resisting compression velocity $v$.
+///
+/// The thesis gives no friction values. The defaults of the study (`suspension-design`'s
+/// `space`) are stated there as assumptions; this type takes any $F_c \ge 0$,
+/// $v_\varepsilon > 0$.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Friction {
+    /// Coulomb force $F_c$ \[N\] (the level reached for $|v| \gg v_\varepsilon$), >= 0.
+    pub force: f64,
+    /// Smoothing velocity $v_\varepsilon$ \[m/s\] (76 % of $F_c$ at $v_\varepsilon$), > 0.
+    pub velocity_scale: f64,
+}
+
+impl Friction {
+    /// Validates: force finite and >= 0, velocity scale finite and > 0.
+    pub fn check(self) -> Result<Self> {
+        param(
+            "friction.force",
+            self.force,
+            self.force >= 0.0,
+            "must be finite and >= 0",
+        )?;
+        param(
+            "friction.velocity_scale",
+            self.velocity_scale,
+            self.velocity_scale > 0.0,
+            "must be finite and > 0",
+        )?;
+        Ok(self)
+    }
+
+    /// Friction force at compression velocity `v` \[m/s\] -> \[N\].
+    #[inline]
+    pub fn force(&self, v: f64) -> f64 {
+        self.force * (v / self.velocity_scale).tanh()
+    }
+}
+
+/// Position-dependent damping: the damper force times
+/// $m(z) = \max(0, 1 + d\,(2\,\mathrm{clamp}(z/z_M, 0, 1) - 1))$ (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PositionDamping {
+    /// Slope $d$ \[-\]: the factor is $1 - d$ at full extension and $1 + d$ at full stroke.
+    pub slope: f64,
+    /// Stroke $z_M$ \[m\] of the element (fork or shock), > 0.
+    pub stroke: f64,
+}
+
+impl PositionDamping {
+    /// Validates: slope finite, stroke finite and > 0.
+    pub fn check(self) -> Result<Self> {
+        param("position_damping.slope", self.slope, true, "must be finite")?;
+        param(
+            "position_damping.stroke",
+            self.stroke,
+            self.stroke > 0.0,
+            "must be finite and > 0",
+        )?;
+        Ok(self)
+    }
+
+    /// The factor $m(z)$ at compression `z` \[m\].
+    #[inline]
+    pub fn factor(&self, z: f64) -> f64 {
+        (1.0 + self.slope * (2.0 * (z / self.stroke).clamp(0.0, 1.0) - 1.0)).max(0.0)
+    }
+}
+
+/// The optional elements of one suspension end beyond its spring and damper (module docs);
+/// `Default` is all off.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ElementExtras {
+    /// Coulomb friction (none by default).
+    pub friction: Option<Friction>,
+    /// Position-dependent damping (none by default).
+    pub position_damping: Option<PositionDamping>,
+    /// Inertance $b$ of a parallel inerter \[kg\] (0: none). On the rear it acts on the
+    /// shock, in shock coordinates.
+    pub inerter: f64,
+}
+
+impl ElementExtras {
+    /// True when every option is off (the element is its spring and damper).
+    pub fn is_off(&self) -> bool {
+        self.friction.is_none() && self.position_damping.is_none() && self.inerter == 0.0
+    }
+
+    /// Validates each option; the inertance must be finite and >= 0.
+    pub fn check(self) -> Result<Self> {
+        if let Some(f) = self.friction {
+            f.check()?;
+        }
+        if let Some(p) = self.position_damping {
+            p.check()?;
+        }
+        param(
+            "inerter",
+            self.inerter,
+            self.inerter >= 0.0,
+            "must be finite and >= 0",
+        )?;
+        Ok(self)
+    }
+
+    /// The damping force of the element with these extras, from the damper's own force
+    /// `damper_force` \[N\] at compression `z` \[m\] and compression velocity `v` \[m/s\]:
+    /// $m(z) f_d + F_c\tanh(v/v_\varepsilon)$; with every option off `damper_force`
+    /// itself (no operation on it). The inerter is not a force of the state: it enters
+    /// the mass matrix (module docs).
+    #[inline]
+    pub fn damping_force(&self, damper_force: f64, z: f64, v: f64) -> f64 {
+        let mut f = damper_force;
+        if let Some(p) = &self.position_damping {
+            f *= p.factor(z);
+        }
+        if let Some(fr) = &self.friction {
+            f += fr.force(v);
+        }
+        f
+    }
+}
+
 /// Rear linkage: shock compression $s(\alpha_r)$ \[m\] as a polynomial of the swingarm
 /// compression angle \[rad\].
 #[derive(Debug, Clone, PartialEq)]
@@ -511,6 +654,92 @@ mod tests {
             assert!((slope(d.compression_knee + 0.5) - c[1]).abs() < 1e-4);
             assert!((slope(0.5 * d.rebound_knee) - c[2]).abs() < 1e-4);
             assert!((slope(d.rebound_knee - 0.5) - c[3]).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn extras_off_are_the_damper_itself_and_rules_reject() {
+        let off = ElementExtras::default();
+        assert!(off.is_off());
+        for v in [-2.0, -0.1, 0.0, 0.3, 1.7] {
+            let f = QuadriLinearDamper::thesis_front().force(v);
+            assert_eq!(off.damping_force(f, 0.1, v).to_bits(), f.to_bits());
+        }
+        // d = 0 is a factor of exactly 1 everywhere
+        let p0 = PositionDamping {
+            slope: 0.0,
+            stroke: 0.3,
+        };
+        for z in [-0.1, 0.0, 0.15, 0.3, 0.5] {
+            assert_eq!(p0.factor(z), 1.0);
+        }
+        let p = PositionDamping {
+            slope: 0.5,
+            stroke: 0.3,
+        };
+        assert_eq!(
+            (p.factor(0.0), p.factor(0.15), p.factor(0.3)),
+            (0.5, 1.0, 1.5)
+        );
+        assert_eq!(p.factor(1.0), 1.5); // clamped beyond the stroke
+        let fr = Friction {
+            force: 40.0,
+            velocity_scale: 0.01,
+        };
+        // odd, saturating at F_c, 76 % at v_eps (tanh 1)
+        assert_eq!(fr.force(0.0), 0.0);
+        assert!((fr.force(1.0) - 40.0).abs() < 1e-9);
+        assert!((fr.force(-0.01) + 40.0 * 1f64.tanh()).abs() < 1e-12);
+        let e = ElementExtras {
+            friction: Some(fr),
+            position_damping: Some(p),
+            inerter: 0.0,
+        };
+        assert!(!e.is_off());
+        assert!((e.damping_force(100.0, 0.3, 1.0) - (150.0 + 40.0)).abs() < 1e-9);
+        assert!(
+            ElementExtras {
+                inerter: 5.0,
+                ..Default::default()
+            }
+            .check()
+            .is_ok()
+        );
+        for bad in [
+            ElementExtras {
+                inerter: -1.0,
+                ..Default::default()
+            },
+            ElementExtras {
+                friction: Some(Friction {
+                    force: -1.0,
+                    velocity_scale: 0.01,
+                }),
+                ..Default::default()
+            },
+            ElementExtras {
+                friction: Some(Friction {
+                    force: 1.0,
+                    velocity_scale: 0.0,
+                }),
+                ..Default::default()
+            },
+            ElementExtras {
+                position_damping: Some(PositionDamping {
+                    slope: f64::NAN,
+                    stroke: 0.3,
+                }),
+                ..Default::default()
+            },
+            ElementExtras {
+                position_damping: Some(PositionDamping {
+                    slope: 0.1,
+                    stroke: 0.0,
+                }),
+                ..Default::default()
+            },
+        ] {
+            assert!(bad.check().is_err(), "{bad:?}");
         }
     }
 

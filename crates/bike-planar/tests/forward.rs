@@ -1,5 +1,6 @@
-//! Invariants of the forward model: energy conservation without dissipation, static
-//! equilibrium after settling, speed tracking.
+//! Invariants of the forward model: energy conservation without dissipation (also with
+//! inerters), static equilibrium after settling (also with the suspension extras), speed
+//! tracking.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use bike_planar::forward::*;
@@ -103,6 +104,116 @@ fn energy_is_conserved_with_progressive_springs_and_linkage() {
         dev < 1e-6 * e0.abs().max(swing),
         "drift {dev} J of {e0} J (swing {swing})"
     );
+}
+
+/// Parallel inerters at both ends (issue 19 item 5, Smith 2002): with the rising-rate
+/// linkage (s'' != 0) the energy with the inerters' kinetic energy b zf'^2 / 2 +
+/// b (s' ar')^2 / 2 is conserved, which checks the mass-matrix terms b_f, b_r s'^2 and the
+/// velocity term b_r s' s'' ar'^2 together (a missing or wrong term drifts by the order of
+/// the energy exchanged); the torsional rear (s' = 1) likewise. Same bound as above.
+#[test]
+fn energy_is_conserved_with_inerters() {
+    use bike_planar::suspension::{ElementExtras, Linkage};
+    use core_math::linalg::Polynomial;
+    let bike = BikeConfig::default().check().unwrap();
+    let inerters = [
+        ElementExtras {
+            inerter: 20.0,
+            ..Default::default()
+        },
+        ElementExtras {
+            inerter: 400.0,
+            ..Default::default()
+        },
+    ];
+    let mut torsional = ForwardConfig::from_bike(&bike);
+    torsional.extras = inerters;
+    let mut linkage = torsional.clone();
+    linkage.rear = RearSuspension::Linkage {
+        linkage: Linkage::new(Polynomial::new(vec![0.0, 0.2, 0.3]).unwrap()),
+        spring: Spring::linear(120_000.0),
+        damper: QuadriLinearDamper::linear(0.0),
+    };
+    for cfg in [torsional, linkage] {
+        let (dev, e0, swing, _) = energy_run(&bike, cfg);
+        assert!(swing > 1.0);
+        assert!(
+            dev < 1e-6 * e0.abs().max(swing),
+            "drift {dev} J of {e0} J (swing {swing})"
+        );
+    }
+}
+
+/// Extras and equilibrium: an inerter and friction carry no force at rest, so the static
+/// state (Newton on the accelerations) is the plain model's to the solver tolerance, and
+/// the accelerations at a moving state with an inerter b on the fork satisfy
+/// (M_r + b e e^T) qdd = r with the plain model's reduced mass matrix M_r and right-hand
+/// side r: the inerter is added mass on z_f and nothing else.
+#[test]
+fn extras_keep_statics_and_the_inerter_is_added_mass() {
+    use bike_planar::suspension::{ElementExtras, Friction};
+    let bike = BikeConfig::default().check().unwrap();
+    let plain = ForwardConfig::from_bike(&bike).check().unwrap();
+    let mut extra = plain.clone();
+    extra.extras = [
+        ElementExtras {
+            friction: Some(Friction {
+                force: 40.0,
+                velocity_scale: 0.01,
+            }),
+            inerter: 15.0,
+            ..Default::default()
+        },
+        ElementExtras {
+            friction: Some(Friction {
+                force: 30.0,
+                velocity_scale: 0.01,
+            }),
+            inerter: 100.0,
+            ..Default::default()
+        },
+    ];
+    let extra = extra.check().unwrap();
+    let mut a = ForwardModel::new(&bike, &plain, Flat, NoRider, Coast).unwrap();
+    let mut b = ForwardModel::new(&bike, &extra, Flat, NoRider, Coast).unwrap();
+    let (sa, sb) = (a.static_state(0.0), b.static_state(0.0));
+    assert!(sa.converged && sb.converged);
+    for i in 0..N_STATE {
+        assert!(
+            (sa.y[i] - sb.y[i]).abs() < 1e-8,
+            "{i}: {} {}",
+            sa.y[i],
+            sb.y[i]
+        );
+    }
+    // inerter only on the fork, no friction: compare with the plain model
+    let mut fork = plain.clone();
+    fork.extras[0].inerter = 15.0;
+    let mut c = ForwardModel::new(&bike, &fork, Flat, NoRider, Coast).unwrap();
+    let mut y = a.resting_state(5.0);
+    y[1] -= 0.02;
+    y[8] = 0.7; // fork velocity
+    let ec = c.evaluate(0.0, &y);
+    let ea = a.evaluate(0.0, &y);
+    // the same state through the reduced 5x5 system of the module docs: with
+    // M_r = M - C D^-1 C^T, M_r qdd_a = r and (M_r + b e e^T) qdd_c = r, so
+    // M_r (qdd_c - qdd_a) = -b zf''_c e (bound: rounding of two solves, 1e-9 of M_r qdd)
+    let q = nalgebra::Vector5::from_column_slice(&y[0..5]);
+    let m = bike.mass_matrix(&q);
+    let cpl = bike.spin_coupling();
+    let cfgb = bike.config();
+    let d = nalgebra::Matrix2::new(cfgb.rear_wheel_inertia, 0.0, 0.0, cfgb.front_wheel_inertia);
+    let m_r = m - cpl * d.try_inverse().unwrap() * cpl.transpose();
+    let lhs = m_r * (ec.qdd - ea.qdd);
+    let scale = (m_r * ea.qdd).amax().max(1.0);
+    for i in 0..5 {
+        let want = if i == 3 { -15.0 * ec.qdd[3] } else { 0.0 };
+        assert!(
+            (lhs[i] - want).abs() < 1e-9 * scale,
+            "{i}: {} {want}",
+            lhs[i]
+        );
+    }
 }
 
 /// With dampers on, the bike settles on level ground; then N_f + N_r equals the weight

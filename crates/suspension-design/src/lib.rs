@@ -39,6 +39,7 @@ pub mod knees;
 pub mod picks;
 pub mod problem;
 pub mod ratios;
+pub mod richer;
 pub mod settings;
 pub mod space;
 

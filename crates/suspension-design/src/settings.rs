@@ -52,6 +52,10 @@ pub struct DesignSettings {
     /// the summary (default false; one extra simulation per scenario and rule).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub damping_ratios: bool,
+    /// The richer design space (issue 19 item 5; [`crate::space::SpaceSettings`]): friction,
+    /// progressive springs, position-dependent damping, inerters; all off by default.
+    #[serde(skip_serializing_if = "crate::space::SpaceSettings::is_off")]
+    pub space: crate::space::SpaceSettings,
 }
 
 impl Default for DesignSettings {
@@ -71,6 +75,7 @@ impl Default for DesignSettings {
             preset: None,
             picks: DecisionSettings::default(),
             damping_ratios: false,
+            space: Default::default(),
         }
     }
 }
@@ -112,6 +117,8 @@ pub struct DesignStudy {
     pub picks: DecisionParams,
     /// Report the damping ratios and the routine rule ([`crate::ratios`]).
     pub damping_ratios: bool,
+    /// The richer design space ([`crate::richer`]; off: the plain ten gains).
+    pub space: crate::space::SpaceOptions,
 }
 
 impl DesignSettings {
@@ -196,6 +203,7 @@ impl DesignSettings {
             scenarios,
             picks,
             damping_ratios: self.damping_ratios,
+            space: self.space.check()?,
         })
     }
 }

@@ -32,6 +32,7 @@ use crate::error::KindError;
 use crate::output::ExperimentDir;
 use report::{Table, json_number};
 
+pub mod space;
 pub mod suspension;
 
 /// `[experiment.optimise]` settings.

@@ -34,6 +34,10 @@ pub fn run(
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, KindError> {
     let study = s.check()?;
+    // issue 19 item 5: the richer design space has its own run (kinds/optimise/space.rs)
+    if !study.space.is_off() {
+        return super::space::run(&study, base, ctx);
+    }
     let settings = study.nsga2_settings(base);
     let nsga2 = Nsga2::new(settings.check()?);
     let (mut done, mut per) = (Vec::new(), serde_json::Map::new());
