@@ -315,8 +315,20 @@ mod tests {
             let reference = rs.space.reference_design();
             rp.evaluate(&reference, &mut fr, &mut g).unwrap();
             assert_eq!(fr, [1.0, 1.0]);
-            // each extra away from its reference moves the objectives
-            for (k, v) in [(10, 1.4), (12, 0.3), (14, 10.0), (15, 100.0)] {
+            // the progressive end acts only beyond 2/3 of the stroke (not reached in
+            // these short runs): p1 changes the curve there
+            let sus = rs
+                .space
+                .apply(rsc.manoeuvre.suspension(), &[1.4, 1.0, 0.0, 0.0, 0.0, 0.0])
+                .unwrap();
+            let full = |s: &bike_planar::scenario::SuspensionSet| s.front_spring.force(0.3);
+            let base = rsc.manoeuvre.suspension();
+            // eq. 5.2.1 reference: F_M = 5/3 k z_M, so the end adds 0.4 x 2/3 k z_M more
+            let k_zm = 9800.0 * 0.3;
+            assert!((full(&sus) - full(base) - 0.4 * 2.0 / 3.0 * k_zm).abs() < 1e-9);
+            assert_eq!(sus.front_spring.force(0.1), base.front_spring.force(0.1));
+            // each damping or inerter extra away from its reference moves the objectives
+            for (k, v) in [(12, 0.3), (13, -0.3), (14, 10.0), (15, 100.0)] {
                 let mut y = xr.clone();
                 y[k] = v;
                 rp.evaluate(&y, &mut fr, &mut g).unwrap();
