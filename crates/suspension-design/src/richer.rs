@@ -11,7 +11,9 @@
 //! evaluations). [`analyse_space`] keeps each front (sorted by $J_1$), its extremes and
 //! means; [`space_transfers`] runs each scenario's best-$J_1$ and best-$J_2$ designs in
 //! every other scenario - the same transfer measure as [`crate::cross_scenario`], so the
-//! numbers compare with the plain run's directly.
+//! numbers compare with the plain run's directly - and [`front_transfers`] each whole
+//! front (mean and worst objectives there, designs worse than the reference), which does
+//! not hang on the two extremes of a front.
 
 use bike_planar::scenario::{Design, N_VARIABLES, Objectives, Outcome};
 use optim_nsga2::{EvaluationError, Individual, Nsga2Result, Problem};
@@ -256,6 +258,83 @@ pub fn space_transfers(
                     outcome,
                 });
             }
+        }
+    }
+    Ok(out)
+}
+
+/// A whole front run in another scenario: how much of it keeps its gains there (a measure
+/// of the conflict that does not hang on the two extremes of a thin front).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrontTransfer {
+    /// The scenario whose front is run.
+    pub front_of: String,
+    /// The scenario it is run in.
+    pub evaluated_in: String,
+    /// Designs on that front.
+    pub designs: usize,
+    /// Of them, infeasible in `evaluated_in`.
+    pub infeasible: usize,
+    /// Mean $J_1$ of the feasible ones there (NaN when none).
+    pub mean_j1: f64,
+    /// Mean $J_2$ there.
+    pub mean_j2: f64,
+    /// Largest $J_1$ there.
+    pub worst_j1: f64,
+    /// Largest $J_2$ there.
+    pub worst_j2: f64,
+    /// Feasible designs worse than the reference there in $J_1$ or $J_2$ ($J > 1$).
+    pub worse_than_reference: usize,
+}
+
+/// Every scenario's whole front run in every other scenario ([`FrontTransfer`]; `done[i]`
+/// the front of `scenarios[i]`). Errors: the two slices of different lengths, a lower
+/// layer's error.
+pub fn front_transfers(
+    scenarios: &[StudyScenario],
+    done: &[SpaceFront],
+    options: &SpaceOptions,
+) -> Result<Vec<FrontTransfer>> {
+    if scenarios.len() != done.len() {
+        return Err(Error::parameter(
+            "scenarios",
+            "one front per scenario expected",
+        ));
+    }
+    let mut out = Vec::new();
+    for (a, fa) in done.iter().enumerate() {
+        for (b, sb) in scenarios.iter().enumerate() {
+            if a == b {
+                continue;
+            }
+            let mut js = Vec::new();
+            let mut infeasible = 0;
+            for i in &fa.front {
+                match evaluate_space(sb, options, &i.x)? {
+                    Outcome::Feasible(o) => js.push((o.j1, o.j2)),
+                    Outcome::Infeasible(_) => infeasible += 1,
+                }
+            }
+            let n = js.len() as f64;
+            let (mean_j1, mean_j2) = if js.is_empty() {
+                (f64::NAN, f64::NAN)
+            } else {
+                (
+                    js.iter().map(|j| j.0).sum::<f64>() / n,
+                    js.iter().map(|j| j.1).sum::<f64>() / n,
+                )
+            };
+            out.push(FrontTransfer {
+                front_of: fa.scenario.clone(),
+                evaluated_in: sb.name.clone(),
+                designs: fa.front.len(),
+                infeasible,
+                mean_j1,
+                mean_j2,
+                worst_j1: js.iter().map(|j| j.0).fold(f64::NAN, f64::max),
+                worst_j2: js.iter().map(|j| j.1).fold(f64::NAN, f64::max),
+                worse_than_reference: js.iter().filter(|j| j.0 > 1.0 || j.1 > 1.0).count(),
+            });
         }
     }
     Ok(out)

@@ -3,14 +3,15 @@
 //! [`suspension_design::richer`]. Each scenario is one NSGA-II run in `DIR/<name>/<scenario>/`
 //! (checkpointed as the plain study) writing `population.csv` and `front.csv` (the ten gains
 //! and the extra variables, `J1`, `J2`) and `summary.json`; `transfers.csv` in `DIR/<name>/`
-//! holds each scenario's best designs run in the others.
+//! holds each scenario's best designs run in the others, `front_transfers.csv` each whole
+//! front run in the others (mean and worst J1, J2 there, designs worse than the reference).
 
 use optim_nsga2::{Nsga2, Nsga2Settings};
 use report::{Artifacts, Table};
 use serde_json::json;
 use suspension_design::DesignStudy;
 use suspension_design::analysis::TransferOutcome;
-use suspension_design::richer::{analyse_space, space_transfers};
+use suspension_design::richer::{analyse_space, front_transfers, space_transfers};
 
 use crate::RunContext;
 use crate::error::KindError;
@@ -82,8 +83,34 @@ pub fn run(
         .column("J1", j1)
         .column("J2", j2)
         .text_column("infeasible", why);
-    ctx.dir
-        .write_artifacts(&Artifacts::new().table("transfers.csv", table))?;
+    let whole = front_transfers(&scenarios, &fronts, &study.space)?;
+    let col = |f: fn(&suspension_design::richer::FrontTransfer) -> f64| {
+        whole.iter().map(f).collect::<Vec<f64>>()
+    };
+    let fronts_table = Table::new()
+        .text_column(
+            "front_of",
+            whole.iter().map(|t| t.front_of.clone()).collect(),
+        )
+        .text_column(
+            "evaluated_in",
+            whole.iter().map(|t| t.evaluated_in.clone()).collect(),
+        )
+        .column("designs", col(|t| t.designs as f64))
+        .column("infeasible", col(|t| t.infeasible as f64))
+        .column("mean_J1", col(|t| t.mean_j1))
+        .column("mean_J2", col(|t| t.mean_j2))
+        .column("worst_J1", col(|t| t.worst_j1))
+        .column("worst_J2", col(|t| t.worst_j2))
+        .column(
+            "worse_than_reference",
+            col(|t| t.worse_than_reference as f64),
+        );
+    ctx.dir.write_artifacts(
+        &Artifacts::new()
+            .table("transfers.csv", table)
+            .table("front_transfers.csv", fronts_table),
+    )?;
     Ok(json!({
         "problem": "suspension",
         "seed": settings.seed,
@@ -92,5 +119,6 @@ pub fn run(
         "friction": serde_json::to_value(study.space.friction)?,
         "scenarios": per,
         "transfers": serde_json::to_value(&transfers)?,
+        "front_transfers": serde_json::to_value(&whole)?,
     }))
 }
