@@ -459,6 +459,54 @@ mod tests {
         assert_eq!(obj, [1.0, 1.0]);
     }
 
+    /// A tiny run on two scenarios with an inerter variable: the front's extremes and
+    /// means over 12 variables, the transfers of the extremes (2 per ordered pair) and of
+    /// each whole front (one row per ordered pair, counts within the front's size).
+    #[test]
+    fn fronts_and_transfers_on_the_richer_space() {
+        use optim_nsga2::{Nsga2, Nsga2Settings};
+        let study = DesignSettings {
+            scenarios: vec![quick(ManoeuvreKind::Braking), quick(ManoeuvreKind::Acceleration)],
+            space: SpaceSettings {
+                inerter_max_kg: Some([10.0, 50.0]),
+                ..Default::default()
+            },
+            seed_reference: true,
+            ..Default::default()
+        }
+        .check()
+        .unwrap();
+        let s = study.space_nsga2_settings(&Nsga2Settings {
+            population_size: 4,
+            max_generations: Some(1),
+            ..Default::default()
+        });
+        assert_eq!(s.initial_designs, vec![study.space.reference_design()]);
+        let nsga2 = Nsga2::new(s.check().unwrap());
+        let (mut scs, mut fronts) = (Vec::new(), Vec::new());
+        for i in 0..2 {
+            let sc = study.prepare_space(i).unwrap();
+            let r = nsga2.run(&study.space_problem(&sc)).unwrap();
+            let f = analyse_space(&sc, &study.space, &r).unwrap();
+            assert_eq!(f.variables.len(), 12);
+            assert_eq!(f.mean.len(), 12);
+            assert!(f.best_j1.j1 <= f.best_j2.j1 && f.best_j2.j2 <= f.best_j1.j2);
+            scs.push(sc);
+            fronts.push(f);
+        }
+        let t = space_transfers(&scs, &fronts, &study.space).unwrap();
+        assert_eq!(t.len(), 4);
+        assert_eq!(t[0].design_from, "braking.best_j1");
+        let w = front_transfers(&scs, &fronts, &study.space).unwrap();
+        assert_eq!(w.len(), 2);
+        for (row, f) in w.iter().zip(&fronts) {
+            assert_eq!(row.designs, f.front_size);
+            assert!(row.infeasible + row.worse_than_reference <= row.designs);
+            assert!(row.worst_j1 >= row.mean_j1 && row.worst_j2 >= row.mean_j2);
+        }
+        assert!(front_transfers(&scs[..1], &fronts, &study.space).is_err());
+    }
+
     /// Every option's rule, with its dotted key.
     #[test]
     fn space_rules_reject_with_keys() {
