@@ -40,6 +40,8 @@ pub mod knees;
 pub mod picks;
 pub mod problem;
 pub mod robust;
+pub mod ratios;
+pub mod richer;
 pub mod settings;
 pub mod space;
 

@@ -55,6 +55,15 @@ pub struct DesignSettings {
     /// the fronts checked on fresh seeds ([`crate::robust`], issue 19). Default `None`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robust: Option<crate::robust::RobustSettings>,
+    /// Report each front's damping ratios of the single-wheel station, the H2 optimum's
+    /// ratios and the routine rule with its error ([`crate::ratios`], issue 19 item 6) in
+    /// the summary (default false; one extra simulation per scenario and rule).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub damping_ratios: bool,
+    /// The richer design space (issue 19 item 5; [`crate::space::SpaceSettings`]): friction,
+    /// progressive springs, position-dependent damping, inerters; all off by default.
+    #[serde(skip_serializing_if = "crate::space::SpaceSettings::is_off")]
+    pub space: crate::space::SpaceSettings,
 }
 
 impl Default for DesignSettings {
@@ -75,6 +84,8 @@ impl Default for DesignSettings {
             picks: DecisionSettings::default(),
             combined: None,
             robust: None,
+            damping_ratios: false,
+            space: Default::default(),
         }
     }
 }
@@ -118,6 +129,10 @@ pub struct DesignStudy {
     pub combined: Option<crate::combined::CombinedParams>,
     /// The robust study, if asked for (checked).
     pub robust: Option<crate::robust::RobustSettings>,
+    /// Report the damping ratios and the routine rule ([`crate::ratios`]).
+    pub damping_ratios: bool,
+    /// The richer design space ([`crate::richer`]; off: the plain ten gains).
+    pub space: crate::space::SpaceOptions,
 }
 
 impl DesignSettings {
@@ -213,6 +228,8 @@ impl DesignSettings {
             },
             scenarios,
             picks,
+            damping_ratios: self.damping_ratios,
+            space: self.space.check()?,
         })
     }
 }

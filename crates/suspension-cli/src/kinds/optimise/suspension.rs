@@ -34,6 +34,10 @@ pub fn run(
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, KindError> {
     let study = s.check()?;
+    // issue 19 item 5: the richer design space has its own run (kinds/optimise/space.rs)
+    if !study.space.is_off() {
+        return super::space::run(&study, base, ctx);
+    }
     let settings = study.nsga2_settings(base);
     let nsga2 = Nsga2::new(settings.check()?);
     let (mut done, mut per) = (Vec::new(), serde_json::Map::new());
@@ -65,6 +69,11 @@ pub fn run(
         "scenarios": per,
         "cross_scenario": serde_json::to_value(&cross)?,
     });
+    // issue 19 item 6: the routine rule, only when asked (existing summaries unchanged)
+    if study.damping_ratios {
+        let r = suspension_design::ratios::ratio_study(&done, &study.bike)?;
+        summary["damping_ratios"] = serde_json::to_value(&r)?;
+    }
     if let Some(c) = combined(&study, base, &done, ctx)? {
         summary["combined"] = c;
     }
