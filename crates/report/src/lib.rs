@@ -44,6 +44,7 @@ pub mod quarter_car;
 pub mod road;
 pub mod table;
 pub mod tuning;
+pub mod uncertainty;
 
 pub use plot::{Figure, Plot, Series, Style, envelope, heatmap_svg, stack_svg};
 pub use table::{Table, format_number, json_number};

@@ -39,9 +39,9 @@ pub mod evaluate;
 pub mod knees;
 pub mod picks;
 pub mod problem;
-pub mod robust;
 pub mod ratios;
 pub mod richer;
+pub mod robust;
 pub mod settings;
 pub mod space;
 

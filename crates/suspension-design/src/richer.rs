@@ -466,7 +466,10 @@ mod tests {
     fn fronts_and_transfers_on_the_richer_space() {
         use optim_nsga2::{Nsga2, Nsga2Settings};
         let study = DesignSettings {
-            scenarios: vec![quick(ManoeuvreKind::Braking), quick(ManoeuvreKind::Acceleration)],
+            scenarios: vec![
+                quick(ManoeuvreKind::Braking),
+                quick(ManoeuvreKind::Acceleration),
+            ],
             space: SpaceSettings {
                 inerter_max_kg: Some([10.0, 50.0]),
                 ..Default::default()
