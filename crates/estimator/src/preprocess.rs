@@ -385,7 +385,7 @@ impl SensorData {
     /// repeated value of at least `dead_s` are reported (`saturated` when the value is
     /// the channel's maximum or minimum, `dead` otherwise), not changed. The work is
     /// $O(N w)$ for a window of $w$ samples (a sorted window kept by insertion, the MAD by
-    /// a merge of its two halves: [`hampel_outliers`]).
+    /// a merge of its two halves: `hampel_outliers`).
     pub fn check_plausibility(&mut self, cfg: &InputChecks) -> Result<Vec<InputFinding>> {
         cfg.check()?;
         let mut findings = Vec::new();
