@@ -235,7 +235,7 @@ impl Settings {
 }
 
 /// The sensors of the set from the log, converted to SI by their channel maps.
-pub(crate) fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::KindError> {
+fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::KindError> {
     let mut d = SensorData::new(log.sample_rate_hz(), log.len());
     for sensor in SensorId::ALL {
         if !s.preprocess.set.contains(sensor) {
@@ -258,11 +258,15 @@ pub(crate) fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::
     Ok(d)
 }
 
-/// Runs the experiment, writes the outputs, returns the summary.
-pub fn run(
+/// The log of `s` read, its rate checked against `expected_rate_hz`, its sensors mapped
+/// and put through the input checks (repair, plausibility: issue 15): the log, its path,
+/// the sensor data and the findings for `summary.json`. Shared by the `estimate` and
+/// `uncertainty` kinds, so that the uncertainty study's nominal is the estimate exactly.
+pub(crate) fn load_inputs(
     s: &Settings,
     ctx: &RunContext<'_>,
-) -> Result<serde_json::Value, crate::error::KindError> {
+) -> Result<(Log, std::path::PathBuf, SensorData, Vec<serde_json::Value>), crate::error::KindError>
+{
     let path = ctx.input(&s.file);
     let log = match (s.format, &s.csv) {
         (Format::Csv, Some(csv)) => telemetry::csv_log::read_csv_file(&path, csv)?,
@@ -301,6 +305,16 @@ pub fn run(
     {
         input_checks.push(json!(f));
     }
+    Ok((log, path, data, input_checks))
+}
+
+/// Runs the experiment, writes the outputs, returns the summary.
+pub fn run(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
+    let (log, path, data, input_checks) = load_inputs(s, ctx)?;
+    let fs = log.sample_rate_hz();
     // what the rest needs of the log, then the log is dropped (issue 16: peak memory; the
     // views are decimated, the truth is 5 of its channels)
     let views = {

@@ -86,41 +86,15 @@ impl Settings {
 /// Runs the study, writes the outputs, returns the summary.
 pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, KindError> {
     let e = &s.estimate;
-    let path = ctx.input(&e.file);
-    let log = match (e.format, &e.csv) {
-        (estimate::Format::Csv, Some(csv)) => telemetry::csv_log::read_csv_file(&path, csv)?,
-        (estimate::Format::Csv, None) => {
-            return Err(
-                "estimate.format = \"csv\" needs [experiment.uncertainty.estimate.csv]".into(),
-            );
-        }
-        (estimate::Format::Mcap, _) => telemetry::mcap_log::read_mcap_file(&path)?,
-    };
+    // the estimate kind's reading and input checks, so the nominal is its summary
+    let (log, path, data, _) = estimate::load_inputs(e, ctx)?;
     let fs = log.sample_rate_hz();
-    if let Some(r) = e.expected_rate_hz
-        && (fs - r).abs() > 1e-9 * r
-    {
-        return Err(format!(
-            "{}: sample rate {fs} Hz, expected_rate_hz = {r}",
-            path.display()
-        )
-        .into());
-    }
-    // the log's own length against the limits, before anything runs
+    // the log's own length against the limits, before the ensemble runs
     s.ensemble
         .cost(log.len() as f64)
         .prefixed("uncertainty.ensemble")
         .check(&ctx.limits)
         .map_err(|x| format!("{}: {} samples: {x}", path.display(), log.len()))?;
-    let mut data = estimate::sensor_data(e, &log)?;
-    // the estimate kind's input checks (repair, plausibility), so the nominal is its summary
-    let checks = &e.preprocess.input_checks;
-    if checks.enabled {
-        data.repair_gaps(checks.max_spike_samples)
-            .map_err(|x| format!("{}: input checks: {x}", path.display()))?;
-    }
-    data.check_plausibility(checks)
-        .map_err(|x| format!("{}: input checks: {x}", path.display()))?;
     let bike = BikeConfig::virtual_experiment();
     let susp = ForwardConfig::from_bike(&bike.check()?).check()?;
     let lap = LapInputs {
