@@ -13,7 +13,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:?usage: $0 mint|check FILE}
 file=${2:?usage: $0 mint|check FILE}
-cargo build --release --locked -p suspension-cli
+# The commit is part of every output's provenance (summary.json, MCAP metadata): fixed
+# here, so that the manifest compares behaviour, not the commit (crates/suspension-cli/build.rs).
+SUSPENSION_BUILD_COMMIT=check-outputs cargo build --release --locked -p suspension-cli
 bin=target/release/suspension
 out=target/check-outputs
 rm -rf "$out" target/figures

@@ -1,6 +1,9 @@
 //! Records the git commit the binary is built from (`SUSPENSION_COMMIT`, with `-dirty` when
 //! tracked files differ from it) for the provenance table of `report.html` (issue 17).
-//! Outside a git checkout (a crate tarball) it is `unknown`.
+//! Outside a git checkout (a crate tarball) it is `unknown`. `SUSPENSION_BUILD_COMMIT`, when
+//! set at build time, replaces it: for packagers building from a tarball, and for
+//! `scripts/check-outputs.sh`, whose manifest compares behaviour across commits (issue 15:
+//! the commit is in every `summary.json` and MCAP).
 
 use std::process::Command;
 
@@ -12,6 +15,11 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 fn main() {
+    println!("cargo:rerun-if-env-changed=SUSPENSION_BUILD_COMMIT");
+    if let Ok(c) = std::env::var("SUSPENSION_BUILD_COMMIT") {
+        println!("cargo:rustc-env=SUSPENSION_COMMIT={c}");
+        return;
+    }
     let commit = git(&["rev-parse", "HEAD"]).map_or_else(
         || "unknown".to_string(),
         |c| {

@@ -447,7 +447,9 @@ pub fn headline(summary: &Value, n: usize) -> Vec<(String, String)> {
     let mut rows = Vec::new();
     flatten("", summary, &mut rows);
     rows.into_iter()
-        .filter(|(k, v)| k != "name" && k != "kind" && !v.starts_with('['))
+        .filter(|(k, v)| {
+            k != "name" && k != "kind" && !k.starts_with("provenance.") && !v.starts_with('[')
+        })
         .take(n)
         .collect()
 }

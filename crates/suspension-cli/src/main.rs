@@ -26,6 +26,7 @@ mod interrupt;
 mod kinds;
 mod output;
 mod pages;
+mod provenance;
 mod shard;
 mod slurm;
 mod sweep;
@@ -212,7 +213,7 @@ pub struct RunContext<'a> {
     pub limits: Limits,
     /// The input files read, as the config gave them and as resolved (recorded by
     /// [`RunContext::input`] for the provenance and the rerunnable resolved config).
-    pub inputs: std::sync::Mutex<Vec<(PathBuf, PathBuf)>>,
+    pub inputs: std::sync::Mutex<Vec<provenance::Input>>,
     /// Everything that determines the run: the resolved experiment (kind, every setting)
     /// and the tool version. Checkpoints carry it; a resume with another is refused.
     pub fingerprint: serde_json::Value,

@@ -2,81 +2,38 @@
 //! draws, with the run's provenance) and `report.html`, after each run the folder's
 //! `index.html`; and `suspension report DIR`, which draws them again from the files alone.
 
-use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde_json::{Value, json};
-use sha2::{Digest, Sha256};
 
 use crate::RunContext;
 use crate::config::Loaded;
 use crate::error::CliError;
+use crate::provenance::{COMMIT, Provenance, sha256_bytes};
 
 /// The file beside `report.html` that holds the page's data and provenance.
 pub const DATA_FILE: &str = "report-data.json";
 
-/// The commit the binary was built from (`build.rs`; `-dirty` with local changes).
-pub const COMMIT: &str = env!("SUSPENSION_COMMIT");
-
-/// SHA-256 of a file, hex, read in 64 KiB blocks.
-pub fn sha256_file(path: &Path) -> std::io::Result<String> {
-    let mut f = std::fs::File::open(path)?;
-    let mut h = Sha256::new();
-    let mut buf = vec![0u8; 1 << 16];
-    loop {
-        let n = f.read(&mut buf)?;
-        if n == 0 {
-            break;
-        }
-        h.update(&buf[..n]);
-    }
-    Ok(hex(&h.finalize()))
-}
-
-fn hex(bytes: &[u8]) -> String {
-    use std::fmt::Write as _;
-    bytes.iter().fold(String::new(), |mut s, b| {
-        let _ = write!(s, "{b:02x}");
-        s
-    })
-}
-
-/// The provenance of one experiment's run: tool version and commit, the command line, the
-/// config file and the SHA-256 of its text, every input file read with its size and SHA-256,
-/// and the plotting library's version.
-pub fn provenance(l: &Loaded, inputs: &[PathBuf]) -> Vec<(String, String)> {
-    let mut p = vec![
-        (
-            "tool".to_string(),
-            format!("suspension {}", env!("CARGO_PKG_VERSION")),
-        ),
-        ("commit".to_string(), COMMIT.to_string()),
+/// The provenance table of one experiment's report: the run's [`Provenance`] (tool,
+/// commit, resolved config and input hashes, as in `summary.json`), the command line, the
+/// config file with the SHA-256 of its text, and the plotting library's version.
+pub fn provenance(l: &Loaded, run: &Provenance) -> Vec<(String, String)> {
+    let mut p = run.rows();
+    p.extend([
         (
             "command".to_string(),
             std::env::args().collect::<Vec<_>>().join(" "),
         ),
         ("config".to_string(), l.source.path.display().to_string()),
         (
-            "config sha256".to_string(),
-            hex(&Sha256::digest(l.source.text.as_bytes())),
+            "config file sha256".to_string(),
+            sha256_bytes(l.source.text.as_bytes()),
         ),
         (
             "experiment".to_string(),
             format!("#{} of its config", l.index + 1),
         ),
-    ];
-    let mut seen: Vec<&PathBuf> = Vec::new();
-    for f in inputs {
-        if seen.contains(&f) {
-            continue;
-        }
-        seen.push(f);
-        let v = match (std::fs::metadata(f), sha256_file(f)) {
-            (Ok(m), Ok(h)) => format!("{} bytes, sha256 {h}", m.len()),
-            (_, Err(e)) | (Err(e), _) => format!("not readable at report time: {e}"),
-        };
-        p.push((format!("input {}", f.display()), v));
-    }
+    ]);
     p.push(("uPlot".to_string(), report::html::UPLOT_VERSION.to_string()));
     p
 }
@@ -90,8 +47,7 @@ pub fn write_experiment(
     resolved: &str,
 ) -> Result<(), CliError> {
     let cfg = &l.config;
-    let inputs = ctx.inputs();
-    let provenance = provenance(l, &inputs);
+    let provenance = provenance(l, &ctx.provenance());
     let data = report::html::report_data(&ctx.dir.written());
     let saved = json!({
         "name": cfg.name,

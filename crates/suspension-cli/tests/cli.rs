@@ -1384,7 +1384,11 @@ fn report_command_draws_pages_from_the_files() {
             )
         };
         assert_eq!(count(&a), count(&b), "{name}: the same charts on demand");
-        assert!(b.contains("<td>config sha256</td>") && b.contains("<td>commit</td>"));
+        assert!(
+            b.contains("<td>config file sha256</td>")
+                && b.contains("<td>resolved config sha256</td>")
+                && b.contains("<td>commit</td>")
+        );
     }
     let index = std::fs::read_to_string(quiet.join("index.html")).unwrap();
     assert!(
@@ -2581,4 +2585,86 @@ fn uncertainty_kind_is_deterministic_and_its_nominal_is_the_estimate() {
         let err = invalid(&cfg);
         assert!(err.contains(key), "{key}: {err}");
     }
+}
+
+/// Provenance (issue 15): `summary.json` names the tool, the commit, the resolved config's
+/// hash and every input file with its SHA-256; every MCAP carries the same in a metadata
+/// record; a rerun into the folder names what changed; a checkpoint is refused when an
+/// input file changed.
+#[test]
+fn provenance_in_summary_and_mcap_and_compared_by_reruns() {
+    use sha2::{Digest, Sha256};
+    let (d, cfg) = estimate_setup(
+        "provenance",
+        &format!(
+            "{ESTIMATE_CSV_CHANNELS}[experiment.estimate.channels]\ngamma2 = {{ channel = \"pitch\", unit = \"deg\" }}\n\
+             v3 = {{ channel = \"speed\", unit = \"m/s\" }}\n"
+        ),
+    );
+    let hex = |b: &[u8]| -> String {
+        Sha256::digest(b)
+            .iter()
+            .map(|x| format!("{x:02x}"))
+            .collect()
+    };
+    let out = d.join("out");
+    let first = run(&cfg, &out, true);
+    assert!(!first.contains("replacing the outputs"), "{first}");
+    let s = read_json(&out.join("e/summary.json"));
+    let p = &s["provenance"];
+    assert_eq!(p["tool"], concat!("suspension ", env!("CARGO_PKG_VERSION")));
+    assert!(!p["commit"].as_str().unwrap().is_empty(), "{p}");
+    let config = p["config_sha256"].as_str().unwrap();
+    assert!(
+        config.len() == 64 && config.bytes().all(|b| b.is_ascii_hexdigit()),
+        "{p}"
+    );
+    let log = std::fs::read(d.join("log.csv")).unwrap();
+    assert_eq!(p["inputs"].as_array().unwrap().len(), 1, "{p}");
+    assert_eq!(p["inputs"][0]["path"], "log.csv");
+    assert_eq!(p["inputs"][0]["bytes"], log.len());
+    assert_eq!(p["inputs"][0]["sha256"], hex(&log).as_str());
+    // The MCAP's provenance record is outside the chunks (uncompressed): its values are in
+    // the file's bytes (the record's layout is checked in telemetry's own test).
+    let mcap = std::fs::read(out.join("e/estimate.mcap")).unwrap();
+    let has = |needle: &str| mcap.windows(needle.len()).any(|w| w == needle.as_bytes());
+    assert!(has("provenance") && has(config) && has(&hex(&log)) && has("input.0.path"));
+    // the same run again: nothing to say; then an edited log is named
+    let again = run(&cfg, &out, true);
+    assert!(!again.contains("replacing the outputs"), "{again}");
+    let text = String::from_utf8(log)
+        .unwrap()
+        .replacen(",0,0,", ",0.0,0,", 1);
+    std::fs::write(d.join("log.csv"), text).unwrap();
+    let changed = run(&cfg, &out, true);
+    assert!(
+        changed.contains("replacing the outputs of an earlier run (changed: input log.csv)"),
+        "{changed}"
+    );
+    // The reference front is read after the search, for the IGD only: editing it does not
+    // stop a resume (the checkpoint's fingerprint holds the inputs read before the search -
+    // none for every shipped kind), but the rerun says that the input changed.
+    write(&d, "front.csv", "0,1\n1,0\n");
+    let opt = |gens: usize| {
+        one(
+            "fp",
+            "optimise",
+            &format!(
+                "problem = \"zdt1\"\nreference_front = \"front.csv\"\n\
+                 nsga2 = {{ population_size = 8, max_generations = {gens} }}"
+            ),
+        )
+    };
+    run(&write(&d, "o5.toml", &opt(5)), &out, true);
+    write(&d, "front.csv", "0,1\n0.5,0.5\n1,0\n");
+    let log = run(&write(&d, "o9.toml", &opt(9)), &out, false);
+    assert!(
+        log.contains("resumed from the checkpoint of generation 5"),
+        "{log}"
+    );
+    assert!(
+        log.contains("(changed: the resolved config, input front.csv)"),
+        "{log}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }

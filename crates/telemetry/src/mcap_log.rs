@@ -59,6 +59,9 @@
 //! - **Log metadata** (key/value strings, such as [`crate::CONFIG_KEY`] holding the experiment's
 //!   TOML) is one MCAP metadata record named [`METADATA_NAME`]; `mcap get metadata` or
 //!   Foxglove's metadata panel shows it.
+//! - **Provenance** (optional, [`McapOptions::provenance`]): a second metadata record named
+//!   [`PROVENANCE_METADATA_NAME`] (the CLI writes the tool, its commit and the SHA-256 of
+//!   the experiment's config and of every input file; issue 15). The reader skips it.
 //!
 //! Size and speed, `cargo run --release -p telemetry --example mcap_profiles` on
 //! `fixtures/laps/lap.mcap` (24 channels at 1600 Hz, values rounded to 7 digits) and the
@@ -119,6 +122,10 @@ use crate::protobuf;
 
 /// Name of the MCAP metadata record that holds the log's metadata.
 pub const METADATA_NAME: &str = "telemetry.log";
+
+/// Name of the MCAP metadata record that holds the file's provenance
+/// ([`McapOptions::provenance`]).
+pub const PROVENANCE_METADATA_NAME: &str = "provenance";
 
 const FORMAT: &str = "MCAP";
 const KEY_RATE: &str = "telemetry.sample_rate_hz";
@@ -183,6 +190,11 @@ pub struct McapOptions {
     pub encoding: McapEncoding,
     /// Value width of protobuf messages (default double: exact).
     pub precision: McapPrecision,
+    /// The provenance of the file (who wrote it from what: tool, commit, hashes of the
+    /// config and inputs), written as a second metadata record named
+    /// [`PROVENANCE_METADATA_NAME`] when not empty (default empty). It describes this file,
+    /// not the log, so reading the file back does not put it into [`Log::metadata`].
+    pub provenance: BTreeMap<String, String>,
 }
 
 impl Default for McapOptions {
@@ -193,6 +205,7 @@ impl Default for McapOptions {
             topic: "/log".into(),
             encoding: McapEncoding::Protobuf,
             precision: McapPrecision::Double,
+            provenance: BTreeMap::new(),
         }
     }
 }
@@ -388,6 +401,9 @@ pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) 
         ids.push(w.add_channel(schema_id, &p.topic, encoding, &meta)?);
     }
     w.write_metadata(METADATA_NAME, &log.metadata)?;
+    if !options.provenance.is_empty() {
+        w.write_metadata(PROVENANCE_METADATA_NAME, &options.provenance)?;
+    }
     let mut buf = Vec::with_capacity(32 * log.channels().len() + 2);
     for i in 0..log.len() {
         let t = log.timestamp_ns(i).ok_or_else(|| {
@@ -1297,6 +1313,35 @@ mod tests {
             encoding: McapEncoding::Json,
             ..McapOptions::default()
         }
+    }
+
+    #[test]
+    fn provenance_is_its_own_metadata_record_and_not_read_into_the_log() {
+        let log = demo();
+        let opts = McapOptions {
+            provenance: BTreeMap::from([
+                ("tool".to_string(), "suspension 0.1.0".to_string()),
+                ("config_sha256".to_string(), "ab".repeat(32)),
+            ]),
+            ..McapOptions::default()
+        };
+        let bytes = to_mcap_bytes(&log, &opts).unwrap();
+        // Read by an independent reader (the mcap crate): two metadata records, indexed.
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let mut by_name = BTreeMap::new();
+        for idx in &summary.metadata_indexes {
+            let m = mcap::read::metadata(&bytes, idx).unwrap();
+            by_name.insert(m.name.clone(), m.metadata);
+        }
+        assert_eq!(by_name.len(), 2);
+        assert_eq!(by_name[PROVENANCE_METADATA_NAME], opts.provenance);
+        assert_eq!(by_name[METADATA_NAME], log.metadata);
+        // Our reader gives back exactly the log: the provenance describes the file.
+        assert_eq!(read_mcap_bytes(&bytes).unwrap(), log);
+        // Without provenance the file is the one written before the option existed.
+        let plain = to_mcap_bytes(&log, &McapOptions::default()).unwrap();
+        let summary = mcap::Summary::read(&plain).unwrap().unwrap();
+        assert_eq!(summary.metadata_indexes.len(), 1);
     }
 
     #[test]

@@ -83,7 +83,7 @@ impl Settings {
 pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, KindError> {
     let (log, _) = load(s.format, &s.file, s.sufni.as_ref(), s.csv.as_ref(), ctx)?;
     ctx.dir
-        .write_mcap(&s.out, &log, &telemetry::mcap_log::McapOptions::default())?;
+        .write_mcap(&s.out, &log, &ctx.mcap_options(Default::default()))?;
     Ok(json!({
         "file": ctx.input(&s.file).display().to_string(),
         "mcap": s.out,

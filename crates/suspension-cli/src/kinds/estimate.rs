@@ -367,11 +367,11 @@ pub fn run(
         .insert("source".into(), path.display().to_string());
     std::fs::create_dir_all(ctx.dir.path())
         .map_err(|e| format!("{}: {e}", ctx.dir.path().display()))?;
-    let mcap = McapOptions {
+    let mcap = ctx.mcap_options(McapOptions {
         encoding: s.mcap_encoding,
         precision: s.mcap_precision,
         ..McapOptions::default()
-    };
+    });
     ctx.dir.write_mcap("estimate.mcap", &out, &mcap)?;
 
     let (w, l_r) = (bike.config().wheelbase, bike.config().swingarm_length);

@@ -23,13 +23,56 @@ pub mod virtual_experiment;
 impl RunContext<'_> {
     /// An input file's path: as given when absolute, else relative to the config's folder
     /// (`Path::join` keeps an absolute path as it is).
-    /// The path is remembered for the report's provenance (its size and SHA-256).
+    /// The path is remembered for the provenance (its size and SHA-256) and the rerunnable
+    /// resolved config.
     pub fn input(&self, file: &std::path::Path) -> std::path::PathBuf {
         let p = self.config_dir.join(file);
         if let Ok(mut seen) = self.inputs.lock() {
-            seen.push((file.to_path_buf(), p.clone()));
+            seen.push(crate::provenance::Input::new(file.to_path_buf(), p.clone()));
         }
         p
+    }
+
+    /// The provenance of the run so far: tool, commit, the resolved experiment's hash and
+    /// every input file read until now (hashed once each; `crate::provenance`).
+    pub fn provenance(&self) -> crate::provenance::Provenance {
+        let empty = serde_json::Value::Null;
+        let experiment = self.fingerprint.get("experiment").unwrap_or(&empty);
+        match self.inputs.lock() {
+            Ok(inputs) => crate::provenance::Provenance::of(experiment, &inputs),
+            Err(_) => crate::provenance::Provenance::of(experiment, &[]),
+        }
+    }
+
+    /// [`RunContext::fingerprint`] plus the SHA-256 of every input file read so far (key
+    /// `inputs`, by path as written; absent when the run has read none, so that checkpoints
+    /// of runs without inputs are those of earlier versions): what a checkpoint records
+    /// and a resume must match (issue 15: "input file hashes").
+    pub fn run_fingerprint(&self) -> serde_json::Value {
+        let mut f = self.fingerprint.clone();
+        let inputs = self.provenance().inputs;
+        if !inputs.is_empty()
+            && let serde_json::Value::Object(m) = &mut f
+        {
+            let hashes: serde_json::Map<String, serde_json::Value> = inputs
+                .into_iter()
+                .map(|i| (i.path, serde_json::Value::String(i.sha256)))
+                .collect();
+            m.insert("inputs".into(), serde_json::Value::Object(hashes));
+        }
+        f
+    }
+
+    /// The MCAP options `options` with this run's provenance as the file's provenance
+    /// record: every MCAP an experiment writes carries it (issue 15).
+    pub fn mcap_options(
+        &self,
+        options: ::telemetry::mcap_log::McapOptions,
+    ) -> ::telemetry::mcap_log::McapOptions {
+        ::telemetry::mcap_log::McapOptions {
+            provenance: self.provenance().to_metadata(),
+            ..options
+        }
     }
 
     /// A progress bar of this experiment counting `unit`s (its total set by the library
@@ -51,14 +94,6 @@ impl RunContext<'_> {
         Bar(bar)
     }
 
-    /// The input files asked for through [`RunContext::input`], in order.
-    pub fn inputs(&self) -> Vec<std::path::PathBuf> {
-        self.inputs
-            .lock()
-            .map(|v| v.iter().map(|(_, p)| p.clone()).collect())
-            .unwrap_or_default()
-    }
-
     /// The resolved config `text` (TOML) with every relative input path the run read
     /// re-based on the experiment's output folder, so that `suspension run
     /// DIR/<name>/config.resolved.toml` reruns from anywhere (issue 15: the paths were
@@ -75,10 +110,10 @@ impl RunContext<'_> {
             std::path::absolute(self.dir.path()).unwrap_or_else(|_| self.dir.path().to_path_buf());
         let map: Vec<(String, String)> = inputs
             .iter()
-            .filter(|(given, _)| given.is_relative())
-            .filter_map(|(given, resolved)| {
-                let abs = std::path::absolute(resolved).ok()?;
-                Some((given.to_str()?.to_string(), relative_path(&out, &abs)?))
+            .filter(|i| i.given.is_relative())
+            .filter_map(|i| {
+                let abs = std::path::absolute(&i.resolved).ok()?;
+                Some((i.given.to_str()?.to_string(), relative_path(&out, &abs)?))
             })
             .collect();
         if map.is_empty() {
@@ -430,12 +465,29 @@ impl ExperimentConfig {
 pub fn run_experiment(l: &Loaded, ctx: &RunContext<'_>) -> Result<(), CliError> {
     let cfg = l.config.resolved();
     let name = &cfg.name;
+    // The outputs of an earlier run in this folder, to say what differs (issue 15).
+    let earlier = crate::provenance::Provenance::of_summary(&ctx.dir.file("summary.json"));
     let mut summary = cfg.run_kind(ctx).map_err(|m| CliError::run(name, m))?;
+    let provenance = ctx.provenance();
+    if let Some(e) = earlier {
+        let d = provenance.differences(&e);
+        if !d.is_empty() {
+            eprintln!(
+                "note: {}: replacing the outputs of an earlier run (changed: {})",
+                ctx.dir.path().display(),
+                d.join(", ")
+            );
+        }
+    }
     if let serde_json::Value::Object(map) = &mut summary {
         map.insert("name".into(), serde_json::Value::String(name.clone()));
         map.insert(
             "kind".into(),
             serde_json::Value::String(cfg.kind.as_str().into()),
+        );
+        map.insert(
+            "provenance".into(),
+            serde_json::to_value(&provenance).unwrap_or_default(),
         );
     }
     #[derive(Serialize)]

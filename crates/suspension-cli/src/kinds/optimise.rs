@@ -362,6 +362,8 @@ pub(crate) fn solve<P: Problem>(
     std::fs::create_dir_all(dir.path()).map_err(|e| format!("{}: {e}", dir.path().display()))?;
     let fresh = "(run with --fresh to start over)";
     let at = checkpoint_path.display();
+    // What the checkpoint records and a resume must match: the settings and the inputs.
+    let fingerprint = ctx.run_fingerprint();
     let resumed_from: Option<RunCheckpoint> = if ctx.resume && checkpoint_path.is_file() {
         let text = std::fs::read_to_string(&checkpoint_path)
             .map_err(|e| format!("{at}: reading checkpoint: {e} {fresh}"))?;
@@ -376,7 +378,7 @@ pub(crate) fn solve<P: Problem>(
             )
             .into());
         }
-        if let Some(key) = differing_key(&cp.fingerprint, &ctx.fingerprint, "") {
+        if let Some(key) = differing_key(&cp.fingerprint, &fingerprint, "") {
             return Err(format!(
                 "{at}: the checkpoint is of another run: `{key}` differs (only the \
                  termination settings may change to extend a run) {fresh}"
@@ -443,7 +445,7 @@ pub(crate) fn solve<P: Problem>(
         let run = RunCheckpoint {
             format: RUN_CHECKPOINT_FORMAT.into(),
             version: RUN_CHECKPOINT_VERSION,
-            fingerprint: ctx.fingerprint.clone(),
+            fingerprint: fingerprint.clone(),
             log: log
                 .iter()
                 .filter(|r| r.generation <= cp.generation)

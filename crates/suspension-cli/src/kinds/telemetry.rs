@@ -410,7 +410,7 @@ fn run_one(
     }
     dir.write_artifacts(&files)?;
     if s.mcap {
-        write_mcap(&report, &input, log, first, dir)?;
+        write_mcap(&report, &input, log, first, dir, ctx)?;
     }
     let mut per = serde_json::Map::new();
     for sus in &loaded.suspensions {
@@ -470,6 +470,7 @@ fn write_mcap(
     log: &Log,
     first: usize,
     dir: &crate::output::ExperimentDir,
+    ctx: &RunContext<'_>,
 ) -> Result<(), KindError> {
     let fs = log.sample_rate_hz();
     let mut channels = Vec::new();
@@ -502,10 +503,10 @@ fn write_mcap(
     let mut out = Log::new(fs, t0, channels)?;
     out.metadata = log.metadata.clone();
     // single precision: the 12-bit angle sensors resolve ~0.05 mm, f32 ~1e-8 m at 0.2 m
-    let options = telemetry::mcap_log::McapOptions {
+    let options = ctx.mcap_options(telemetry::mcap_log::McapOptions {
         precision: telemetry::mcap_log::McapPrecision::Single,
         ..Default::default()
-    };
+    });
     dir.write_mcap("telemetry.mcap", &out, &options)?;
     Ok(())
 }

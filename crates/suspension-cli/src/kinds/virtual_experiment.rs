@@ -67,7 +67,7 @@ pub fn run(
         log.metadata.insert(telemetry::CONFIG_KEY.into(), cfg);
         log.metadata
             .insert("virtual_experiment.status".into(), r.status.as_str().into());
-        let options = telemetry::mcap_log::McapOptions::default();
+        let options = ctx.mcap_options(telemetry::mcap_log::McapOptions::default());
         ctx.dir.write_mcap("virtual.mcap", &log, &options)?;
     }
 
