@@ -120,7 +120,16 @@ impl Source {
     pub fn locate(&self, index: usize, key: &str) -> usize {
         let idx = self.index.get_or_init(|| LineIndex::new(&self.text));
         let start = idx.starts.get(index).map_or(0, |s| s + 1);
-        self.find(index, key).unwrap_or(start.max(1))
+        // An element of an array value (`space.inerter_max_kg[1]`) is on the array's line;
+        // an array-of-tables entry (`scenarios[0]`) has its own header, found first.
+        let element_of = key
+            .strip_suffix(']')
+            .and_then(|k| k.rsplit_once('['))
+            .filter(|(_, n)| n.bytes().all(|b| b.is_ascii_digit()))
+            .map(|(k, _)| k);
+        self.find(index, key)
+            .or_else(|| element_of.and_then(|k| self.find(index, k)))
+            .unwrap_or(start.max(1))
     }
 
     /// The 1-based line where experiment `index` writes `key` (or the deepest written

@@ -2668,3 +2668,24 @@ fn provenance_in_summary_and_mcap_and_compared_by_reruns() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// An error on one element of an array value names the array's line, not the experiment's
+/// first line (issue 15: "line 1 for nested tables").
+#[test]
+fn an_array_element_error_names_the_arrays_line() {
+    let d = scratch("element-line");
+    let cfg = write(
+        &d,
+        "o.toml",
+        "[[experiment]]\nname = \"a\"\nkind = \"optimise\"\n[experiment.optimise]\nproblem = \"suspension\"\n\
+         [experiment.optimise.nsga2]\npopulation_size = 8\nmax_generations = 1\n\
+         [experiment.optimise.suspension.space]\ninerter_max_kg = [10.0, -1.0]\n",
+    );
+    let err = invalid(&cfg);
+    assert!(
+        err.contains(
+            "o.toml:10: experiment `a`, key `optimise.suspension.space.inerter_max_kg[1]`"
+        ),
+        "{err}"
+    );
+}
