@@ -493,8 +493,10 @@ pub fn read_mcap<R: Read>(mut reader: R) -> Result<Log> {
 
 /// Reads the MCAP file at `path`; errors name the file.
 pub fn read_mcap_file(path: &Path) -> Result<Log> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    read_mcap_bytes(&bytes).map_err(|e| e.in_file(path))
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    read_mcap_stream(std::io::BufReader::with_capacity(1 << 20, file), len)
+        .map_err(|e| e.in_file(path))
 }
 
 /// Message encodings the reader understands.
@@ -1195,43 +1197,60 @@ fn check_chunk_sizes(header: &mcap::records::ChunkHeader, offset: u64) -> Result
 
 /// Reads an MCAP file held in memory (see the module docs).
 pub fn read_mcap_bytes(bytes: &[u8]) -> Result<Log> {
+    read_mcap_stream(bytes, bytes.len() as u64)
+}
+
+/// Reads an MCAP file of `len` bytes from `src` as a stream (issue 16: the file is never
+/// held whole in memory beside the log decoded from it; the reader holds one record - at
+/// most one chunk - at a time).
+fn read_mcap_stream<R: Read>(mut src: R, len: u64) -> Result<Log> {
+    let limit = usize::try_from(len).unwrap_or(usize::MAX);
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_emit_chunks(true)
             .with_validate_data_section_crc(true)
             .with_validate_summary_section_crc(true)
-            .with_record_length_limit(bytes.len()),
+            .with_record_length_limit(limit),
     );
     let mut state = State::default();
-    let mut fed = 0usize;
     // Byte offset of the next record: the reader yields records in file order, each framed
     // as opcode (1) + length (8) + body.
     let mut offset = mcap::MAGIC.len() as u64;
-    if bytes.len() < mcap::MAGIC.len() || &bytes[..mcap::MAGIC.len()] != mcap::MAGIC {
+    let mut magic = [0u8; 8];
+    let got = read_full(&mut src, &mut magic).map_err(|e| Error::InvalidLog(e.to_string()))?;
+    if got < mcap::MAGIC.len() || magic[..] != mcap::MAGIC[..] {
         return Err(Error::format(
             FORMAT,
             0,
             "not an MCAP file: bad or missing magic",
         ));
     }
+    let mut head: &[u8] = &magic[..got];
+    let mut fed = 0u64;
+    let mut record = Vec::new();
     while let Some(event) = reader.next_event() {
         match event {
             Ok(LinearReadEvent::ReadRequest(need)) => {
-                let n = need.min(bytes.len() - fed);
+                let buf = reader.insert(need);
+                let mut n = head.len().min(buf.len());
+                buf[..n].copy_from_slice(&head[..n]);
+                head = &head[n..];
+                if n < buf.len() {
+                    n += read_full(&mut src, &mut buf[n..])
+                        .map_err(|e| Error::InvalidLog(e.to_string()))?;
+                }
                 if n == 0 {
                     return Err(Error::format(
                         FORMAT,
                         offset,
                         format!(
-                            "truncated: the file ends at byte {} inside or before the record \
-                             at this offset (no footer and closing magic)",
-                            bytes.len()
+                            "truncated: the file ends at byte {fed} inside or before the record \
+                             at this offset (no footer and closing magic)"
                         ),
                     ));
                 }
-                reader.insert(n).copy_from_slice(&bytes[fed..fed + n]);
                 reader.notify_read(n);
-                fed += n;
+                fed += n as u64;
             }
             Ok(LinearReadEvent::Record { data, opcode }) => {
                 let here = offset;
@@ -1247,15 +1266,15 @@ pub fn read_mcap_bytes(bytes: &[u8]) -> Result<Log> {
                 match rec {
                     Record::Chunk { header, .. } => {
                         check_chunk_sizes(&header, here)?;
-                        let start = usize::try_from(here).unwrap_or(usize::MAX);
-                        let end = start.saturating_add(9 + data.len());
-                        let record = bytes.get(start..end).ok_or_else(|| {
-                            Error::format(FORMAT, here, "chunk record outside the file")
-                        })?;
+                        // the chunk record as framed in the file: opcode, length, body
+                        record.clear();
+                        record.push(opcode);
+                        record.extend_from_slice(&(data.len() as u64).to_le_bytes());
+                        record.extend_from_slice(data);
                         let limit = usize::try_from(header.uncompressed_size)
                             .unwrap_or(usize::MAX)
                             .max(record.len());
-                        read_chunk(record, limit, here, &mut state)?;
+                        read_chunk(&record, limit, here, &mut state)?;
                     }
                     other => state.record(other, here, false)?,
                 }
@@ -1267,6 +1286,20 @@ pub fn read_mcap_bytes(bytes: &[u8]) -> Result<Log> {
         return Err(Error::format(FORMAT, offset, "truncated: no footer record"));
     }
     state.finish(offset)
+}
+
+/// Reads into `buf` until it is full or the source ends; the bytes read.
+fn read_full<R: Read>(src: &mut R, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match src.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
 }
 
 #[cfg(test)]
@@ -1313,6 +1346,39 @@ mod tests {
             encoding: McapEncoding::Json,
             ..McapOptions::default()
         }
+    }
+
+    #[test]
+    fn a_file_streamed_from_disk_reads_as_from_memory_and_truncation_is_named() {
+        let log = demo();
+        let bytes = to_mcap_bytes(&log, &McapOptions::default()).unwrap();
+        let dir = std::env::temp_dir().join(format!("telemetry-stream-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("a.mcap");
+        std::fs::write(&p, &bytes).unwrap();
+        assert_eq!(read_mcap_file(&p).unwrap(), log);
+        // every truncation: the same error from the file as from the bytes (plus its name)
+        for cut in [
+            0,
+            5,
+            8,
+            9,
+            40,
+            bytes.len() / 2,
+            bytes.len() - 9,
+            bytes.len() - 1,
+        ] {
+            std::fs::write(&p, &bytes[..cut]).unwrap();
+            let from_file = read_mcap_file(&p).unwrap_err().to_string();
+            let from_bytes = read_mcap_bytes(&bytes[..cut]).unwrap_err().to_string();
+            let from_bytes = from_bytes.strip_prefix("<bytes>: ").unwrap_or(&from_bytes);
+            assert!(
+                from_file.contains(from_bytes),
+                "{cut}: {from_file} / {from_bytes}"
+            );
+            assert!(from_file.contains("a.mcap"), "{from_file}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
