@@ -482,9 +482,9 @@ impl SensorData {
 /// centred on $k$ (the first or last `window` samples at the ends).
 ///
 /// The window is kept sorted as it slides (one removal and one insertion by binary search
-/// per sample) and the MAD is the $h$-th smallest deviation ($h$ = `window / 2`), read by
-/// merging the deviations below and above the median, which are already sorted: $O(w)$
-/// per sample instead of two sorts. The values selected are the same as sorting the
+/// per sample) and the MAD is the $h$-th smallest deviation ($h$ = `window / 2`): the
+/// smallest of the $h + 1$ radii $\max(m - v_a, v_{a+h} - m)$ of the runs of $h + 1$ sorted
+/// values around the median $m$, $O(w)$ branch-free per sample instead of two sorts. The values selected are the same as sorting the
 /// window and its deviations (every deviation is computed as $|v - m|$ as there), so the
 /// result is identical. `x` is finite (checked before) and `window` odd, at most `x.len()`.
 pub(crate) fn hampel_outliers(x: &[f64], window: usize, mads: f64) -> Vec<bool> {
@@ -510,36 +510,14 @@ pub(crate) fn hampel_outliers(x: &[f64], window: usize, mads: f64) -> Vec<bool> 
             start += 1;
         }
         let med = win[half];
-        // deviations: win[half] itself (0), then merge the left side going down and the
-        // right side going up, each non-decreasing; the h-th smallest (0-based) is the MAD
-        let (mut l, mut r) = (half, half + 1); // next left index is l - 1
-        let mut mad = 0.0;
-        for _ in 0..half {
-            let dl = if l > 0 {
-                Some((win[l - 1] - med).abs())
-            } else {
-                None
-            };
-            let dr = if r < window {
-                Some((win[r] - med).abs())
-            } else {
-                None
-            };
-            match (dl, dr) {
-                (Some(a), Some(b)) if a.total_cmp(&b).is_le() => {
-                    mad = a;
-                    l -= 1;
-                }
-                (Some(a), None) => {
-                    mad = a;
-                    l -= 1;
-                }
-                (_, Some(b)) => {
-                    mad = b;
-                    r += 1;
-                }
-                (None, None) => break,
-            }
+        // The MAD is the smallest radius holding half + 1 of the window's values around the
+        // median; in the sorted window those are a contiguous run win[a..=a + half] (which
+        // holds win[half]), so MAD = min over a of the larger end deviation - the same
+        // floats as the (half)-th smallest |win[i] - med| (negation and subtraction exact).
+        let mut mad = f64::INFINITY;
+        for a in 0..=half.min(window - 1 - half) {
+            let d = (med - win[a]).max(win[a + half] - med);
+            mad = mad.min(d);
         }
         let sigma = 1.4826 * mad;
         // a flat window (sigma 0) has no spike scale: a step there is no spike
