@@ -10,10 +10,15 @@
 //!   0.3 m) ridden by the active rider (issue 18: at most 2x `whoops-0.2`);
 //! - `scenario/jump-active`: the default table top at 11 m/s, active rider.
 //!
+//! Each case twice: group `scenario` in wall-clock time, group `scenario-cpu` in the
+//! thread's CPU time (`/proc/thread-self/schedstat`, ns; wall-clock time where it cannot be
+//! read), which a loaded machine (2 cores shared by several builds) disturbs far less.
+//!
 //! Run: `cargo bench -p bike-planar --bench scenario`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 use bike_planar::params::BikeConfig;
 use bike_planar::scenario::{
@@ -21,16 +26,21 @@ use bike_planar::scenario::{
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 
+/// CPU time of this thread so far \[ns\] (Linux: the first field of
+/// `/proc/thread-self/schedstat`, time spent on the CPU), `None` where it cannot be read.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
 fn bench_scenarios(c: &mut Criterion) {
     let bike = BikeConfig::default().check().expect("preset is valid");
-    let mut g = c.benchmark_group("scenario");
-    g.sample_size(20);
     let active = |kind, a: f64| ManoeuvreConfig {
         whoops_amplitude: a,
         rider: RiderChoice::Active,
         ..ManoeuvreConfig::new(kind)
     };
-    for (name, cfg) in [
+    let cases = [
         ("braking", ManoeuvreConfig::new(ManoeuvreKind::Braking)),
         (
             "acceleration",
@@ -40,13 +50,42 @@ fn bench_scenarios(c: &mut Criterion) {
         ("whoops-0.2-active", active(ManoeuvreKind::Whoops, 0.2)),
         ("whoops-0.3-active", active(ManoeuvreKind::Whoops, 0.3)),
         ("jump-active", active(ManoeuvreKind::Jump, 0.2)),
-    ] {
-        let sc = Manoeuvre::new(&bike, SuspensionSet::reference(&bike), &cfg).expect("scenario");
-        let reference = sc.reference().expect("reference feasible");
-        g.bench_function(name, |b| {
+    ];
+    let scenarios: Vec<_> = cases
+        .iter()
+        .map(|(name, cfg)| {
+            let sc = Manoeuvre::new(&bike, SuspensionSet::reference(&bike), cfg).expect("scenario");
+            let reference = sc.reference().expect("reference feasible");
+            (*name, sc, reference)
+        })
+        .collect();
+    let mut g = c.benchmark_group("scenario");
+    g.sample_size(20);
+    for (name, sc, reference) in &scenarios {
+        g.bench_function(*name, |b| {
             b.iter(|| {
-                sc.evaluate(black_box(&REFERENCE_DESIGN), &reference)
+                sc.evaluate(black_box(&REFERENCE_DESIGN), reference)
                     .expect("evaluation")
+            })
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("scenario-cpu");
+    g.sample_size(20);
+    for (name, sc, reference) in &scenarios {
+        g.bench_function(*name, |b| {
+            b.iter_custom(|iters| {
+                let (c0, w0) = (thread_cpu_ns(), Instant::now());
+                for _ in 0..iters {
+                    black_box(
+                        sc.evaluate(black_box(&REFERENCE_DESIGN), reference)
+                            .expect("evaluation"),
+                    );
+                }
+                match (c0, thread_cpu_ns()) {
+                    (Some(a), Some(b)) => Duration::from_nanos(b.saturating_sub(a)),
+                    _ => w0.elapsed(),
+                }
             })
         });
     }

@@ -9,14 +9,19 @@
 //!    deflection $\delta = R + z_a + y(x_a) > 0$, the forward model's rule), and the pitch
 //!    reference $\mu^* = \mu_0 + \mu_{terrain}$: the bike's static pitch on level ground
 //!    $\mu_0$ (computed once, [`ForwardModel::static_state`]) plus the pitch of the terrain
-//!    ahead by ballistic preview ([`rider::active::ActiveRider::pitch_reference`]);
+//!    ahead by ballistic preview ([`rider::active::ActiveRider::pitch_reference`]),
+//!    perceived every [`rider::active::ActiveRiderConfig::perception_period`] and held in
+//!    between ([`ActiveRiderCoupled::integrate`]);
 //! 2. the rider's outputs: the force command $F^*(y_R, \mu, \dot\mu, \mu^*)$ and the wheel
 //!    torque request $T^*$. With the smooth contact weights $w_k = s(\delta_k + 3y_w, y_w)$
 //!    ($y_w$ = [`CONTACT_BLEND`]) and $w_g = \max(w_f, w_r)$ the wheel torque is
-//!    $u = w_g u_{speed} + (1 - w_g)(T^* + \min(u_{speed}, 0)) + w_r (1 - w_f) \max(T^*, 0)$
+//!    $u = w_g u_{speed} + (1 - w_g)(T^* + \min(u_{speed}, 0)) + w_e (1 - w_o) \max(T^*, 0)$
 //!    ([`RiderThrottle`]): the speed controller on the ground, the pitch request (and any
 //!    braking of the speed controller) in the air, the request's throttle part with the
-//!    rear wheel down and the front up (not while braking on both wheels);
+//!    enabling wheel $e$ down and the other $o$ up (not while braking on both wheels; $e$
+//!    the rear with [`rider::active::ActiveRiderConfig::throttle_on_rear_contact`], else
+//!    the front). Wheel 0 is the front throughout ([`crate::params::Bike::axles`] is
+//!    `[rear, front]` and is reordered here);
 //! 3. the peg and bar forces from the force state $F$ (split with no moment about the
 //!    rider's centre of mass), applied through the forward model's rider port; the bike's
 //!    accelerations from its 7x7 system (Cholesky: the forces depend on no acceleration);
@@ -40,7 +45,9 @@
 //! assert!(fx.abs() < 1e-9 && (fz - 75.0 * 9.81).abs() < 1e-9);
 //! ```
 
-use core_math::ode::System;
+use core_math::ode::{
+    Dopri5, EventFunctions, Events, Grid, Observer, Settings, Solution, Stats, Status, System,
+};
 use core_math::saturation::saturation;
 use rider::RiderForces;
 use rider::active::{ActiveRider, ActiveState, N_ACTIVE};
@@ -49,7 +56,7 @@ use crate::forward::{
     Controller, Controls, Evaluation, ForwardConfig, ForwardModel, Ground, N_STATE, RiderInLoop,
     State,
 };
-use crate::kinematics::{MU, XS, ZS};
+use crate::kinematics::{MU, Trig, XS, ZS};
 use crate::params::Bike;
 use crate::{Error, Result};
 
@@ -57,18 +64,34 @@ use crate::{Error, Result};
 pub const N_ACTIVE_COUPLED: usize = N_STATE + N_ACTIVE;
 
 /// The active rider as the forward model's rider port: its state is set before each
-/// evaluation.
+/// evaluation, and with it the peg and bar forces of that state at the pitch `pitch` (the
+/// forces depend on the rider's state and the pitch only; computed once per evaluation,
+/// recomputed for any other pitch, e.g. in the forward model's static solve).
 #[derive(Debug, Clone, Copy)]
 struct ActiveSlot {
     rider: ActiveRider,
     state: ActiveState,
+    pitch: f64,
+    forces: RiderForces,
+}
+
+impl ActiveSlot {
+    fn set(&mut self, state: ActiveState, pitch: f64, sc: (f64, f64)) -> [f64; 2] {
+        let applied = self.rider.applied_force(&state, sc);
+        self.state = state;
+        self.pitch = pitch;
+        self.forces = self.rider.split(applied, state, sc);
+        applied
+    }
 }
 
 impl RiderInLoop for ActiveSlot {
     fn forces(&mut self, _t: f64, st: &State) -> RiderForces {
-        let sc = st.q[MU].sin_cos();
-        let f = self.rider.applied_force(&self.state, sc);
-        self.rider.split(f, self.state, sc)
+        let mu = st.q[MU];
+        if mu != self.pitch {
+            self.set(self.state, mu, mu.sin_cos());
+        }
+        self.forces
     }
 }
 
@@ -91,10 +114,11 @@ pub struct RiderThrottle<C> {
     request: f64,
     /// Contact weight of the bike, $w_g = \max(w_f, w_r)$ in \[0, 1\] (module docs).
     ground: f64,
-    /// Contact weight of the rear wheel $w_r$.
-    rear: f64,
-    /// Contact weight of the front wheel $w_f$.
-    front: f64,
+    /// Contact weight $w_e$ of the wheel whose contact enables the pitch throttle (the rear
+    /// with [`rider::active::ActiveRiderConfig::throttle_on_rear_contact`], else the front).
+    throttle_wheel: f64,
+    /// Contact weight $w_o$ of the other wheel.
+    other_wheel: f64,
 }
 
 /// Width of the smooth contact weights $w_k = s(\delta_k + 3y_w, y_w)$ \[m\] (2 mm; `s` the
@@ -115,8 +139,8 @@ impl<C> RiderThrottle<C> {
             front_share,
             request: 0.0,
             ground: 1.0,
-            rear: 1.0,
-            front: 1.0,
+            throttle_wheel: 1.0,
+            other_wheel: 1.0,
         }
     }
 }
@@ -127,7 +151,12 @@ impl<C: Controller> Controller for RiderThrottle<C> {
         // the speed controller's signed torque, weighted by the contact (in the air the
         // speed cannot be tracked); the pitch request in full in the air, its throttle part
         // with the rear wheel down
-        let (wg, wr, wf, req) = (self.ground, self.rear, self.front, self.request);
+        let (wg, wr, wf, req) = (
+            self.ground,
+            self.throttle_wheel,
+            self.other_wheel,
+            self.request,
+        );
         let speed = base.drive - base.brake_front - base.brake_rear;
         // in the air the rider keeps the speed controller's braking (a hop while braking
         // is no reason to let go of the brake)
@@ -172,6 +201,9 @@ pub struct ActiveRiderCoupled<'a, G, C> {
     /// The bike's static pitch on level ground $\mu_0$ \[rad\] (sag front and rear): the
     /// rider's "level", added to the terrain's pitch reference.
     pitch_offset: f64,
+    /// The held pitch reference $\mu^*$ \[rad\] ([`ActiveRiderCoupled::integrate`]); `None`:
+    /// computed at every evaluation.
+    held_reference: Option<f64>,
 }
 
 impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
@@ -221,10 +253,14 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
                 });
             }
         }
-        let slot = ActiveSlot {
+        let state = rider.nominal_state();
+        let mut slot = ActiveSlot {
             rider,
-            state: rider.nominal_state(),
+            state,
+            pitch: 0.0,
+            forces: RiderForces::default(),
         };
+        slot.set(state, 0.0, (0.0, 1.0));
         let mut model = ForwardModel::new(bike, cfg, ground, slot, throttle)?;
         // the static pitch with the rider on the pegs (Newton on the accelerations; the
         // resting estimate if it does not converge)
@@ -238,6 +274,7 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
             model,
             bike,
             pitch_offset,
+            held_reference: None,
         })
     }
 
@@ -273,12 +310,20 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
         (yb, ya)
     }
 
-    /// Everything at time `t` \[s\] and state `y`, in the order of the module docs.
-    pub fn evaluate(&mut self, t: f64, y: &[f64; N_ACTIVE_COUPLED]) -> ActiveEvaluation {
-        let (yb, ya) = Self::split(y);
-        let st = State::from_array(&yb);
+    /// The axle positions and velocities, the wheel contacts (tyre deflection > 0) and the
+    /// smooth contact weights of state `st` with its angles' sines and cosines `trig`
+    /// (module docs, step 1).
+    #[allow(clippy::type_complexity)]
+    #[inline]
+    fn contacts(
+        &self,
+        st: &State,
+        trig: &Trig,
+    ) -> ([[f64; 2]; 2], [[f64; 2]; 2], [bool; 2], [f64; 2]) {
         let c = self.bike.config();
-        let axles = self.bike.axles(&st.q, &st.qd);
+        // Bike::axles is [rear, front]; everything here is [front, rear] (wheel 0 the front)
+        let [rear_axle, front_axle] = self.bike.axles_trig(trig, &st.q, &st.qd);
+        let axles = [front_axle, rear_axle];
         let radii = [c.front_radius, c.rear_radius];
         let mut touching = [false; 2];
         let mut weight = [0.0; 2];
@@ -294,24 +339,77 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
             touching[k] = delta > 0.0;
             weight[k] = saturation(delta + 3.0 * CONTACT_BLEND, CONTACT_BLEND);
         }
-        let on_ground = touching[0] || touching[1];
-        let rider = self.model.rider.rider;
+        (pos, vel, touching, weight)
+    }
+
+    /// The pitch reference the rider sees in state `y` \[rad\]: $\mu_0$ plus the preview's
+    /// terrain pitch ([`rider::active::ActiveRider::pitch_reference`]), whatever is held.
+    pub fn perceived_reference(&self, y: &[f64; N_ACTIVE_COUPLED]) -> f64 {
+        let (yb, _) = Self::split(y);
+        let st = State::from_array(&yb);
+        let (pos, vel, touching, _) = self.contacts(&st, &self.bike.trig(&st.q));
+        self.live_reference(pos, vel, touching)
+    }
+
+    fn live_reference(&self, pos: [[f64; 2]; 2], vel: [[f64; 2]; 2], touching: [bool; 2]) -> f64 {
+        let c = self.bike.config();
+        let radii = [c.front_radius, c.rear_radius];
         let ground = &self.model.ground;
-        let mu_ref = self.pitch_offset
-            + rider.pitch_reference(pos, vel, radii, |x| ground.height(x), on_ground);
+        self.pitch_offset
+            + self.model.rider.rider.pitch_reference(
+                pos,
+                vel,
+                radii,
+                |x| ground.height(x),
+                touching[0] || touching[1],
+            )
+    }
+
+    /// Holds the pitch reference `mu_ref` \[rad\] for the following evaluations (`None`:
+    /// the preview at every evaluation, the session-7 law). [`ActiveRiderCoupled::integrate`]
+    /// sets it once per perception period.
+    pub fn hold_reference(&mut self, mu_ref: Option<f64>) {
+        self.held_reference = mu_ref;
+    }
+
+    /// The held pitch reference, if any.
+    pub fn held_reference(&self) -> Option<f64> {
+        self.held_reference
+    }
+
+    /// Everything at time `t` \[s\] and state `y`, in the order of the module docs (the
+    /// pitch reference: the held one if any, else the preview's of this state).
+    #[inline]
+    pub fn evaluate(&mut self, t: f64, y: &[f64; N_ACTIVE_COUPLED]) -> ActiveEvaluation {
+        let (yb, ya) = Self::split(y);
+        let st = State::from_array(&yb);
+        let trig = self.bike.trig(&st.q);
+        let (pos, vel, touching, weight) = self.contacts(&st, &trig);
+        let mu_ref = match self.held_reference {
+            Some(v) => v,
+            None => self.live_reference(pos, vel, touching),
+        };
+        let rider = self.model.rider.rider;
         let (mu, mu_dot) = (st.q[MU], st.qd[MU]);
         let wg = weight[0].max(weight[1]);
         let command = rider.command(&ya, mu, mu_dot, mu_ref, 1.0 - wg);
         let request = rider.wheel_torque(mu, mu_dot, mu_ref);
-        self.model.rider.state = ya;
+        let applied = self.model.rider.set(ya, mu, trig.mu);
         let th = &mut self.model.controller;
         th.request = request;
         th.ground = wg;
-        th.rear = weight[1];
-        th.front = weight[0];
+        // the wheel whose contact, with the other wheel in the air, enables the pitch
+        // throttle (rider::active::ActiveRiderConfig::throttle_on_rear_contact)
+        let (enabling, other) = if rider.config().throttle_on_rear_contact {
+            (weight[1], weight[0])
+        } else {
+            (weight[0], weight[1])
+        };
+        th.throttle_wheel = enabling;
+        th.other_wheel = other;
         let bike = self.model.evaluate(t, &yb);
         let rider_derivative =
-            rider.derivative(&ya, command, [bike.qdd[XS], bike.qdd[ZS]], mu.sin_cos());
+            rider.derivative_with(&ya, command, [bike.qdd[XS], bike.qdd[ZS]], applied);
         ActiveEvaluation {
             bike,
             command,
@@ -319,6 +417,104 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
             torque_request: request,
             rider_derivative,
         }
+    }
+
+    /// Integrates the coupled model with `ode`'s settings over `t_span` from `y0`, the
+    /// samples of `grid` to `observer` and the `events`, with the rider's perception
+    /// ([`rider::active::ActiveRiderConfig::perception_period`] $T_p$): the run is cut at
+    /// $t_0 + kT_p$, and at the start of each piece the pitch reference is perceived from
+    /// the state ([`ActiveRiderCoupled::perceived_reference`]) and held over it. The
+    /// right-hand side is smooth within a piece and each piece is its own run (continued
+    /// with the last proposed step, [`core_math::ode::Solution::h_next`]), so the held
+    /// value's jumps never fall inside a step. $T_p$ = 0: one run, the reference at every
+    /// evaluation.
+    ///
+    /// Returns the solution (its counts summed over the pieces, the step cap over all of
+    /// them) and the held references, `(start time, value)` per piece: a sample at $t$ was
+    /// computed with the value of the last piece starting before $t$ (the first one at
+    /// $t_0$; [`held_at`]). A grid time on a cut is sent once. Errors: those of
+    /// [`Dopri5::integrate_with_events`].
+    #[allow(clippy::type_complexity)]
+    pub fn integrate<O, E, const NE: usize>(
+        &mut self,
+        ode: &Dopri5<N_ACTIVE_COUPLED>,
+        t_span: (f64, f64),
+        y0: &[f64; N_ACTIVE_COUPLED],
+        grid: Grid<'_>,
+        observer: &mut O,
+        events: &mut Events<E, NE>,
+    ) -> Result<(Solution<N_ACTIVE_COUPLED>, Vec<(f64, f64)>)>
+    where
+        O: Observer<N_ACTIVE_COUPLED> + ?Sized,
+        E: EventFunctions<N_ACTIVE_COUPLED, NE>,
+    {
+        let period = self.rider().config().perception_period;
+        let (t0, t_end) = t_span;
+        if period <= 0.0 {
+            self.held_reference = None;
+            let sol = ode.integrate_with_events(self, t_span, y0, grid, observer, events)?;
+            return Ok((sol, Vec::new()));
+        }
+        let settings = *ode.settings();
+        let mut once = Once {
+            inner: observer,
+            last: f64::NEG_INFINITY,
+        };
+        let mut holds = Vec::with_capacity(((t_end - t0) / period).ceil().max(0.0) as usize + 1);
+        let (mut t, mut y) = (t0, *y0);
+        let mut stats = Stats::default();
+        let mut h_init = settings.h_init;
+        let mut k = 0u32;
+        loop {
+            k += 1;
+            let t1 = (t0 + f64::from(k) * period).min(t_end);
+            let mu_ref = self.perceived_reference(&y);
+            holds.push((t, mu_ref));
+            self.held_reference = Some(mu_ref);
+            let used = stats.steps + stats.rejected;
+            let piece = Dopri5::new(Settings {
+                h_init,
+                max_steps: settings.max_steps.saturating_sub(used).max(1),
+                ..settings
+            })?;
+            let sol = piece.integrate_with_events(self, (t, t1), &y, grid, &mut once, events)?;
+            stats.steps += sol.stats.steps;
+            stats.rejected += sol.stats.rejected;
+            stats.evaluations += sol.stats.evaluations;
+            stats.events += sol.stats.events;
+            if sol.status != Status::Finished || t1 >= t_end {
+                self.held_reference = None;
+                return Ok((Solution { stats, ..sol }, holds));
+            }
+            (t, y) = (sol.t, sol.y);
+            h_init = Some(sol.h_next);
+        }
+    }
+}
+
+/// The held reference of [`ActiveRiderCoupled::integrate`]'s `holds` at a sample time `t`:
+/// the value of the last piece starting before `t` (the first piece's at its start); `None`
+/// without holds.
+pub fn held_at(holds: &[(f64, f64)], t: f64) -> Option<f64> {
+    let i = holds.partition_point(|&(ts, _)| ts < t);
+    holds.get(i.saturating_sub(1)).map(|h| h.1)
+}
+
+/// Sends each grid time once (a time on a cut between two runs arrives twice).
+struct Once<'o, O: ?Sized> {
+    inner: &'o mut O,
+    last: f64,
+}
+
+impl<O: Observer<N_ACTIVE_COUPLED> + ?Sized> Observer<N_ACTIVE_COUPLED> for Once<'_, O> {
+    fn sample(&mut self, t: f64, y: &[f64; N_ACTIVE_COUPLED]) {
+        if t > self.last {
+            self.last = t;
+            self.inner.sample(t, y);
+        }
+    }
+    fn event(&mut self, event: &core_math::ode::Event<N_ACTIVE_COUPLED>) {
+        self.inner.event(event);
     }
 }
 
@@ -339,7 +535,7 @@ mod tests {
     use crate::forward::{Coast, Flat};
     use crate::kinematics::Body;
     use crate::params::BikeConfig;
-    use core_math::ode::{Dopri5, Grid, NoOutput, Settings, Status};
+    use core_math::ode::{Dopri5, Events, Grid, NoOutput, Settings, Status};
 
     fn setup() -> (Bike, ForwardConfig, ActiveRider) {
         let bike = BikeConfig::default().check().unwrap();
@@ -452,27 +648,108 @@ mod tests {
             0.7,
         );
         th.ground = 0.0;
-        th.rear = 0.0;
-        th.front = 0.0;
+        th.throttle_wheel = 0.0;
+        th.other_wheel = 0.0;
         th.request = -200.0;
         let st = State::from_array(&[0.0; N_STATE]);
         let c = th.controls(0.0, &st);
         assert_eq!((c.drive, c.brake_front, c.brake_rear), (0.0, 0.0, 200.0));
         th.request = 300.0;
         assert_eq!(th.controls(0.0, &st).drive, 300.0);
-        // on the ground with only the front wheel down: the speed controller alone
+        // on the ground with only the other wheel down: the speed controller alone
         th.ground = 1.0;
-        th.front = 1.0;
+        th.other_wheel = 1.0;
         assert_eq!(th.controls(0.0, &st).drive, 400.0);
         // both down: the speed controller alone (no pitch throttle while braking)
-        th.rear = 1.0;
+        th.throttle_wheel = 1.0;
         assert_eq!(th.controls(0.0, &st).drive, 400.0);
-        // rear down, front up: both
-        th.front = 0.0;
+        // the throttle wheel down, the other up: both
+        th.other_wheel = 0.0;
         assert_eq!(th.controls(0.0, &st).drive, 700.0);
         // and the brake request is not used on the ground
         th.request = -300.0;
         assert_eq!(th.controls(0.0, &st).drive, 400.0);
+    }
+
+    /// The perception's sample-and-hold run ([`ActiveRiderCoupled::integrate`]) on flat
+    /// ground at 10 m/s for 2 s, perception period 0.02 s: one hold per period starting at
+    /// k T_p (100), every grid time sent once (201 samples at 100 Hz, as one run), the held
+    /// value the preview's of the piece's start (on flat ground the level mu_0 whatever the
+    /// state: exact), and the final state equal to the continuous run's (perception period
+    /// 0, one run) within the integration tolerance (rtol 1e-8: 1e-6 absolute on the
+    /// states, which are O(1-20), and 1e-3 N on the forces of ~740 N).
+    #[test]
+    fn held_perception_pieces_the_run() {
+        let (bike, cfg, _) = setup();
+        let run = |period: f64| {
+            let r = rider::active::ActiveRiderConfig {
+                perception_period: period,
+                ..Default::default()
+            }
+            .check()
+            .unwrap();
+            let mut m = ActiveRiderCoupled::new(&bike, &cfg, Flat, r, Coast).unwrap();
+            let y0 = m.resting_state(10.0);
+            let ode = Dopri5::new(Settings::new(1e-8, 1e-10)).unwrap();
+            let mut samples = Vec::new();
+            let mut obs = |t: f64, _y: &[f64; N_ACTIVE_COUPLED]| samples.push(t);
+            let mut ev = Events::new(
+                |_t: f64, _y: &[f64; N_ACTIVE_COUPLED], g: &mut [f64; 1]| g[0] = -1.0,
+                [core_math::ode::EventSpec::new(
+                    core_math::ode::Direction::Rising,
+                    true,
+                )],
+            );
+            let (sol, holds) = m
+                .integrate(
+                    &ode,
+                    (0.0, 2.0),
+                    &y0,
+                    Grid::Uniform {
+                        start: 0.0,
+                        dt: 0.01,
+                    },
+                    &mut obs,
+                    &mut ev,
+                )
+                .unwrap();
+            assert_eq!(sol.status, Status::Finished);
+            assert_eq!(m.held_reference(), None);
+            (sol, holds, samples, m.pitch_offset())
+        };
+        let (held, holds, samples, mu0) = run(0.02);
+        assert_eq!(holds.len(), 100);
+        for (k, &(t, mu)) in holds.iter().enumerate() {
+            assert!((t - 0.02 * k as f64).abs() < 1e-12, "{k}: {t}");
+            assert_eq!(mu, mu0);
+        }
+        assert_eq!(samples.len(), 201);
+        assert!(samples.windows(2).all(|w| w[1] > w[0]));
+        assert_eq!(held_at(&holds, 0.0), Some(mu0));
+        assert_eq!(held_at(&[], 0.5), None);
+        let (cont, none, _, _) = run(0.0);
+        assert!(none.is_empty());
+        for i in 0..N_ACTIVE_COUPLED {
+            let tol = if i >= N_STATE + 4 { 1e-3 } else { 1e-6 };
+            assert!(
+                (held.y[i] - cont.y[i]).abs() < tol,
+                "{i}: {} vs {}",
+                held.y[i],
+                cont.y[i]
+            );
+        }
+    }
+
+    /// [`held_at`]: a sample at a cut belongs to the piece that ends there (it was made by
+    /// that run), a sample inside a piece to that piece.
+    #[test]
+    fn held_at_picks_the_piece_that_made_the_sample() {
+        let holds = [(0.0, 1.0), (0.02, 2.0), (0.04, 3.0)];
+        assert_eq!(held_at(&holds, 0.0), Some(1.0));
+        assert_eq!(held_at(&holds, 0.01), Some(1.0));
+        assert_eq!(held_at(&holds, 0.02), Some(1.0));
+        assert_eq!(held_at(&holds, 0.021), Some(2.0));
+        assert_eq!(held_at(&holds, 0.05), Some(3.0));
     }
 
     #[test]

@@ -89,7 +89,7 @@ use road::synthesis::IsoRoad;
 use road::track::{Section, Track};
 use serde::{Deserialize, Serialize};
 
-use crate::active_rider::{ActiveRiderCoupled, N_ACTIVE_COUPLED, RiderThrottle};
+use crate::active_rider::{ActiveRiderCoupled, N_ACTIVE_COUPLED, RiderThrottle, held_at};
 use crate::forward::{
     Aid, ForwardConfig, ForwardModel, Ground, N_STATE, RearSuspension, RiderBLoop, SpeedController,
 };
@@ -633,6 +633,28 @@ impl Ground for TrackGround<'_> {
     }
 }
 
+/// The terminal events of a run: $g_0 = |\mu| - \mu_{max}$ (a flip) and, per suspension,
+/// a quadratic positive outside $[-0.1, 1.2]$ of its stroke (front fork travel; rear shock
+/// travel through the linkage).
+struct Bounds {
+    front_stroke: f64,
+    rear_stroke: f64,
+    shock: SuspensionSet,
+    max_pitch: f64,
+}
+
+impl<const N: usize> core_math::ode::EventFunctions<N, 3> for Bounds {
+    fn eval(&mut self, _t: f64, y: &[f64; N], g: &mut [f64; 3]) {
+        let band = |v: f64, m: f64| {
+            let (lo, hi) = (-0.1 * m, 1.2 * m);
+            (v - lo) * (v - hi) / (m * m)
+        };
+        g[0] = y[MU].abs() - self.max_pitch;
+        g[1] = band(y[ZF], self.front_stroke);
+        g[2] = band(self.shock.shock(y[AR], 0.0).0, self.rear_stroke);
+    }
+}
+
 /// Why a design is infeasible in a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Infeasibility {
@@ -1085,7 +1107,9 @@ impl Manoeuvre {
                     max_steps: self.cfg.max_steps,
                     ..Settings::new(self.cfg.rtol, self.cfg.atol)
                 })?;
-                let out = self.integrate(&ode, &mut model, &y0, &sus)?;
+                let out = self.integrate(&sus, |span, grid, obs, events| {
+                    Ok(ode.integrate_with_events(&mut model, span, &y0, grid, obs, events)?)
+                })?;
                 self.collect(out, &sus, |t, y| {
                     let ev = model.evaluate(t, y);
                     (ev, RiderSample::default())
@@ -1107,9 +1131,17 @@ impl Manoeuvre {
                     max_steps: self.cfg.max_steps,
                     ..Settings::new(self.cfg.rtol, self.cfg.atol)
                 })?;
-                let out = self.integrate(&ode, &mut model, &y0, &sus)?;
+                // the rider's perception held per period (active_rider::ActiveRiderCoupled::
+                // integrate); the samples re-evaluated with the value held when they were made
+                let mut holds = Vec::new();
+                let out = self.integrate(&sus, |span, grid, obs, events| {
+                    let (sol, h) = model.integrate(&ode, span, &y0, grid, obs, events)?;
+                    holds = h;
+                    Ok(sol)
+                })?;
                 let nominal = ar.nominal_com();
                 self.collect(out, &sus, |t, y| {
+                    model.hold_reference(held_at(&holds, t));
                     let e = model.evaluate(t, y);
                     let rs = RiderSample {
                         posture: [y[N_STATE] - nominal[0], y[N_STATE + 1] - nominal[1]],
@@ -1133,31 +1165,27 @@ impl Manoeuvre {
         }
     }
 
-    /// Integrates `model` from `y0` over the scenario with the terminal events of a flip and
-    /// of a suspension far outside its stroke; the samples on the window's grid and how the
+    /// Integrates over the scenario with the terminal events of a flip and of a suspension
+    /// far outside its stroke ([`Bounds`]): `run` integrates the model over the span it is
+    /// given, sending the window's grid to the observer; the samples and how the
     /// integration ended.
     #[allow(clippy::type_complexity)]
-    fn integrate<S: core_math::ode::System<N>, const N: usize>(
+    fn integrate<const N: usize>(
         &self,
-        ode: &Dopri5<N>,
-        model: &mut S,
-        y0: &[f64; N],
         sus: &SuspensionSet,
+        run: impl FnOnce(
+            (f64, f64),
+            Grid<'_>,
+            &mut dyn FnMut(f64, &[f64; N]),
+            &mut Events<Bounds, 3>,
+        ) -> Result<core_math::ode::Solution<N>>,
     ) -> Result<(Vec<(f64, [f64; N])>, Option<Infeasibility>)> {
-        let (zm, sm) = (sus.front_stroke, sus.rear_stroke);
-        let shock = sus.clone();
-        let max_pitch = self.cfg.max_pitch;
-        // terminal events: |pitch| beyond the limit; each suspension outside [-0.1, 1.2] of
-        // its stroke (a quadratic that is positive outside the band)
-        let band = |v: f64, m: f64| {
-            let (lo, hi) = (-0.1 * m, 1.2 * m);
-            (v - lo) * (v - hi) / (m * m)
-        };
         let mut events = Events::new(
-            move |_t: f64, y: &[f64; N], g: &mut [f64; 3]| {
-                g[0] = y[MU].abs() - max_pitch;
-                g[1] = band(y[ZF], zm);
-                g[2] = band(shock.shock(y[AR], 0.0).0, sm);
+            Bounds {
+                front_stroke: sus.front_stroke,
+                rear_stroke: sus.rear_stroke,
+                shock: sus.clone(),
+                max_pitch: self.cfg.max_pitch,
             },
             [EventSpec::new(Direction::Rising, true); 3],
         );
@@ -1165,10 +1193,8 @@ impl Manoeuvre {
         let dt = 1.0 / self.cfg.sample_rate;
         let mut states: Vec<(f64, [f64; N])> = Vec::with_capacity(((t1 - t0) / dt) as usize + 2);
         let mut obs = |t: f64, y: &[f64; N]| states.push((t, *y));
-        let sol = ode.integrate_with_events(
-            model,
+        let sol = run(
             (0.0, t1),
-            y0,
             Grid::Uniform { start: t0, dt },
             &mut obs,
             &mut events,
@@ -1234,11 +1260,12 @@ impl Manoeuvre {
             tr.rear_travel.push(s_travel);
             tr.speed.push(y[5]);
             let q = Q::from_column_slice(&y[0..5]);
-            let axles = self.bike.axles(&q, &Q::zeros());
+            // Bike::axles is [rear, front]; the trace is [front, rear] as the contacts
+            let [rear_axle, front_axle] = self.bike.axles(&q, &Q::zeros());
             ride.pitch.push(y[MU]);
             ride.contact.push([cf.touching(0), cf.touching(1)]);
             ride.axle_x
-                .push([axles[0].position[0], axles[1].position[0]]);
+                .push([front_axle.position[0], rear_axle.position[0]]);
             ride.peg.push(ev.rider.peg());
             ride.bar.push(ev.rider.bar());
             ride.controls.push([
@@ -1673,6 +1700,29 @@ mod tests {
                 .objectives()
                 .unwrap();
             assert_eq!((o.j1, o.j2), (1.0, 1.0));
+        }
+    }
+
+    /// The ride trace's axle chainages are [front, rear] as its contacts (Bike::axles is
+    /// [rear, front]): the front axle ahead of the rear by about the wheelbase over the
+    /// braking run - between 0.8 and 1.05 of it (the fork's travel along its rake and the
+    /// pitch shorten the horizontal distance; the swapped order would give minus it).
+    #[test]
+    fn ride_trace_axles_are_front_then_rear() {
+        let bike = BikeConfig::default().check().unwrap();
+        let sc = Manoeuvre::new(
+            &bike,
+            SuspensionSet::reference(&bike),
+            &ManoeuvreConfig::new(ManoeuvreKind::Braking),
+        )
+        .unwrap();
+        let Ride::Completed { ride, .. } = sc.ride(&REFERENCE_DESIGN).unwrap() else {
+            panic!("braking infeasible")
+        };
+        let wb = bike.config().wheelbase;
+        for (i, x) in ride.axle_x.iter().enumerate() {
+            let d = x[0] - x[1];
+            assert!(d > 0.8 * wb && d < 1.05 * wb, "{i}: {x:?} (wheelbase {wb})");
         }
     }
 

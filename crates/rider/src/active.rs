@@ -81,17 +81,21 @@
 //! Throttle and brake: the rider adds a wheel torque $T^* = k_T(\mu^* - \mu) - c_T\dot\mu$
 //! to the speed controller's (positive: more drive, negative: rear brake), **in the air**
 //! (the reaction of the spinning rear wheel pitches the chassis: gas lifts the nose, the
-//! rear brake drops it) and, as throttle only, **with the rear wheel on the ground and the
-//! front up** (the thesis' "partial throttling when the rear wheel is in contact": drive
-//! pitches the nose up through the tyre force below the centre of mass; not while braking
-//! on both wheels). The speed controller is the rider's too.
+//! rear brake drops it) and, as throttle only, **with one wheel on the ground and the other
+//! up** (not while braking on both wheels): the rear
+//! ([`ActiveRiderConfig::throttle_on_rear_contact`], the thesis' "partial throttling when
+//! the rear wheel is in contact": drive pitches the nose up through the tyre force below
+//! the centre of mass) or, by default, the front (the law as tuned in session 7, see the
+//! key). The speed controller is the rider's too.
 //!
 //! Preview (the rider sees the terrain): $\mu^*$ is the pitch of the line through the
 //! terrain points the two wheels will meet, predicted by a ballistic flight of the
 //! chassis from the current state ([`ActiveRider::pitch_reference`]): on whoops the line
 //! from crest to crest (the bike level over the crests, as ridden), on a jump the landing
 //! slope (both wheels land together). With a wheel on the ground the prediction is made a
-//! preview time ahead.
+//! preview time ahead. The rider perceives it every
+//! [`ActiveRiderConfig::perception_period`] and holds it in between (sample-and-hold; the
+//! coupling integrates each period as its own run).
 //!
 //! **Why phase-based and not LQR with preview.** The whoops of 0.3 m and the jumps are
 //! ridden airborne most of the time: the dynamics switch between flight (no tyre force,
@@ -179,9 +183,23 @@ pub struct ActiveRiderConfig {
     pub throttle_damping: f64,
     /// Preview time with a wheel on the ground \[s\], >= 0. Default 0.15.
     pub preview_time: f64,
+    /// Perception period \[s\], >= 0: the pitch reference of the preview
+    /// ([`ActiveRider::pitch_reference`]) is updated every `perception_period` and held in
+    /// between (a sample-and-hold of what the rider sees; the coupled model integrates each
+    /// period as its own run, so the held value's steps fall on step boundaries). 0: updated
+    /// at every evaluation of the right-hand side. Default 0.02 (50 Hz).
+    pub perception_period: f64,
     /// Width $W$ of the terrain's upper envelope the pitch reference follows \[m\], >= 0.
     /// Default 3.6 (a whoop's wavelength, thesis 5.2.1.2).
     pub envelope_length: f64,
+    /// Which wheel's contact, with the other wheel in the air, enables the pitch throttle
+    /// (the positive part of the wheel torque request $T^*$ added on the ground): `true` the
+    /// rear (the thesis' "partial throttling when the rear wheel is in contact", 5.2.1.2),
+    /// `false` the front. Default `false`: the law as tuned and tested in session 7, whose
+    /// coupling took the bike's `[rear, front]` axle order for `[front, rear]` (issue 18,
+    /// `docs/models/rider-controller.md`: with `true` the double at 9-10 m/s lands nose-up;
+    /// retuning is open).
+    pub throttle_on_rear_contact: bool,
     /// Leg extension in the air as a fraction of the vertical reach, in \[0, 1\]: the
     /// posture target rises by this much of `reach[1]` while both wheels are off the
     /// ground, pushing the bike down towards the terrain (and the body up). Default 0.8.
@@ -212,7 +230,9 @@ impl Default for ActiveRiderConfig {
             throttle_stiffness: 10_000.0,
             throttle_damping: 1000.0,
             preview_time: 0.15,
+            perception_period: 0.02,
             envelope_length: 3.6,
+            throttle_on_rear_contact: false,
             flight_extension: 0.0,
         }
     }
@@ -265,6 +285,7 @@ impl ActiveRiderConfig {
         nonneg("active_rider.throttle_stiffness", self.throttle_stiffness)?;
         nonneg("active_rider.throttle_damping", self.throttle_damping)?;
         nonneg("active_rider.preview_time", self.preview_time)?;
+        nonneg("active_rider.perception_period", self.perception_period)?;
         nonneg("active_rider.envelope_length", self.envelope_length)?;
         if !(self.flight_extension.is_finite() && (0.0..=1.0).contains(&self.flight_extension)) {
             return Err(core_math::Error::InvalidParameter {
@@ -424,10 +445,11 @@ impl ActiveRider {
     pub fn muscle_force(&self, state: &ActiveState, sc: (f64, f64)) -> [f64; 2] {
         let f = [state[4], state[5]];
         let lf = self.split(f, *state, sc);
-        let worst = lf.l_x.hypot(lf.l_z).max(lf.a_x.hypot(lf.a_z));
+        // squared magnitudes: the square root only when the bound is exceeded
+        let worst2 = (lf.l_x * lf.l_x + lf.l_z * lf.l_z).max(lf.a_x * lf.a_x + lf.a_z * lf.a_z);
         let max = self.cfg.limb_force_max;
-        if worst > max {
-            let k = max / worst;
+        if worst2 > max * max {
+            let k = max / worst2.sqrt();
             [f[0] * k, f[1] * k]
         } else {
             f
@@ -453,9 +475,21 @@ impl ActiveRider {
         chassis_acc: [f64; 2],
         sc: (f64, f64),
     ) -> ActiveState {
+        self.derivative_with(state, command, chassis_acc, self.applied_force(state, sc))
+    }
+
+    /// [`ActiveRider::derivative`] with the applied force `applied` =
+    /// [`ActiveRider::applied_force`] of `state` already computed \[N\].
+    pub fn derivative_with(
+        &self,
+        state: &ActiveState,
+        command: [f64; 2],
+        chassis_acc: [f64; 2],
+        applied: [f64; 2],
+    ) -> ActiveState {
         let c = &self.cfg;
         let inv_m = 1.0 / c.mass;
-        let f = self.applied_force(state, sc);
+        let f = applied;
         // a smooth rate limit: R tanh((F* - F) / (tau R)), |dF/dt| < R, slope 1/tau at 0
         let r = c.force_rate_max;
         let rate = |target: f64, f: f64| r * ((target - f) / (c.force_lag * r)).tanh();
