@@ -464,17 +464,29 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
         let (mut t, mut y) = (t0, *y0);
         let mut stats = Stats::default();
         let mut h_init = settings.h_init;
-        let mut k = 0u32;
+        let mut k = 0u64;
         loop {
             k += 1;
-            let t1 = (t0 + f64::from(k) * period).min(t_end);
+            let t1 = (t0 + k as f64 * period).min(t_end);
+            let used = stats.steps + stats.rejected;
+            if used >= settings.max_steps {
+                // the cap on attempted steps holds over all the pieces
+                self.held_reference = None;
+                let sol = Solution {
+                    status: Status::MaxStepsReached,
+                    t,
+                    y,
+                    stats,
+                    h_next: h_init.unwrap_or(0.0),
+                };
+                return Ok((sol, holds));
+            }
             let mu_ref = self.perceived_reference(&y);
             holds.push((t, mu_ref));
             self.held_reference = Some(mu_ref);
-            let used = stats.steps + stats.rejected;
             let piece = Dopri5::new(Settings {
                 h_init,
-                max_steps: settings.max_steps.saturating_sub(used).max(1),
+                max_steps: settings.max_steps - used,
                 ..settings
             })?;
             let sol = piece.integrate_with_events(self, (t, t1), &y, grid, &mut once, events)?;
@@ -738,6 +750,37 @@ mod tests {
                 cont.y[i]
             );
         }
+    }
+
+    /// The cap on attempted steps holds over all the pieces of a held run: 30 steps for a
+    /// 2 s run (hundreds needed) ends it with `MaxStepsReached` after at most 30 attempts.
+    #[test]
+    fn held_perception_keeps_the_step_cap() {
+        let (bike, cfg, r) = setup();
+        let mut m = ActiveRiderCoupled::new(&bike, &cfg, Flat, r, Coast).unwrap();
+        let y0 = m.resting_state(10.0);
+        let ode = Dopri5::new(Settings {
+            max_steps: 30,
+            ..Settings::new(1e-10, 1e-12)
+        })
+        .unwrap();
+        let mut ev = Events::new(
+            |_t: f64, _y: &[f64; N_ACTIVE_COUPLED], g: &mut [f64; 1]| g[0] = -1.0,
+            [core_math::ode::EventSpec::new(
+                core_math::ode::Direction::Rising,
+                true,
+            )],
+        );
+        let (sol, holds) = m
+            .integrate(&ode, (0.0, 2.0), &y0, Grid::None, &mut NoOutput, &mut ev)
+            .unwrap();
+        assert_eq!(sol.status, Status::MaxStepsReached);
+        assert!(
+            sol.stats.steps + sol.stats.rejected <= 30,
+            "{:?}",
+            sol.stats
+        );
+        assert!(sol.t < 2.0 && !holds.is_empty());
     }
 
     /// [`held_at`]: a sample at a cut belongs to the piece that ends there (it was made by
