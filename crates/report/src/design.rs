@@ -7,7 +7,9 @@
 //! and damper curves (`spring_front.csv/.svg`, ...). Across the scenarios
 //! ([`cross_artifacts`]): `fronts.svg` (Fig. 5.3.4), `cross_correlations.csv` (each
 //! variable's correlation with $J_1$ and $J_2$ per scenario) and `cross_evaluation.csv`
-//! (each scenario's best designs evaluated in the others).
+//! (each scenario's best designs evaluated in the others). For the all-scenarios run
+//! ([`give_up_artifacts`], in its `combined/` folder): `give_up.csv` and `give_up.svg`, what
+//! each scenario gives up for the combined pick.
 
 use bike_planar::scenario::{Objectives, VARIABLE_NAMES};
 use suspension_design::analysis::TransferOutcome;
@@ -224,4 +226,85 @@ pub fn cross_artifacts(done: &[ScenarioAnalysis], cross: &CrossScenario) -> Arti
         .figure("fronts.svg", plot)
         .table("cross_correlations.csv", corr)
         .table("cross_evaluation.csv", evaluation)
+}
+
+/// What each scenario gives up for the combined pick ([`suspension_design::combined::give_up`],
+/// issue 19): `give_up.csv` (per scenario its own best $J_1$ and $J_2$, the pick's values
+/// there and the losses in per cent of the own best) and `give_up.svg` (the two losses of
+/// each scenario as bars side by side, scenarios numbered as the rows of the table).
+pub fn give_up_artifacts(losses: &[suspension_design::combined::GiveUp]) -> Artifacts {
+    use suspension_design::combined::GiveUp;
+    let col = |f: fn(&GiveUp) -> f64| -> Vec<f64> { losses.iter().map(f).collect() };
+    let table = Table::new()
+        .text_column(
+            "scenario",
+            losses.iter().map(|g| g.scenario.clone()).collect(),
+        )
+        .column("best_J1", col(|g| g.best_j1))
+        .column("best_J2", col(|g| g.best_j2))
+        .column("pick_J1", col(|g| g.pick_j1))
+        .column("pick_J2", col(|g| g.pick_j2))
+        .column("J1_loss_percent", col(|g| g.j1_loss_percent))
+        .column("J2_loss_percent", col(|g| g.j2_loss_percent));
+    let at = |f: fn(&GiveUp) -> f64, dx: f64| -> Vec<(f64, f64)> {
+        losses
+            .iter()
+            .enumerate()
+            .map(|(i, g)| ((i + 1) as f64 + dx, f(g)))
+            .collect()
+    };
+    let mut plot = Plot::new(
+        "What each scenario gives up for the combined pick",
+        "scenario",
+        "loss against its own best [%]",
+    )
+    .with_bars(
+        crate::plot::Bars::new("J1 (comfort)", at(|g| g.j1_loss_percent, -0.2), 0.35).colored(0),
+    )
+    .with_bars(
+        crate::plot::Bars::new("J2 (road holding)", at(|g| g.j2_loss_percent, 0.2), 0.35)
+            .colored(1),
+    );
+    for (i, g) in losses.iter().enumerate() {
+        plot = plot.with_note(format!("{} = {}", i + 1, g.scenario));
+    }
+    Artifacts::new()
+        .table("give_up.csv", table)
+        .figure("give_up.svg", plot)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use suspension_design::combined::GiveUp;
+
+    /// The give-up table has one row per scenario with the losses of the combined
+    /// pick, and the figure one bar per scenario and objective.
+    #[test]
+    fn give_up_table_and_figure() {
+        let g = |s: &str, l1: f64, l2: f64| GiveUp {
+            scenario: s.into(),
+            best_j1: 0.8,
+            best_j2: 0.9,
+            pick_j1: 0.8 * (1.0 + l1 / 100.0),
+            pick_j2: 0.9 * (1.0 + l2 / 100.0),
+            j1_loss_percent: l1,
+            j2_loss_percent: l2,
+        };
+        let a = give_up_artifacts(&[g("braking", 2.0, 0.5), g("whoops-0.2", 7.5, 1.5)]);
+        let files = a.render().unwrap();
+        let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["give_up.csv", "give_up.svg"]);
+        let csv: Vec<&str> = files[0].1.lines().collect();
+        assert_eq!(
+            csv[0],
+            "scenario,best_J1,best_J2,pick_J1,pick_J2,J1_loss_percent,J2_loss_percent"
+        );
+        assert_eq!(csv.len(), 3);
+        assert!(csv[2].starts_with("whoops-0.2,0.8,0.9,"), "{}", csv[2]);
+        assert!(csv[2].ends_with(",7.5,1.5"), "{}", csv[2]);
+        let svg = &files[1].1;
+        assert!(svg.contains("2 = whoops-0.2"));
+        assert!(svg.contains("J2 (road holding)"));
+    }
 }

@@ -2,7 +2,8 @@
 //! ([`suspension_design::evaluate`]), per scenario: `indices.csv` ($J_1$, $J_2$, rms4 of the
 //! chassis acceleration, rms8 of the normal forces, bottom-outs and stroke used of each
 //! feasible design; infeasible designs are left out), `virtual_experiments.toml` (each
-//! design as a `virtual-experiment` fragment), `histories.csv` / `histories.svg` (chassis
+//! design as a `virtual-experiment` fragment; plain designs only, not those of the richer
+//! design space), `histories.csv` / `histories.svg` (chassis
 //! acceleration, normal forces, travels and velocities of every design beside the
 //! reference, in mm and mm/s), `element_forces.svg` (spring and damper forces) and the dyno
 //! curves `dyno_<element>.csv` / `.svg` (force against travel in mm or velocity in mm/s).
@@ -53,13 +54,16 @@ pub fn scenario_artifacts(e: &ScenarioEvaluation, every: usize) -> Artifacts {
             .column("front_stroke_used", col(|i| i.objectives.front_stroke_used))
             .column("rear_stroke_used", col(|i| i.objectives.rear_stroke_used)),
     );
-    let ve: Vec<String> = e
-        .designs
-        .iter()
-        .skip(1)
-        .map(|d| virtual_experiment_fragment(&format!("{name}-{}", d.name), &d.x, &e.knees))
-        .collect();
-    out = out.text("virtual_experiments.toml", ve.join("\n"));
+    // a virtual experiment carries gains and knees only: not the richer space's extras
+    if e.plain {
+        let ve: Vec<String> = e
+            .designs
+            .iter()
+            .skip(1)
+            .map(|d| virtual_experiment_fragment(&format!("{name}-{}", d.name), &d.x, &e.knees))
+            .collect();
+        out = out.text("virtual_experiments.toml", ve.join("\n"));
+    }
     // histories
     type Signal = (
         &'static str,

@@ -1749,6 +1749,21 @@ fn hostile_configs_are_refused_before_anything_runs() {
             "optimise.suspension",
             "settle_time",
         ),
+        // issue 19's robust runs are counted: 2,000 road seeds per evaluation
+        (
+            "sc-robust",
+            "optimise",
+            format!(
+                "problem = \"suspension\"\nnsga2 = {{ max_evaluations = 400 }}\n\
+                 [experiment.optimise.suspension.robust]\nseeds = [{}]",
+                (0..2000)
+                    .map(|s| s.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            "optimise.suspension.robust.seeds",
+            "operations",
+        ),
     ];
     for (name, kind, body, key, what) in &cases {
         let cfg = write(&d, &format!("{name}.toml"), &one(name, kind, body));

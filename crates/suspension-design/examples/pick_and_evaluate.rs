@@ -67,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("  {name:3} x {:.3} = {:8.1} {}", v.gain, v.value, v.unit);
     }
     for i in 0..study.scenarios.len() {
-        let e = study.evaluate_designs(i, &[("asf".into(), asf.x)])?;
+        let e = study.evaluate_designs(i, &[("asf".into(), asf.x.to_vec())])?;
         if let DesignOutcome::Feasible(ix) = &e.designs[1].outcome {
             println!(
                 "ASF pick in {}: J1 {:.4}, J2 {:.4} (rms4 {:.3} m/s^2, rms8 {:.0} N)",

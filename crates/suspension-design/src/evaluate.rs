@@ -10,6 +10,15 @@
 //! `front.csv` (numbers written in shortest round-trip form) gives its front's $J_1, J_2$
 //! bit for bit.
 //!
+//! **The richer design space** ([`crate::space`], [`crate::richer`]): with the study's
+//! `space` on, a design is the ten gains followed by the extra variables; the scenario is
+//! prepared on the space's reference suspension ([`DesignStudy::prepare_space`]) and the
+//! extras applied by the optimiser's own [`crate::richer::space_manoeuvre`], so a
+//! richer-space front row reproduces its $J_1, J_2$ bit for bit too. The damper histories
+//! are then the damping force with the extras (`ElementExtras::damping_force`: position
+//! factor, friction), the dyno curves each design's own springs and its dampers at
+//! mid-stroke ([`crate::space::curves_of`]).
+//!
 //! **Histories** ([`Histories`]): over the manoeuvre window at the scenario's sample rate,
 //! the chassis vertical acceleration $\ddot z_s$ \[m/s^2\], the normal forces $N_f, N_r$
 //! \[N\], fork and shock travel \[m\] and velocity \[m/s\] (compression positive), and the
@@ -33,15 +42,16 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use bike_planar::scenario::{
-    Design, Manoeuvre, N_VARIABLES, Objectives, REFERENCE_DESIGN, Run, Trace, VARIABLE_NAMES,
+    Design, Manoeuvre, N_VARIABLES, Objectives, Run, Trace, VARIABLE_NAMES,
 };
 use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::picks::{PICK_NAMES, PhysicalValue, physical};
 use crate::problem::StudyScenario;
+use crate::richer::{space_manoeuvre, split_design};
 use crate::settings::DesignStudy;
-use crate::space::{Curve, curves, variables};
+use crate::space::{Curve, SpaceOptions, curves, curves_of, variables};
 
 /// The time histories of one completed run (module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -92,6 +102,10 @@ pub struct DesignEvaluation {
     pub x: Design,
     /// By variable name: gain, physical value, unit.
     pub physical: BTreeMap<&'static str, PhysicalValue>,
+    /// The extra variables of the richer design space by name (`p1`, `d1`, `b1`, ...;
+    /// [`crate::space::ExtraVariable`]), empty for the plain study.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub extra: BTreeMap<&'static str, f64>,
     /// Indices or the reason it is infeasible.
     pub outcome: DesignOutcome,
     /// The histories of a feasible run.
@@ -110,19 +124,29 @@ pub struct ScenarioEvaluation {
     pub dyno: Vec<Curve>,
     /// The scenario's knee velocities $[v_1, v_2, v_3, v_4]$ \[m/s\].
     pub knees: [f64; 4],
+    /// Whether the designs are plain (the ten gains on the plain reference suspension),
+    /// so that a `virtual-experiment` fragment ([`virtual_experiment_fragment`]: gains and
+    /// knees only) runs them; false on the richer space (friction, extra variables).
+    pub plain: bool,
 }
 
-/// Simulates `x` in `manoeuvre` and scores it against `scenario`'s reference, as the
-/// optimiser does (module docs). Errors: a gain not finite and > 0, a lower layer's error.
+/// Simulates the design `x` (the ten gains, then one value per extra variable of
+/// `options`) in `scenario` and scores it against the scenario's reference, as the
+/// optimiser does (module docs; the manoeuvre of [`crate::richer::space_manoeuvre`], as
+/// [`crate::richer::evaluate_space`]). Errors: the wrong number of values, a gain not
+/// finite and > 0, an extra value the elements reject, a lower layer's error.
 pub fn evaluate_design(
     scenario: &StudyScenario,
+    options: &SpaceOptions,
     name: &str,
-    x: &Design,
+    x: &[f64],
 ) -> Result<DesignEvaluation> {
-    let m: &Manoeuvre = &scenario.manoeuvre;
-    let variables = variables(m.suspension());
-    let physical = physical(x, &variables);
-    let (outcome, histories) = match m.simulate(x)? {
+    let (gains, extra) = split_design(options, x)?;
+    let m = space_manoeuvre(scenario, options, extra)?;
+    let m: &Manoeuvre = &m;
+    let variables = variables(scenario.manoeuvre.suspension());
+    let physical = physical(&gains, &variables);
+    let (outcome, histories) = match m.simulate(&gains)? {
         Run::Infeasible(i) => (
             DesignOutcome::Infeasible {
                 infeasible: i.to_string(),
@@ -139,13 +163,33 @@ pub fn evaluate_design(
                     &trace.normal_rear,
                 )?,
             };
-            let s = m.suspension().with_design(x)?;
+            let s = m.suspension().with_design(&gains)?;
             let map = |v: &[f64], f: &dyn Fn(f64) -> f64| v.iter().map(|&z| f(z)).collect();
+            let damping = |e: &bike_planar::suspension::ElementExtras,
+                           d: &bike_planar::suspension::QuadriLinearDamper,
+                           z: &[f64],
+                           v: &[f64]|
+             -> Vec<f64> {
+                z.iter()
+                    .zip(v)
+                    .map(|(&z, &v)| e.damping_force(d.force(v), z, v))
+                    .collect()
+            };
             let h = Histories {
                 front_spring_force: map(&trace.front_travel, &|z| s.front_spring.force(z)),
-                front_damper_force: map(&trace.front_velocity, &|v| s.front_damper.force(v)),
+                front_damper_force: damping(
+                    &s.extras[0],
+                    &s.front_damper,
+                    &trace.front_travel,
+                    &trace.front_velocity,
+                ),
                 rear_spring_force: map(&trace.rear_travel, &|z| s.rear_spring.force(z)),
-                rear_damper_force: map(&trace.rear_velocity, &|v| s.rear_damper.force(v)),
+                rear_damper_force: damping(
+                    &s.extras[1],
+                    &s.rear_damper,
+                    &trace.rear_travel,
+                    &trace.rear_velocity,
+                ),
                 trace,
             };
             (DesignOutcome::Feasible(indices), Some(h))
@@ -153,41 +197,74 @@ pub fn evaluate_design(
     };
     Ok(DesignEvaluation {
         name: name.to_string(),
-        x: *x,
+        x: gains,
         physical,
+        extra: options
+            .variables
+            .iter()
+            .map(|v| v.name)
+            .zip(extra.iter().copied())
+            .collect(),
         outcome,
         histories,
     })
 }
 
 impl DesignStudy {
-    /// Scenario `index` prepared as for the optimisation, the reference design and each of
-    /// `designs` (name, gains) evaluated in it, and their dyno curves. Errors: the scenario
-    /// cannot be prepared, a design's gain not finite and > 0, a name used twice or
-    /// `reference` (the name of $x = 1$).
+    /// Scenario `index` prepared as for the optimisation (on the richer space's reference
+    /// suspension when `space` is on, [`DesignStudy::prepare_space`]), the reference design
+    /// and each of `designs` (name, the ten gains then the space's extra values) evaluated
+    /// in it, and their dyno curves. Errors: the scenario cannot be prepared, a design of
+    /// the wrong length, a gain not finite and > 0, an extra value the elements reject, a
+    /// name used twice or `reference` (the name of $x = 1$).
     pub fn evaluate_designs(
         &self,
         index: usize,
-        designs: &[(String, Design)],
+        designs: &[(String, Vec<f64>)],
     ) -> Result<ScenarioEvaluation> {
-        for (k, (n, _)) in designs.iter().enumerate() {
-            if n == "reference" || designs[..k].iter().any(|(m, _)| m == n) {
+        let n = N_VARIABLES + self.space.variables.len();
+        for (k, (name, x)) in designs.iter().enumerate() {
+            if name == "reference" || designs[..k].iter().any(|(m, _)| m == name) {
                 return Err(Error::parameter(
                     format!("designs[{k}]"),
-                    format!("the name `{n}` is taken (names are unique, `reference` is x = 1)"),
+                    format!("the name `{name}` is taken (names are unique, `reference` is x = 1)"),
+                ));
+            }
+            if x.len() != n {
+                return Err(Error::parameter(
+                    format!("designs[{k}].x"),
+                    format!(
+                        "{} values, expected {n} ({})",
+                        x.len(),
+                        self.space.names().join(", ")
+                    ),
                 ));
             }
         }
-        let scenario = self.prepare(index)?;
-        let mut out = vec![evaluate_design(&scenario, "reference", &REFERENCE_DESIGN)?];
-        for (n, x) in designs {
-            out.push(evaluate_design(&scenario, n, x)?);
+        let scenario = self.prepare_space(index)?;
+        let options = &self.space;
+        let reference = options.reference_design();
+        let mut out = vec![evaluate_design(
+            &scenario,
+            options,
+            "reference",
+            &reference,
+        )?];
+        for (name, x) in designs {
+            out.push(evaluate_design(&scenario, options, name, x)?);
         }
-        let named: Vec<(&str, Design)> = designs.iter().map(|(n, x)| (n.as_str(), *x)).collect();
+        let base = scenario.manoeuvre.suspension();
+        let mut sets = vec![("reference".to_string(), base.clone())];
+        for (name, x) in designs {
+            let (gains, extra) = split_design(options, x)?;
+            let with_extras = space_manoeuvre(&scenario, options, extra)?;
+            sets.push((name.clone(), with_extras.suspension().with_design(&gains)?));
+        }
         Ok(ScenarioEvaluation {
             scenario: scenario.name.clone(),
-            dyno: dyno_curves(scenario.manoeuvre.suspension(), &named)?,
-            knees: scenario.manoeuvre.suspension().knees(),
+            dyno: dyno_form(curves_of(&sets)),
+            knees: base.knees(),
+            plain: options.is_off(),
             designs: out,
         })
     }
@@ -200,7 +277,12 @@ pub fn dyno_curves(
     reference: &bike_planar::scenario::SuspensionSet,
     designs: &[(&str, Design)],
 ) -> Result<Vec<Curve>> {
-    Ok(curves(reference, designs)?
+    Ok(dyno_form(curves(reference, designs)?))
+}
+
+/// Curves of [`curves_of`] with travel in mm and velocity in mm/s.
+fn dyno_form(curves: Vec<Curve>) -> Vec<Curve> {
+    curves
         .into_iter()
         .map(|c| Curve {
             x_label: match c.element {
@@ -212,13 +294,15 @@ pub fn dyno_curves(
             x: c.x.iter().map(|v| v * 1000.0).collect(),
             ..c
         })
-        .collect())
+        .collect()
 }
 
-/// The gains from a `front.csv` of the optimisation (header with `k1`..`c8`; `row` counts
-/// data rows from 0). Errors ([`Error::Parameter`] at `row` or `front`): no such row, a
-/// missing column, a value that is not a number.
-pub fn design_from_front_csv(text: &str, row: usize) -> Result<Design> {
+/// The design of row `row` (data rows from 0) of a `front.csv` of the optimisation: the
+/// columns `names` in order (the header names them; [`VARIABLE_NAMES`] for the plain study,
+/// [`crate::space::SpaceOptions::names`] for the richer space). Errors
+/// ([`Error::Parameter`] at `row` or `front`): no such row, a missing column, a value that
+/// is not a number.
+pub fn design_from_front_csv(text: &str, row: usize, names: &[&str]) -> Result<Vec<f64>> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let header: Vec<&str> = lines
         .next()
@@ -226,7 +310,7 @@ pub fn design_from_front_csv(text: &str, row: usize) -> Result<Design> {
         .split(',')
         .map(str::trim)
         .collect();
-    let columns = VARIABLE_NAMES
+    let columns = names
         .iter()
         .map(|n| {
             header
@@ -240,26 +324,24 @@ pub fn design_from_front_csv(text: &str, row: usize) -> Result<Design> {
         Error::parameter("row", format!("{row}: the front has {count} rows (from 0)"))
     })?;
     let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-    let mut x = [0.0; N_VARIABLES];
-    for (j, &c) in columns.iter().enumerate() {
-        x[j] = cells
-            .get(c)
-            .and_then(|v| v.parse::<f64>().ok())
-            .ok_or_else(|| {
-                Error::parameter(
-                    "row",
-                    format!("row {row}: `{}` is not a number", VARIABLE_NAMES[j]),
-                )
-            })?;
-    }
-    Ok(x)
+    columns
+        .iter()
+        .zip(names)
+        .map(|(&c, n)| {
+            cells
+                .get(c)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| Error::parameter("row", format!("row {row}: `{n}` is not a number")))
+        })
+        .collect()
 }
 
-/// The gains of a named design in a scenario's `summary.json` of the optimisation:
-/// `best_j1`, `best_j2`, or a pick (`knee`, `asf`, `pseudo_weights`). Errors
+/// The design (`x`: the gains, and the extra variables of a richer-space summary) of a
+/// named design in a scenario's `summary.json` of the optimisation: `best_j1`, `best_j2`,
+/// or a pick (`knee`, `asf`, `pseudo_weights`; plain study only). Errors
 /// ([`Error::Parameter`] at `pick`): an unknown name, a front without a knee, a summary
-/// without that design.
-pub fn design_from_summary(summary: &serde_json::Value, pick: &str) -> Result<Design> {
+/// without that design, fewer than ten numbers.
+pub fn design_from_summary(summary: &serde_json::Value, pick: &str) -> Result<Vec<f64>> {
     let node = match pick {
         "best_j1" | "best_j2" => &summary[pick],
         "asf" | "pseudo_weights" => &summary["picks"][pick]["design"],
@@ -286,12 +368,16 @@ pub fn design_from_summary(summary: &serde_json::Value, pick: &str) -> Result<De
         .as_array()
         .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
         .unwrap_or_default();
-    x.as_slice().try_into().map_err(|_| {
-        Error::parameter(
+    if x.len() < N_VARIABLES {
+        return Err(Error::parameter(
             "pick",
-            format!("`{pick}`.x has {} numbers, expected {N_VARIABLES}", x.len()),
-        )
-    })
+            format!(
+                "`{pick}`.x has {} numbers, expected at least {N_VARIABLES}",
+                x.len()
+            ),
+        ));
+    }
+    Ok(x)
 }
 
 /// TOML basic-string text of `name` (quotes, backslashes and control characters escaped).
@@ -341,13 +427,14 @@ pub fn virtual_experiment_fragment(name: &str, x: &Design, knees: &[f64; 4]) -> 
 }
 
 /// A design as the TOML fragment `evaluate` reads (one `[[experiment.evaluate.designs]]`
-/// table: `name` and the ten gains `x`, numbers in shortest round-trip form so they read
+/// table: `name` and the values `x` - the ten gains, then the richer space's extra
+/// variables - with `names` in a comment, numbers in shortest round-trip form so they read
 /// back bit for bit).
-pub fn design_fragment(name: &str, x: &Design) -> String {
+pub fn design_fragment(name: &str, x: &[f64], names: &[&str]) -> String {
     format!(
         "[[experiment.evaluate.designs]]\nname = \"{}\"\n# {}\nx = {}\n",
         toml_string(name),
-        VARIABLE_NAMES.join(", "),
+        names.join(", "),
         toml_array(x)
     )
 }
@@ -356,7 +443,7 @@ pub fn design_fragment(name: &str, x: &Design) -> String {
 mod tests {
     use super::*;
     use crate::settings::DesignSettings;
-    use bike_planar::scenario::{ManoeuvreConfig, ManoeuvreKind};
+    use bike_planar::scenario::{ManoeuvreConfig, ManoeuvreKind, REFERENCE_DESIGN};
     use optim_nsga2::{Nsga2, Nsga2Settings};
 
     fn quick_study() -> DesignStudy {
@@ -390,8 +477,7 @@ mod tests {
         let mut designs = Vec::new();
         let mut csv = VARIABLE_NAMES.join(",") + ",J1,J2\n";
         for (k, i) in a.front.iter().enumerate() {
-            let x: Design = i.x.as_slice().try_into().unwrap();
-            designs.push((format!("front {k}"), x));
+            designs.push((format!("front {k}"), i.x.clone()));
             let row: Vec<String> =
                 i.x.iter()
                     .chain(&i.objectives)
@@ -408,9 +494,10 @@ mod tests {
         assert_eq!(j(&e.designs[0]), [1.0, 1.0]);
         for (k, i) in a.front.iter().enumerate() {
             assert_eq!(j(&e.designs[k + 1]).to_vec(), i.objectives, "front row {k}");
-            let x = design_from_front_csv(&csv, k).unwrap();
-            assert_eq!(x.to_vec(), i.x);
-            let frag: toml::Value = toml::from_str(&design_fragment("a \"b\"", &x)).unwrap();
+            let x = design_from_front_csv(&csv, k, &VARIABLE_NAMES).unwrap();
+            assert_eq!(x, i.x);
+            let frag: toml::Value =
+                toml::from_str(&design_fragment("a \"b\"", &x, &VARIABLE_NAMES)).unwrap();
             let back = &frag["experiment"]["evaluate"]["designs"][0];
             assert_eq!(back["name"].as_str(), Some("a \"b\""));
             let xs: Vec<f64> = back["x"]
@@ -421,6 +508,7 @@ mod tests {
                 .collect();
             assert_eq!(xs, i.x);
             let knees = bike_planar::scenario::SuspensionSet::reference(&study.bike).knees();
+            let x: Design = x.as_slice().try_into().unwrap();
             let ve: toml::Value =
                 toml::from_str(&virtual_experiment_fragment("front 0", &x, &knees)).unwrap();
             let table = &ve["experiment"][0]["virtual-experiment"]["suspension_design"];
@@ -453,18 +541,125 @@ mod tests {
             a.summary.picks.asf.design.x
         );
         assert!(design_from_summary(&summary, "median").is_err());
-        assert!(design_from_front_csv(&csv, a.front.len()).is_err());
-        assert!(design_from_front_csv("J1,J2\n1,1\n", 0).is_err());
-        // names are unique and `reference` is taken
+        assert!(design_from_front_csv(&csv, a.front.len(), &VARIABLE_NAMES).is_err());
+        assert!(design_from_front_csv("J1,J2\n1,1\n", 0, &VARIABLE_NAMES).is_err());
+        // names are unique and `reference` is taken; ten values for the plain study
+        let one = REFERENCE_DESIGN.to_vec();
         let twice = [
-            ("a".to_string(), REFERENCE_DESIGN),
-            ("a".to_string(), REFERENCE_DESIGN),
+            ("a".to_string(), one.clone()),
+            ("a".to_string(), one.clone()),
         ];
         assert!(study.evaluate_designs(0, &twice).is_err());
         assert!(
             study
-                .evaluate_designs(0, &[("reference".into(), REFERENCE_DESIGN)])
+                .evaluate_designs(0, &[("reference".into(), one.clone())])
                 .is_err()
         );
+        let mut long = one;
+        long.push(1.0);
+        match study.evaluate_designs(0, &[("long".into(), long)]) {
+            Err(Error::Parameter { key, .. }) => assert_eq!(key, "designs[0].x"),
+            other => panic!("{other:?}"),
+        }
+        assert!(e.designs.iter().all(|d| d.extra.is_empty()));
+    }
+
+    /// Issue 19's check on the richer space: every design of a richer-space front (ten
+    /// gains plus progressive ends, position damping and inerters, with friction in the
+    /// reference suspension), evaluated again - as given, read back from the front's CSV
+    /// text and from its TOML fragment - gives its front's J1 and J2 bit for bit; the
+    /// reference design of the space gives exactly 1, 1; the extras are reported by name.
+    #[test]
+    fn richer_space_front_designs_reproduce_their_objectives_exactly() {
+        use crate::richer::analyse_space;
+        use crate::space::{FrictionSettings, SpaceSettings};
+        let study = DesignSettings {
+            scenarios: vec![ManoeuvreConfig {
+                settle_time: 0.3,
+                sample_rate: 200.0,
+                ..ManoeuvreConfig::new(ManoeuvreKind::Braking)
+            }],
+            space: SpaceSettings {
+                friction: Some(FrictionSettings::default()),
+                progressive_range: Some(0.5),
+                position_damping_range: Some(0.5),
+                inerter_max_kg: Some([10.0, 50.0]),
+            },
+            ..Default::default()
+        }
+        .check()
+        .unwrap();
+        let names = study.space.names();
+        assert_eq!(names.len(), 16);
+        let s = study.space_nsga2_settings(&Nsga2Settings {
+            population_size: 6,
+            max_generations: Some(1),
+            ..Default::default()
+        });
+        let nsga2 = Nsga2::new(s.check().unwrap());
+        let sc = study.prepare_space(0).unwrap();
+        let r = nsga2.run(&study.space_problem(&sc)).unwrap();
+        let f = analyse_space(&sc, &study.space, &r).unwrap();
+        // the front's CSV as the optimise kind writes it: the variables, then J1, J2
+        let mut csv = names.join(",") + ",J1,J2\n";
+        let mut designs = Vec::new();
+        for (k, i) in f.front.iter().enumerate() {
+            assert_eq!(i.x.len(), 16);
+            let row: Vec<String> =
+                i.x.iter()
+                    .chain(&i.objectives)
+                    .map(|v| format!("{v}"))
+                    .collect();
+            csv += &(row.join(",") + "\n");
+            designs.push((format!("front {k}"), i.x.clone()));
+        }
+        let mut read_back = Vec::new();
+        for (k, i) in f.front.iter().enumerate() {
+            let x = design_from_front_csv(&csv, k, &names).unwrap();
+            assert_eq!(x, i.x, "row {k}");
+            let frag: toml::Value =
+                toml::from_str(&design_fragment(&format!("toml {k}"), &x, &names)).unwrap();
+            let xs: Vec<f64> = frag["experiment"]["evaluate"]["designs"][0]["x"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_float().unwrap())
+                .collect();
+            assert_eq!(xs, i.x);
+            read_back.push((format!("toml {k}"), xs));
+        }
+        designs.extend(read_back);
+        let e = study.evaluate_designs(0, &designs).unwrap();
+        let j = |d: &DesignEvaluation| match &d.outcome {
+            DesignOutcome::Feasible(i) => [i.objectives.j1, i.objectives.j2],
+            DesignOutcome::Infeasible { infeasible } => panic!("{infeasible}"),
+        };
+        assert_eq!(j(&e.designs[0]), [1.0, 1.0]);
+        let n = f.front.len();
+        for (k, i) in f.front.iter().enumerate() {
+            for d in [&e.designs[1 + k], &e.designs[1 + n + k]] {
+                assert_eq!(
+                    j(d).map(f64::to_bits).to_vec(),
+                    i.objectives.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    "{}",
+                    d.name
+                );
+                assert_eq!(d.extra.len(), 6);
+                assert_eq!(d.extra["b1"], i.x[14]);
+            }
+        }
+        // the dyno curves carry each design's own spring (progressive end) and the
+        // friction of the reference suspension (a damper at rest still pulls F_c tanh 0 = 0)
+        assert_eq!(e.dyno[0].forces.len(), 2 * n + 1);
+        assert_eq!(e.dyno[2].forces[0].1[100], 0.0);
+        assert!(e.dyno[2].forces[0].1[200] > 0.0);
+        // the wrong number of values names the design
+        match study.evaluate_designs(0, &[("short".into(), vec![1.0; N_VARIABLES])]) {
+            Err(Error::Parameter { key, message }) => {
+                assert_eq!(key, "designs[0].x");
+                assert!(message.contains("expected 16"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }

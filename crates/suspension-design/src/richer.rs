@@ -15,7 +15,7 @@
 //! front (mean and worst objectives there, designs worse than the reference), which does
 //! not hang on the two extremes of a front.
 
-use bike_planar::scenario::{Design, N_VARIABLES, Objectives, Outcome};
+use bike_planar::scenario::{Design, Manoeuvre, N_VARIABLES, Objectives, Outcome};
 use optim_nsga2::{EvaluationError, Individual, Nsga2Result, Problem};
 use serde::Serialize;
 
@@ -63,6 +63,41 @@ impl DesignStudy {
     }
 }
 
+/// The gains and the extra values of `x` (ten gains, then one value per
+/// [`SpaceOptions::variables`]). Errors: a design of the wrong length.
+pub fn split_design<'x>(options: &SpaceOptions, x: &'x [f64]) -> Result<(Design, &'x [f64])> {
+    let n = N_VARIABLES + options.variables.len();
+    if x.len() != n {
+        return Err(Error::parameter(
+            "x",
+            format!("{} values, expected {n}", x.len()),
+        ));
+    }
+    let (gains, extra) = x.split_at(N_VARIABLES);
+    let d: Design = gains
+        .try_into()
+        .map_err(|_| Error::parameter("x", "ten gains expected"))?;
+    Ok((d, extra))
+}
+
+/// The manoeuvre of `scenario` with the extra values `extra` applied to its suspension
+/// ([`SpaceOptions::apply`]); the scenario's own manoeuvre (borrowed, bit for bit the
+/// plain study) when the space has no extra variables. The ten gains are applied by the
+/// manoeuvre's run. Errors: a value the elements reject, a lower layer's error.
+pub fn space_manoeuvre<'s>(
+    scenario: &'s StudyScenario,
+    options: &SpaceOptions,
+    extra: &[f64],
+) -> Result<std::borrow::Cow<'s, Manoeuvre>> {
+    if options.variables.is_empty() {
+        return Ok(std::borrow::Cow::Borrowed(&scenario.manoeuvre));
+    }
+    let sus = options.apply(scenario.manoeuvre.suspension(), extra)?;
+    Ok(std::borrow::Cow::Owned(
+        scenario.manoeuvre.with_suspension(sus)?,
+    ))
+}
+
 /// Runs the gains and extras `x` in `scenario` (module docs). Errors: a design of the
 /// wrong length or with an invalid value, a lower layer's error.
 pub fn evaluate_space(
@@ -70,28 +105,8 @@ pub fn evaluate_space(
     options: &SpaceOptions,
     x: &[f64],
 ) -> Result<Outcome> {
-    if x.len() != N_VARIABLES + options.variables.len() {
-        return Err(Error::parameter(
-            "x",
-            format!(
-                "{} values, expected {}",
-                x.len(),
-                N_VARIABLES + options.variables.len()
-            ),
-        ));
-    }
-    let (gains, extra) = x.split_at(N_VARIABLES);
-    let d: Design = gains
-        .try_into()
-        .map_err(|_| Error::parameter("x", "ten gains expected"))?;
-    if options.variables.is_empty() {
-        return Ok(scenario.manoeuvre.evaluate(&d, &scenario.reference)?);
-    }
-    let sus = options.apply(scenario.manoeuvre.suspension(), extra)?;
-    Ok(scenario
-        .manoeuvre
-        .with_suspension(sus)?
-        .evaluate(&d, &scenario.reference)?)
+    let (d, extra) = split_design(options, x)?;
+    Ok(space_manoeuvre(scenario, options, extra)?.evaluate(&d, &scenario.reference)?)
 }
 
 /// A scenario's design evaluation on the richer space as an [`optim_nsga2::Problem`].

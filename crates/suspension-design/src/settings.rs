@@ -137,19 +137,36 @@ pub struct DesignStudy {
 
 impl DesignSettings {
     /// The memory and work of the study from the settings alone (issue 15): one NSGA-II
-    /// run of `nsga2` per scenario ([`Nsga2Settings::cost`] of the ten gains, two
-    /// objectives and the bottom-out constraint), an evaluation being one run of the
-    /// scenario ([`ManoeuvreConfig::cost`]), whose memory is held once per worker thread.
-    /// Keys are `scenarios[i].<key>` and `nsga2.<key>` (as in the CLI's tables).
+    /// run of `nsga2` per scenario ([`Nsga2Settings::cost`] of the ten gains and the extra
+    /// variables of `space`, two objectives and the bottom-out constraint), an evaluation
+    /// being one run of the scenario ([`ManoeuvreConfig::cost`]), whose memory is held once
+    /// per worker thread; then, when asked for,
+    ///
+    /// - the **combined** run (`combined`): one run of the `combined.nsga2` table (else
+    ///   `nsga2`, NSGA-III for per-scenario objectives) with $2S$ or 2 objectives, an
+    ///   evaluation being one run of every scenario;
+    /// - the **robust** runs (`robust`): per scenario one run of `nsga2` whose evaluation
+    ///   is one run on each of the `robust.seeds` roads (the seeds' roads held at once),
+    ///   the reference run of each seed and fresh seed, and with `robust.fresh_seeds` both
+    ///   fronts (at most a population each) run on every fresh seed.
+    ///
+    /// So the work is scenarios x seeds x evaluations. Keys are `scenarios[i].<key>`,
+    /// `nsga2.<key>`, `combined...` and `robust.<key>` (as in the CLI's tables), the key
+    /// that scales an item first.
     pub fn cost(&self, nsga2: &Nsga2Settings) -> core_math::budget::Cost {
         use core_math::budget::{Cost, saturate};
         let threads =
             2.0f64.max(std::thread::available_parallelism().map_or(1, |n| n.get()) as f64);
         let constraints = usize::from(self.max_bottom_outs.is_some());
+        // the richer space has its own run (extra variables; no combined or robust runs)
+        let space_on = !self.space.is_off();
+        let variables = N_VARIABLES + self.space.extra_variables();
         let mut cost = Cost::new();
+        let mut all_scenarios_ops = 0.0;
         for (i, sc) in self.scenarios.iter().enumerate() {
             let run = sc.cost();
             let eval_ops = run.work() as f64;
+            all_scenarios_ops += eval_ops;
             let mut per_thread = run.prefixed(&format!("scenarios[{i}]"));
             for item in &mut per_thread.items {
                 item.bytes = saturate(item.bytes as f64 * threads);
@@ -157,9 +174,80 @@ impl DesignSettings {
             }
             cost = cost.plus(per_thread).plus(
                 nsga2
-                    .cost(N_VARIABLES, 2, constraints, eval_ops)
+                    .cost(variables, 2, constraints, eval_ops)
                     .prefixed("nsga2"),
             );
+            if let Some(r) = self.robust.as_ref().filter(|_| !space_on) {
+                let seeds = r.seeds.len() as f64;
+                let fresh = r.fresh_seeds.len() as f64;
+                // each seed's reference run; its road (the track item) held for the
+                // whole run, its trace (the samples item) per worker thread as above
+                let mut roads = sc.cost().prefixed(&format!("scenarios[{i}]"));
+                for (k, item) in roads.items.iter_mut().enumerate() {
+                    let held = if k == 0 { 0.0 } else { seeds + fresh };
+                    item.bytes = saturate(item.bytes as f64 * held);
+                    item.work = saturate(item.work as f64 * (seeds + fresh));
+                }
+                let mut runs = nsga2.clone();
+                runs.hypervolume_reference = Some(vec![1.1, 1.1]);
+                let mut check = Cost::new();
+                if fresh > 0.0 {
+                    // the single-seed and the robust front, each at most a population
+                    let designs = 2.0 * nsga2.population_size as f64;
+                    check = check.item(
+                        "nsga2.population_size",
+                        0,
+                        saturate(designs * fresh * eval_ops),
+                    );
+                }
+                cost = cost.plus(led_by(
+                    roads
+                        .plus(
+                            runs.cost(N_VARIABLES, 2, constraints, seeds * eval_ops)
+                                .prefixed("nsga2"),
+                        )
+                        .plus(check),
+                    "robust.seeds, robust.fresh_seeds",
+                ));
+            }
+        }
+        if space_on && self.scenarios.len() > 1 {
+            // every whole front (at most a population) run in every other scenario
+            let s = self.scenarios.len() as f64;
+            cost = cost.item(
+                "space, nsga2.population_size",
+                0,
+                saturate((s - 1.0) * nsga2.population_size as f64 * all_scenarios_ops),
+            );
+        }
+        if let Some(c) = self.combined.as_ref().filter(|_| !space_on) {
+            let s = self.scenarios.len();
+            let m = match c.objectives {
+                crate::combined::CombinedObjectives::PerScenario => 2 * s,
+                crate::combined::CombinedObjectives::Weighted => 2,
+            };
+            let (mut runs, prefix) = match &c.nsga2 {
+                Some(own) => (own.clone(), "combined.nsga2"),
+                None => {
+                    let mut b = nsga2.clone();
+                    if b.algorithm == optim_nsga2::Algorithm::Nsga2
+                        && c.objectives == crate::combined::CombinedObjectives::PerScenario
+                    {
+                        b.algorithm = optim_nsga2::Algorithm::Nsga3;
+                    }
+                    (b, "nsga2")
+                }
+            };
+            runs.hypervolume_reference =
+                (m <= optim_nsga2::MAX_LOG_HYPERVOLUME_OBJECTIVES).then(|| vec![1.1; m]);
+            let run = runs
+                .cost(N_VARIABLES, m, constraints, all_scenarios_ops)
+                .prefixed(prefix);
+            cost = cost.plus(if c.nsga2.is_some() {
+                run
+            } else {
+                led_by(run, "combined")
+            });
         }
         cost
     }
@@ -232,6 +320,15 @@ impl DesignSettings {
             space: self.space.check()?,
         })
     }
+}
+
+/// `cost` with `keys` put first in every item's keys (the key that scales it, which the
+/// CLI names when a limit is exceeded).
+fn led_by(mut cost: core_math::budget::Cost, keys: &str) -> core_math::budget::Cost {
+    for item in &mut cost.items {
+        item.keys = format!("{keys}, {}", item.keys);
+    }
+    cost
 }
 
 /// The pick rules, for the two objectives $[J_1, J_2]$; the key is `picks.<name>`.
@@ -318,6 +415,62 @@ mod tests {
             Error::Parameter { key, .. } => key,
             e => panic!("{e}"),
         }
+    }
+
+    /// Issue 15 for the issue-19 runs: the combined and the robust runs are counted
+    /// (scenarios x seeds x evaluations), and a robust study too large for the default
+    /// limits is refused naming `robust.seeds`.
+    #[test]
+    fn combined_and_robust_runs_are_counted() {
+        use core_math::budget::Limits;
+        let nsga2 = Nsga2Settings {
+            population_size: 20,
+            max_generations: Some(9),
+            ..Default::default()
+        };
+        let plain = DesignSettings::default();
+        let base = plain.cost(&nsga2).work();
+        // per scenario: 200 evaluations of one manoeuvre run each
+        let one_run: u64 = plain.scenarios.iter().map(|c| c.cost().work()).sum();
+        assert!(base >= 200 * one_run, "{base} vs {one_run}");
+        let robust = |seeds: u64, fresh: u64| DesignSettings {
+            robust: Some(crate::robust::RobustSettings {
+                seeds: (0..seeds).collect(),
+                statistic: Default::default(),
+                fresh_seeds: (1000..1000 + fresh).collect(),
+            }),
+            ..Default::default()
+        };
+        // five seeds: five runs per evaluation on top of the single-seed runs
+        let five = robust(5, 0).cost(&nsga2).work();
+        assert!(five >= base + 5 * 200 * one_run, "{five} vs {base}");
+        let fresh = robust(5, 5).cost(&nsga2).work();
+        // both fronts (at most 20 designs each) on 5 fresh seeds
+        assert!(
+            fresh >= five + 2 * 20 * 5 * one_run - one_run,
+            "{fresh} vs {five}"
+        );
+        let combined = DesignSettings {
+            combined: Some(crate::combined::CombinedSettings::default()),
+            ..Default::default()
+        };
+        // one more run of 200 evaluations of all three scenarios
+        assert!(combined.cost(&nsga2).work() >= base + 200 * one_run);
+        let huge = robust(2_000, 0);
+        assert!(huge.check().is_ok(), "valid, only too large");
+        let e = huge.cost(&nsga2).check(&Limits::default()).unwrap_err();
+        assert!(e.keys.starts_with("robust.seeds"), "{}", e.keys);
+        assert!(e.to_string().contains("operations"), "{e}");
+        assert!(robust(5, 5).cost(&nsga2).check(&Limits::default()).is_ok());
+        // the richer space runs neither (its own run, with its extra variables)
+        let space = DesignSettings {
+            space: crate::space::SpaceSettings {
+                inerter_max_kg: Some([10.0, 10.0]),
+                ..Default::default()
+            },
+            ..robust(2_000, 0)
+        };
+        assert!(space.cost(&nsga2).check(&Limits::default()).is_ok());
     }
 
     #[test]

@@ -139,30 +139,42 @@ pub fn curves(reference: &SuspensionSet, designs: &[(&str, Design)]) -> Result<V
     for (n, d) in designs {
         sets.push((n.to_string(), reference.with_design(d)?));
     }
+    Ok(curves_of(&sets))
+}
+
+/// The curves of [`curves`] for whole suspensions `(name, set)` (the first one's strokes
+/// set the travel axes). A damper's curve is its damping force at mid-stroke
+/// (`ElementExtras::damping_force`: with friction its $F_c \tanh(v/v_\varepsilon)$ added,
+/// position-dependent damping's factor 1 there; with no extras the damper's own force,
+/// bit for bit); an inerter adds no force at constant velocity.
+pub fn curves_of(sets: &[(String, SuspensionSet)]) -> Vec<Curve> {
+    let Some((_, first)) = sets.first() else {
+        return Vec::new();
+    };
     type Force = fn(&SuspensionSet, f64) -> f64;
     let elements: [(&str, &str, f64, f64, Force); 4] = [
         (
             "spring_front",
             "fork compression [m]",
             0.0,
-            reference.front_stroke,
+            first.front_stroke,
             |s, z| s.front_spring.force(z),
         ),
         (
             "spring_rear",
             "shock compression [m]",
             0.0,
-            reference.rear_stroke,
+            first.rear_stroke,
             |s, z| s.rear_spring.force(z),
         ),
         ("damper_front", "fork velocity [m/s]", -2.0, 2.0, |s, v| {
-            s.front_damper.force(v)
+            s.extras[0].damping_force(s.front_damper.force(v), 0.5 * s.front_stroke, v)
         }),
         ("damper_rear", "shock velocity [m/s]", -2.0, 2.0, |s, v| {
-            s.rear_damper.force(v)
+            s.extras[1].damping_force(s.rear_damper.force(v), 0.5 * s.rear_stroke, v)
         }),
     ];
-    Ok(elements
+    elements
         .into_iter()
         .map(|(element, x_label, lo, hi, f)| {
             let x: Vec<f64> = (0..=200)
@@ -179,7 +191,7 @@ pub fn curves(reference: &SuspensionSet, designs: &[(&str, Design)]) -> Result<V
                 forces,
             }
         })
-        .collect())
+        .collect()
 }
 
 /// Friction of fork and shock (key `space.friction`; module docs).
@@ -254,6 +266,14 @@ impl SpaceSettings {
     /// True when every option is off (the plain ten-gain study).
     pub fn is_off(&self) -> bool {
         *self == Self::default()
+    }
+
+    /// The number of extra design variables the options add (2 per range option, before
+    /// the check).
+    pub fn extra_variables(&self) -> usize {
+        2 * (usize::from(self.progressive_range.is_some())
+            + usize::from(self.position_damping_range.is_some())
+            + usize::from(self.inerter_max_kg.is_some()))
     }
 
     /// Checks every option. Errors: [`Error::Parameter`] with the key `space.<option>`.

@@ -8,8 +8,10 @@
 //! (chassis acceleration, normal forces, travels, velocities), `element_forces.svg` and the
 //! dyno curves `dyno_<element>.csv` / `.svg` (N against mm or mm/s) and
 //! `virtual_experiments.toml` (each design as a `virtual-experiment` on its suspension with
-//! the scenario's knees), and `designs.toml` (every design as a fragment this kind reads
-//! back).
+//! the scenario's knees; plain designs only), and `designs.toml` (every design as a
+//! fragment this kind reads back). With `study.space` (the richer design space) a design
+//! is the ten gains then the extra variables, read from a richer-space `front.csv` by
+//! column name.
 
 use std::path::PathBuf;
 
@@ -56,11 +58,13 @@ pub struct DesignSpec {
     /// `<summary folder>.<pick>`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
-    /// The ten gains `[k1, k2, c1, ..., c8]`, finite and > 0.
+    /// The ten gains `[k1, k2, c1, ..., c8]`, finite and > 0; with the study's richer
+    /// design space (`study.space`) followed by its extra variables in order (`p1, p2`,
+    /// `d1, d2`, `b1, b2` of the options on; finite).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x: Option<Vec<f64>>,
     /// A `front.csv` of `kind = "optimise"`, `problem = "suspension"` (relative to the
-    /// config's folder).
+    /// config's folder); of a richer-space run when `study.space` is its table.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front: Option<PathBuf>,
     /// The row of `front`, counting data rows from 0.
@@ -84,7 +88,9 @@ fn folder_name(p: &std::path::Path) -> String {
 }
 
 impl DesignSpec {
-    fn check(&self, k: usize) -> Result<(), (String, String)> {
+    /// Checks the design of a study whose designs have `values` numbers (ten gains, then
+    /// the richer space's extras).
+    fn check(&self, k: usize, values: usize) -> Result<(), (String, String)> {
         let key = |f: &str| format!("designs[{k}].{f}");
         let given = [
             self.x.is_some(),
@@ -98,11 +104,20 @@ impl DesignSpec {
             ));
         }
         if let Some(x) = &self.x
-            && (x.len() != N_VARIABLES || x.iter().any(|v| !(v.is_finite() && *v > 0.0)))
+            && (x.len() != values
+                || x.iter().any(|v| !v.is_finite())
+                || x[..N_VARIABLES].iter().any(|v| *v <= 0.0))
         {
             return Err((
                 key("x"),
-                format!("{x:?}: needs {N_VARIABLES} gains, finite and > 0"),
+                format!(
+                    "{x:?}: needs {values} values: {N_VARIABLES} gains, finite and > 0{}",
+                    if values > N_VARIABLES {
+                        ", then the space's extra variables, finite"
+                    } else {
+                        ""
+                    }
+                ),
             ));
         }
         if self.front.is_some() != self.row.is_some() {
@@ -133,8 +148,9 @@ impl DesignSpec {
         }
     }
 
-    /// The gains, reading `front` or `summary` relative to `base`.
-    fn resolve(&self, base: &std::path::Path) -> Result<Design, KindError> {
+    /// The design's values (the columns `names` of a front), reading `front` or `summary`
+    /// relative to `base`.
+    fn resolve(&self, base: &std::path::Path, names: &[&str]) -> Result<Vec<f64>, KindError> {
         let read = |p: &PathBuf| -> Result<String, KindError> {
             let p = base.join(p);
             std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()).into())
@@ -143,13 +159,10 @@ impl DesignSpec {
             KindError::from(e).context(base.join(p).display().to_string())
         };
         if let Some(x) = &self.x {
-            return x
-                .as_slice()
-                .try_into()
-                .map_err(|_| format!("x: {} gains, expected {N_VARIABLES}", x.len()).into());
+            return Ok(x.clone());
         }
         if let (Some(f), Some(row)) = (&self.front, self.row) {
-            return design_from_front_csv(&read(f)?, row).map_err(|e| at(f, e));
+            return design_from_front_csv(&read(f)?, row, names).map_err(|e| at(f, e));
         }
         if let (Some(s), Some(pick)) = (&self.summary, &self.pick) {
             let text = read(s)?;
@@ -167,9 +180,16 @@ impl Settings {
         if self.designs.is_empty() {
             return Err(("designs".into(), "give at least one design".into()));
         }
+        let study = self.study.check().map_err(|e| match e {
+            suspension_design::Error::Parameter { key, message } => {
+                (format!("study.{key}"), message)
+            }
+            e => ("study".into(), e.to_string()),
+        })?;
+        let values = N_VARIABLES + study.space.variables.len();
         let mut names = Vec::new();
         for (k, d) in self.designs.iter().enumerate() {
-            d.check(k)?;
+            d.check(k, values)?;
             let n = d.name(k);
             if n == "reference" || names.contains(&n) {
                 return Err((
@@ -182,31 +202,27 @@ impl Settings {
         if self.history_every == 0 {
             return Err(("history_every".into(), "must be at least 1".into()));
         }
-        self.study.check().map(|_| ()).map_err(|e| match e {
-            suspension_design::Error::Parameter { key, message } => {
-                (format!("study.{key}"), message)
-            }
-            e => ("study".into(), e.to_string()),
-        })
+        Ok(())
     }
 }
 
 /// Runs every design in every scenario and writes the outputs.
 pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, KindError> {
     let study = s.study.check()?;
+    let names = study.space.names();
     let mut designs = Vec::new();
     for (k, d) in s.designs.iter().enumerate() {
         for f in [&d.front, &d.summary].into_iter().flatten() {
             ctx.input(f); // for the report's provenance
         }
         let x = d
-            .resolve(&ctx.config_dir)
+            .resolve(&ctx.config_dir, &names)
             .map_err(|e| e.context(format!("designs[{k}]")))?;
         designs.push((d.name(k), x));
     }
     let fragments: String = designs
         .iter()
-        .map(|(n, x)| design_fragment(n, x))
+        .map(|(n, x)| design_fragment(n, x, &names))
         .collect::<Vec<_>>()
         .join("\n");
     ctx.dir.write_text("designs.toml", &fragments)?;
@@ -230,16 +246,27 @@ pub fn run(s: &Settings, ctx: &RunContext<'_>) -> Result<serde_json::Value, Kind
             .collect::<Result<_, _>>()?;
         per.insert(name, serde_json::Value::Object(outcomes));
     }
+    let variables = suspension_design::space::variables(
+        &bike_planar::scenario::SuspensionSet::reference(&study.bike),
+    );
     let listed: Vec<serde_json::Value> = designs
         .iter()
         .map(|(n, x)| {
-            let physical = suspension_design::picks::physical(
-                x,
-                &suspension_design::space::variables(
-                    &bike_planar::scenario::SuspensionSet::reference(&study.bike),
-                ),
-            );
-            json!({ "name": n, "x": x, "physical": physical })
+            // every design has its N_VARIABLES gains first (evaluate_designs checked it)
+            let (gains, extra) = x.split_at(N_VARIABLES.min(x.len()));
+            let gains: Design = gains.try_into().unwrap_or([f64::NAN; N_VARIABLES]);
+            let physical = suspension_design::picks::physical(&gains, &variables);
+            let mut v = json!({ "name": n, "x": x, "physical": physical });
+            if !extra.is_empty() {
+                v["extra"] = json!(
+                    names[N_VARIABLES..]
+                        .iter()
+                        .zip(extra)
+                        .map(|(k, v)| (k.to_string(), *v))
+                        .collect::<std::collections::BTreeMap<_, _>>()
+                );
+            }
+            v
         })
         .collect();
     Ok(json!({
@@ -424,6 +451,130 @@ mod tests {
                 l.config.name
             );
         }
+        let _ = std::fs::remove_dir_all(&root);
+    }
+
+    /// Issue 19: a row of a richer-space run's `front.csv` (ten gains and the extra
+    /// variables) and its `designs.toml` fragment are evaluable with the same `space`
+    /// table, and reproduce the front's J1, J2 bit for bit; a plain front is refused with
+    /// the missing column, and no `virtual_experiments.toml` is written (a virtual
+    /// experiment cannot carry the extras).
+    #[test]
+    fn evaluate_of_a_richer_space_front_row_reproduces_its_objectives() {
+        let root = std::env::temp_dir().join(format!("evaluate-space-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let progress =
+            indicatif::MultiProgress::with_draw_target(indicatif::ProgressDrawTarget::hidden());
+        let study = DesignSettings {
+            scenarios: vec![ManoeuvreConfig {
+                settle_time: 0.3,
+                sample_rate: 200.0,
+                ..ManoeuvreConfig::new(ManoeuvreKind::Braking)
+            }],
+            space: suspension_design::space::SpaceSettings {
+                position_damping_range: Some(0.5),
+                inerter_max_kg: Some([10.0, 50.0]),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let opt = crate::kinds::optimise::Settings {
+            problem: "suspension".into(),
+            nsga2: optim_nsga2::Nsga2Settings {
+                population_size: 6,
+                max_generations: Some(1),
+                ..Default::default()
+            },
+            suspension: Some(study.clone()),
+            ..Default::default()
+        };
+        let ctx = |name: &str| RunContext {
+            dir: crate::output::ExperimentDir::new(&root, name),
+            resume: false,
+            progress: &progress,
+            config_dir: root.clone(),
+            report: false,
+            limits: Default::default(),
+            inputs: Default::default(),
+            fingerprint: serde_json::Value::Null,
+        };
+        crate::kinds::optimise::run(&opt, &ctx("opt")).unwrap();
+        let front = std::fs::read_to_string(root.join("opt/braking/front.csv")).unwrap();
+        let rows: Vec<Vec<f64>> = front
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        let n = N_VARIABLES + 4;
+        let designs: Vec<DesignSpec> = (0..rows.len())
+            .map(|r| DesignSpec {
+                front: Some("opt/braking/front.csv".into()),
+                row: Some(r),
+                ..Default::default()
+            })
+            .collect();
+        let s = Settings {
+            designs,
+            history_every: 4,
+            study: study.clone(),
+        };
+        s.check().unwrap();
+        let summary = run(&s, &ctx("eval")).unwrap();
+        let sc = &summary["scenarios"]["braking"];
+        assert_eq!(sc["reference"]["j1"].as_f64(), Some(1.0));
+        for (r, row) in rows.iter().enumerate() {
+            let got = &sc[format!("braking row {r}")];
+            assert_eq!(got["j1"].as_f64(), Some(row[n]), "row {r}");
+            assert_eq!(got["j2"].as_f64(), Some(row[n + 1]), "row {r}");
+            assert_eq!(
+                summary["designs"][r]["extra"]["b2"].as_f64(),
+                Some(row[n - 1])
+            );
+        }
+        assert!(!root.join("eval/braking/virtual_experiments.toml").exists());
+        // designs.toml reads back as explicit designs, and gives the same numbers
+        #[derive(Deserialize)]
+        struct Back {
+            experiment: BackExp,
+        }
+        #[derive(Deserialize)]
+        struct BackExp {
+            evaluate: Settings,
+        }
+        let text = std::fs::read_to_string(root.join("eval/designs.toml")).unwrap();
+        let mut back: Back = toml::from_str(&text).unwrap();
+        back.experiment.evaluate.study = study.clone();
+        back.experiment.evaluate.check().unwrap();
+        let again = run(&back.experiment.evaluate, &ctx("again")).unwrap();
+        assert_eq!(again["scenarios"], summary["scenarios"]);
+        // explicit values of the wrong length name the key
+        let short = Settings {
+            designs: vec![DesignSpec {
+                x: Some(vec![1.0; N_VARIABLES]),
+                ..Default::default()
+            }],
+            study: study.clone(),
+            ..Default::default()
+        };
+        assert_eq!(short.check().unwrap_err().0, "designs[0].x");
+        // a richer study cannot read a plain front: it has no column `d1`
+        let plain_front = root.join("plain.csv");
+        std::fs::write(
+            &plain_front,
+            "k1,k2,c1,c2,c3,c4,c5,c6,c7,c8,J1,J2\n1,1,1,1,1,1,1,1,1,1,1,1\n",
+        )
+        .unwrap();
+        let wrong = Settings {
+            designs: vec![DesignSpec {
+                front: Some("plain.csv".into()),
+                row: Some(0),
+                ..Default::default()
+            }],
+            study,
+            ..Default::default()
+        };
+        let e = run(&wrong, &ctx("wrong")).unwrap_err().to_string();
+        assert!(e.contains("no column `d1`"), "{e}");
         let _ = std::fs::remove_dir_all(&root);
     }
 }

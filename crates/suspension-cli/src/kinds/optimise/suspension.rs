@@ -168,7 +168,8 @@ fn robust(
 
 /// The all-scenarios run of `[experiment.optimise.suspension.combined]` in `DIR/combined/`
 /// (issue 19): its population and front, and what each scenario gives up for the
-/// combined pick against its own best ([`suspension_design::combined`]).
+/// combined pick against its own best ([`suspension_design::combined`]) in the summary,
+/// `give_up.csv` and `give_up.svg` ([`report::design::give_up_artifacts`]).
 fn combined(
     study: &suspension_design::DesignStudy,
     base: &Nsga2Settings,
@@ -216,7 +217,7 @@ fn combined(
                 &names.iter().map(String::as_str).collect::<Vec<_>>(),
             ),
         );
-    dir.write_artifacts(&files)?;
+    dir.write_artifacts(&files.extend(report::design::give_up_artifacts(&losses)))?;
     let summary = json!({
         "objectives": names,
         "algorithm": settings.algorithm.to_string(),
