@@ -146,22 +146,32 @@ fn named(v: &[f64]) -> BTreeMap<&'static str, f64> {
         .collect()
 }
 
+/// The feasible first front of a $[J_1, J_2]$ run sorted by $J_1$ (a stable sort: ties
+/// in population order) and the position in it of the least-$J_2$ design (the first on
+/// ties): the front of [`analyse_scenario`] and of [`crate::richer::analyse_space`].
+/// Errors: [`Error::EmptyFront`].
+pub fn sorted_front(
+    result: &Nsga2Result<Objectives>,
+) -> Result<(Vec<Individual<Objectives>>, usize)> {
+    let mut front: Vec<Individual<Objectives>> =
+        result.pareto_front().into_iter().cloned().collect();
+    front.sort_by(|a, b| a.objectives[0].total_cmp(&b.objectives[0]));
+    let best_j2 = front
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.objectives[1].total_cmp(&b.1.objectives[1]))
+        .map(|(k, _)| k)
+        .ok_or(Error::EmptyFront)?;
+    Ok((front, best_j2))
+}
+
 /// The analysis of `result`, the run on `scenario`. Errors: [`Error::EmptyFront`].
 pub fn analyse_scenario(
     scenario: StudyScenario,
     result: &Nsga2Result<Objectives>,
 ) -> Result<ScenarioAnalysis> {
-    let mut front: Vec<Individual<Objectives>> =
-        result.pareto_front().into_iter().cloned().collect();
-    front.sort_by(|a, b| a.objectives[0].total_cmp(&b.objectives[0]));
-    let (Some(first), Some(best_j2)) = (
-        front.first(),
-        front
-            .iter()
-            .min_by(|a, b| a.objectives[1].total_cmp(&b.objectives[1])),
-    ) else {
-        return Err(Error::EmptyFront);
-    };
+    let (front, best_j2) = sorted_front(result)?;
+    let (first, best_j2) = (&front[0], &front[best_j2]);
     let (means, std_devs, correlation) = if front.len() >= 2 {
         let a = analyse(front.iter())?;
         (a.means, a.std_devs, a.correlation)
@@ -256,6 +266,18 @@ pub enum TransferOutcome {
     },
 }
 
+impl From<Outcome> for TransferOutcome {
+    /// The objectives of a feasible run, the reason of an infeasible one.
+    fn from(o: Outcome) -> Self {
+        match o {
+            Outcome::Feasible(o) => TransferOutcome::Feasible { j1: o.j1, j2: o.j2 },
+            Outcome::Infeasible(i) => TransferOutcome::Infeasible {
+                infeasible: i.to_string(),
+            },
+        }
+    }
+}
+
 /// One design of one scenario evaluated in another.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Transfer {
@@ -321,12 +343,9 @@ pub fn cross_scenario(done: &[ScenarioAnalysis]) -> Result<CrossScenario> {
                 ("best_j1", &da.summary.best_j1.x),
                 ("best_j2", &da.summary.best_j2.x),
             ] {
-                let outcome = match db.scenario.manoeuvre.evaluate(x, &db.scenario.reference)? {
-                    Outcome::Feasible(o) => TransferOutcome::Feasible { j1: o.j1, j2: o.j2 },
-                    Outcome::Infeasible(i) => TransferOutcome::Infeasible {
-                        infeasible: i.to_string(),
-                    },
-                };
+                let outcome = TransferOutcome::from(
+                    db.scenario.manoeuvre.evaluate(x, &db.scenario.reference)?,
+                );
                 out.best_designs_elsewhere
                     .insert(format!("{na}.{what} in {nb}"), outcome.clone());
                 out.transfers.push(Transfer {

@@ -38,12 +38,12 @@
 //! # Ok::<(), suspension_design::Error>(())
 //! ```
 
-use bike_planar::scenario::{Design, Objectives, Outcome};
+use bike_planar::scenario::Objectives;
 use optim_nsga2::{Algorithm, EvaluationError, Problem};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::problem::StudyScenario;
+use crate::problem::{StudyScenario, bottom_out_constraint, feasible, gains};
 
 /// How the scenarios' objectives are combined (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -205,24 +205,14 @@ impl Problem for CombinedProblem<'_> {
         f: &mut [f64],
         g: &mut [f64],
     ) -> std::result::Result<Vec<Objectives>, EvaluationError> {
-        let d: Design = x
-            .try_into()
-            .map_err(|_| EvaluationError::new(format!("{} variables, expected 10", x.len())))?;
+        let d = gains(x)?;
         let mut all = Vec::with_capacity(self.scenarios.len());
         for s in self.scenarios {
-            match s
+            let outcome = s
                 .manoeuvre
                 .evaluate(&d, &s.reference)
-                .map_err(|e| EvaluationError::new(format!("{}: {e}", s.name)))?
-            {
-                Outcome::Feasible(o) => all.push(o),
-                Outcome::Infeasible(i) => {
-                    return Err(EvaluationError::new(format!(
-                        "infeasible in {}: {i}",
-                        s.name
-                    )));
-                }
-            }
+                .map_err(|e| EvaluationError::new(format!("{}: {e}", s.name)))?;
+            all.push(feasible(outcome, || format!(" in {}", s.name))?);
         }
         match &self.params.weights {
             None => {
@@ -236,9 +226,8 @@ impl Problem for CombinedProblem<'_> {
                 f[1] = all.iter().zip(w).map(|(o, w)| w * o.j2).sum();
             }
         }
-        if let Some(m) = self.max_bottom_outs {
-            g[0] = all.iter().map(|o| o.bottom_outs).sum::<usize>() as f64 - m as f64;
-        }
+        let total = all.iter().map(|o| o.bottom_outs).sum::<usize>();
+        bottom_out_constraint(total, self.max_bottom_outs, g);
         Ok(all)
     }
 }

@@ -138,25 +138,56 @@ impl Problem for SuspensionProblem<'_> {
         f: &mut [f64],
         g: &mut [f64],
     ) -> std::result::Result<Objectives, EvaluationError> {
-        let d: Design = x
-            .try_into()
-            .map_err(|_| EvaluationError::new(format!("{} variables, expected 10", x.len())))?;
-        match self
+        let outcome = self
             .manoeuvre
-            .evaluate(&d, &self.reference)
-            .map_err(|e| EvaluationError::new(e.to_string()))?
-        {
-            Outcome::Feasible(o) => {
-                f[0] = o.j1;
-                f[1] = o.j2;
-                if let Some(m) = self.max_bottom_outs {
-                    g[0] = o.bottom_outs as f64 - m as f64;
-                }
-                Ok(o)
-            }
-            Outcome::Infeasible(i) => Err(EvaluationError::new(format!("infeasible: {i}"))),
-        }
+            .evaluate(&gains(x)?, &self.reference)
+            .map_err(|e| EvaluationError::new(e.to_string()))?;
+        score(outcome, self.max_bottom_outs, f, g)
     }
+}
+
+/// The ten gains of `x`; another length is a failed evaluation (every problem of the study
+/// takes its design through here).
+pub fn gains(x: &[f64]) -> std::result::Result<Design, EvaluationError> {
+    x.try_into()
+        .map_err(|_| EvaluationError::new(format!("{} variables, expected 10", x.len())))
+}
+
+/// The objectives of a feasible `outcome`; an infeasible one is a failed evaluation,
+/// `infeasible<place>: <reason>` (`place()` e.g. ` in braking`, empty for one scenario).
+pub fn feasible(
+    outcome: Outcome,
+    place: impl FnOnce() -> String,
+) -> std::result::Result<Objectives, EvaluationError> {
+    match outcome {
+        Outcome::Feasible(o) => Ok(o),
+        Outcome::Infeasible(i) => Err(EvaluationError::new(format!("infeasible{}: {i}", place()))),
+    }
+}
+
+/// The bottom-out constraint $g = n_{bottom} - n_{max} \le 0$ into `g[0]`, when there is
+/// one (`max_bottom_outs`).
+pub fn bottom_out_constraint(bottom_outs: usize, max_bottom_outs: Option<usize>, g: &mut [f64]) {
+    if let Some(m) = max_bottom_outs {
+        g[0] = bottom_outs as f64 - m as f64;
+    }
+}
+
+/// The $[J_1, J_2]$ problems' mapping of one run's `outcome` ([`SuspensionProblem`],
+/// [`crate::richer::SpaceProblem`]): objectives $[J_1, J_2]$ into `f`, the bottom-out
+/// constraint into `g`, the [`Objectives`] as the side output; an infeasible run is a
+/// failed evaluation (`infeasible: <reason>`).
+pub fn score(
+    outcome: Outcome,
+    max_bottom_outs: Option<usize>,
+    f: &mut [f64],
+    g: &mut [f64],
+) -> std::result::Result<Objectives, EvaluationError> {
+    let o = feasible(outcome, String::new)?;
+    f[0] = o.j1;
+    f[1] = o.j2;
+    bottom_out_constraint(o.bottom_outs, max_bottom_outs, g);
+    Ok(o)
 }
 
 #[cfg(test)]

@@ -139,19 +139,9 @@ impl Problem for SpaceProblem<'_> {
         f: &mut [f64],
         g: &mut [f64],
     ) -> std::result::Result<Objectives, EvaluationError> {
-        match evaluate_space(self.scenario, self.options, x)
-            .map_err(|e| EvaluationError::new(e.to_string()))?
-        {
-            Outcome::Feasible(o) => {
-                f[0] = o.j1;
-                f[1] = o.j2;
-                if let Some(m) = self.max_bottom_outs {
-                    g[0] = o.bottom_outs as f64 - m as f64;
-                }
-                Ok(o)
-            }
-            Outcome::Infeasible(i) => Err(EvaluationError::new(format!("infeasible: {i}"))),
-        }
+        let outcome = evaluate_space(self.scenario, self.options, x)
+            .map_err(|e| EvaluationError::new(e.to_string()))?;
+        crate::problem::score(outcome, self.max_bottom_outs, f, g)
     }
 }
 
@@ -196,17 +186,8 @@ pub fn analyse_space(
     options: &SpaceOptions,
     result: &Nsga2Result<Objectives>,
 ) -> Result<SpaceFront> {
-    let mut front: Vec<Individual<Objectives>> =
-        result.pareto_front().into_iter().cloned().collect();
-    front.sort_by(|a, b| a.objectives[0].total_cmp(&b.objectives[0]));
-    let (Some(first), Some(best2)) = (
-        front.first(),
-        front
-            .iter()
-            .min_by(|a, b| a.objectives[1].total_cmp(&b.objectives[1])),
-    ) else {
-        return Err(Error::EmptyFront);
-    };
+    let (front, best2) = crate::analysis::sorted_front(result)?;
+    let (first, best2) = (&front[0], &front[best2]);
     let d = |i: &Individual<Objectives>| SpaceDesign {
         j1: i.objectives[0],
         j2: i.objectives[1],
@@ -229,6 +210,31 @@ pub fn analyse_space(
     })
 }
 
+/// Every ordered pair (front of scenario $a$, scenario $b$), $a \ne b$, $a$ outer (`done[i]`
+/// the front of `scenarios[i]`). Errors: the two slices of different lengths.
+fn ordered_pairs<'a>(
+    scenarios: &'a [StudyScenario],
+    done: &'a [SpaceFront],
+) -> Result<Vec<(&'a SpaceFront, &'a StudyScenario)>> {
+    if scenarios.len() != done.len() {
+        return Err(Error::parameter(
+            "scenarios",
+            "one front per scenario expected",
+        ));
+    }
+    Ok(done
+        .iter()
+        .enumerate()
+        .flat_map(|(a, fa)| {
+            scenarios
+                .iter()
+                .enumerate()
+                .filter(move |(b, _)| *b != a)
+                .map(move |(_, sb)| (fa, sb))
+        })
+        .collect())
+}
+
 /// One design run in another scenario.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SpaceTransfer {
@@ -248,31 +254,14 @@ pub fn space_transfers(
     done: &[SpaceFront],
     options: &SpaceOptions,
 ) -> Result<Vec<SpaceTransfer>> {
-    if scenarios.len() != done.len() {
-        return Err(Error::parameter(
-            "scenarios",
-            "one front per scenario expected",
-        ));
-    }
     let mut out = Vec::new();
-    for (a, fa) in done.iter().enumerate() {
-        for (b, sb) in scenarios.iter().enumerate() {
-            if a == b {
-                continue;
-            }
-            for (what, x) in [("best_j1", &fa.best_j1.x), ("best_j2", &fa.best_j2.x)] {
-                let outcome = match evaluate_space(sb, options, x)? {
-                    Outcome::Feasible(o) => TransferOutcome::Feasible { j1: o.j1, j2: o.j2 },
-                    Outcome::Infeasible(i) => TransferOutcome::Infeasible {
-                        infeasible: i.to_string(),
-                    },
-                };
-                out.push(SpaceTransfer {
-                    design_from: format!("{}.{what}", fa.scenario),
-                    evaluated_in: sb.name.clone(),
-                    outcome,
-                });
-            }
+    for (fa, sb) in ordered_pairs(scenarios, done)? {
+        for (what, x) in [("best_j1", &fa.best_j1.x), ("best_j2", &fa.best_j2.x)] {
+            out.push(SpaceTransfer {
+                design_from: format!("{}.{what}", fa.scenario),
+                evaluated_in: sb.name.clone(),
+                outcome: TransferOutcome::from(evaluate_space(sb, options, x)?),
+            });
         }
     }
     Ok(out)
@@ -310,47 +299,36 @@ pub fn front_transfers(
     done: &[SpaceFront],
     options: &SpaceOptions,
 ) -> Result<Vec<FrontTransfer>> {
-    if scenarios.len() != done.len() {
-        return Err(Error::parameter(
-            "scenarios",
-            "one front per scenario expected",
-        ));
-    }
     let mut out = Vec::new();
-    for (a, fa) in done.iter().enumerate() {
-        for (b, sb) in scenarios.iter().enumerate() {
-            if a == b {
-                continue;
+    for (fa, sb) in ordered_pairs(scenarios, done)? {
+        let mut js = Vec::new();
+        let mut infeasible = 0;
+        for i in &fa.front {
+            match evaluate_space(sb, options, &i.x)? {
+                Outcome::Feasible(o) => js.push((o.j1, o.j2)),
+                Outcome::Infeasible(_) => infeasible += 1,
             }
-            let mut js = Vec::new();
-            let mut infeasible = 0;
-            for i in &fa.front {
-                match evaluate_space(sb, options, &i.x)? {
-                    Outcome::Feasible(o) => js.push((o.j1, o.j2)),
-                    Outcome::Infeasible(_) => infeasible += 1,
-                }
-            }
-            let n = js.len() as f64;
-            let (mean_j1, mean_j2) = if js.is_empty() {
-                (f64::NAN, f64::NAN)
-            } else {
-                (
-                    js.iter().map(|j| j.0).sum::<f64>() / n,
-                    js.iter().map(|j| j.1).sum::<f64>() / n,
-                )
-            };
-            out.push(FrontTransfer {
-                front_of: fa.scenario.clone(),
-                evaluated_in: sb.name.clone(),
-                designs: fa.front.len(),
-                infeasible,
-                mean_j1,
-                mean_j2,
-                worst_j1: js.iter().map(|j| j.0).fold(f64::NAN, f64::max),
-                worst_j2: js.iter().map(|j| j.1).fold(f64::NAN, f64::max),
-                worse_than_reference: js.iter().filter(|j| j.0 > 1.0 || j.1 > 1.0).count(),
-            });
         }
+        let n = js.len() as f64;
+        let (mean_j1, mean_j2) = if js.is_empty() {
+            (f64::NAN, f64::NAN)
+        } else {
+            (
+                js.iter().map(|j| j.0).sum::<f64>() / n,
+                js.iter().map(|j| j.1).sum::<f64>() / n,
+            )
+        };
+        out.push(FrontTransfer {
+            front_of: fa.scenario.clone(),
+            evaluated_in: sb.name.clone(),
+            designs: fa.front.len(),
+            infeasible,
+            mean_j1,
+            mean_j2,
+            worst_j1: js.iter().map(|j| j.0).fold(f64::NAN, f64::max),
+            worst_j2: js.iter().map(|j| j.1).fold(f64::NAN, f64::max),
+            worse_than_reference: js.iter().filter(|j| j.0 > 1.0 || j.1 > 1.0).count(),
+        });
     }
     Ok(out)
 }

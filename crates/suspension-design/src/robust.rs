@@ -22,13 +22,13 @@
 //! objectives there with those it was optimised on is reported per objective, with the
 //! share of the front that stays non-dominated.
 
-use bike_planar::scenario::{Design, ManoeuvreConfig, Objectives, Outcome};
+use bike_planar::scenario::{ManoeuvreConfig, Objectives};
 use optim_nsga2::{EvaluationError, Problem};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::problem::StudyScenario;
+use crate::problem::{StudyScenario, bottom_out_constraint, feasible, gains};
 use crate::settings::DesignStudy;
 
 /// The statistic over the realisations.
@@ -173,23 +173,15 @@ pub fn evaluate_realisations(
     realisations: &[StudyScenario],
     x: &[f64],
 ) -> std::result::Result<Vec<Objectives>, EvaluationError> {
-    let d: Design = x
-        .try_into()
-        .map_err(|_| EvaluationError::new(format!("{} variables, expected 10", x.len())))?;
+    let d = gains(x)?;
     realisations
         .par_iter()
         .map(|s| {
-            match s
+            let outcome = s
                 .manoeuvre
                 .evaluate(&d, &s.reference)
-                .map_err(|e| EvaluationError::new(e.to_string()))?
-            {
-                Outcome::Feasible(o) => Ok(o),
-                Outcome::Infeasible(i) => Err(EvaluationError::new(format!(
-                    "infeasible on road seed {}: {i}",
-                    s.config.road_seed
-                ))),
-            }
+                .map_err(|e| EvaluationError::new(e.to_string()))?;
+            feasible(outcome, || format!(" on road seed {}", s.config.road_seed))
         })
         .collect()
 }
@@ -216,9 +208,8 @@ impl Problem for RobustProblem<'_> {
         let j2: Vec<f64> = all.iter().map(|o| o.j2).collect();
         f[0] = self.statistic.of(&j1);
         f[1] = self.statistic.of(&j2);
-        if let Some(m) = self.max_bottom_outs {
-            g[0] = all.iter().map(|o| o.bottom_outs).max().unwrap_or(0) as f64 - m as f64;
-        }
+        let most = all.iter().map(|o| o.bottom_outs).max().unwrap_or(0);
+        bottom_out_constraint(most, self.max_bottom_outs, g);
         Ok(all)
     }
 }
