@@ -553,6 +553,13 @@ fn tournament<S>(pop: &[Individual<S>], a: usize, b: usize, rng: &mut RandomStre
     if rng.bernoulli(0.5) { a } else { b }
 }
 
+/// Whether a child is mutated (`mutation_individual_probability` `p`): always for `p = 1`
+/// without a draw (so the streams of the default are those of before the setting), else a
+/// draw of the child's stream.
+fn mutates(p: f64, rng: &mut RandomStream) -> bool {
+    p >= 1.0 || rng.bernoulli(p)
+}
+
 fn bits_equal(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
@@ -771,7 +778,9 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
                 s.seed,
                 stream_id(&[generation as u64, i as u64, PURPOSE_MUTATION]),
             );
-            polynomial_mutation(&mut child.x, bounds, pm, eta_m, &mut rng);
+            if mutates(s.mutation_individual_probability, &mut rng) {
+                polynomial_mutation(&mut child.x, bounds, pm, eta_m, &mut rng);
+            }
         }
         if s.eliminate_duplicates {
             self.replace_duplicates(generation);
@@ -848,13 +857,15 @@ impl<'p, P: Problem + ?Sized> Engine<'p, P> {
                     s.crossover_eta,
                     &mut rng,
                 );
-                polynomial_mutation(
-                    &mut offspring[i].x,
-                    &self.bounds,
-                    self.mutation_probability,
-                    s.mutation_eta,
-                    &mut rng,
-                );
+                if mutates(s.mutation_individual_probability, &mut rng) {
+                    polynomial_mutation(
+                        &mut offspring[i].x,
+                        &self.bounds,
+                        self.mutation_probability,
+                        s.mutation_eta,
+                        &mut rng,
+                    );
+                }
             }
         }
     }

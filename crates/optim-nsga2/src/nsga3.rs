@@ -16,7 +16,10 @@
 //!    part; otherwise the smaller constraint violation wins (a coin on ties).
 //! 2. **Variation and evaluation** as NSGA-II. pymoo's and Deb & Jain's NSGA-III use SBX
 //!    with $p_c = 1$, $\eta_c = 30$ (set `crossover_probability = 1.0`,
-//!    `crossover_eta = 30.0`; the crate's defaults stay NSGA-II's).
+//!    `crossover_eta = 30.0`; the crate's defaults stay NSGA-II's). pymoo's polynomial
+//!    mutation `PM(eta=20)` mutates a child with probability 0.9, then each variable with
+//!    $1/n$: `mutation_individual_probability = 0.9` (the crate's default 1 mutates every
+//!    child, as Deb's NSGA-II code).
 //! 3. **Survival** of $N$ from $R_t = P_t \cup Q_t$: the non-dominated fronts $F_1, F_2,
 //!    \dots$ under constraint domination ([`sorting`](crate::sorting)) enter whole while they
 //!    fit; $S_t = F_1 \cup \dots \cup F_l$ is the first union of at least $N$. When $F_l$ is

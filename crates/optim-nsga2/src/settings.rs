@@ -40,6 +40,14 @@ pub struct Nsga2Settings {
     pub mutation_probability: Option<f64>,
     /// Polynomial-mutation distribution index $\eta_m \ge 0$. Default 20.
     pub mutation_eta: f64,
+    /// Probability that a child is mutated at all, in [0, 1]; a mutated child then has
+    /// each variable mutated with `mutation_probability`. Default 1 (every child, as Deb's
+    /// NSGA-II code). pymoo's `PM(eta=20)` - the mutation of its `NSGA2` and `NSGA3` - has
+    /// `prob=0.9` here: 10 % of its children are not mutated, so its mean per-variable
+    /// rate is $0.9/n$ (the cause of the DTLZ2 gap of issue 19, `docs/validation/
+    /// optimisation.md`). Written out only when not 1.
+    #[serde(skip_serializing_if = "is_one")]
+    pub mutation_individual_probability: f64,
     /// Stop after this generation (generation 0 is the initial population, so a run costs
     /// at most $N (G + 1)$ evaluations). Default `None`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -181,6 +189,7 @@ impl Default for Nsga2Settings {
             crossover_eta: 20.0,
             mutation_probability: None,
             mutation_eta: 20.0,
+            mutation_individual_probability: 1.0,
             max_generations: None,
             max_evaluations: None,
             stall: None,
@@ -265,6 +274,11 @@ impl Nsga2Params {
     pub fn settings(&self) -> &Nsga2Settings {
         &self.settings
     }
+}
+
+/// `true` for exactly 1 (serde: a default probability left out of the written settings).
+fn is_one(p: &f64) -> bool {
+    *p == 1.0
 }
 
 fn unit_interval(name: &'static str, p: f64) -> Result<()> {
@@ -395,6 +409,10 @@ impl Nsga2Settings {
             unit_interval("mutation_probability", p)?;
         }
         non_negative("mutation_eta", s.mutation_eta)?;
+        unit_interval(
+            "mutation_individual_probability",
+            s.mutation_individual_probability,
+        )?;
         if s.max_generations.is_none() && s.max_evaluations.is_none() {
             return Err(Error::setting(
                 "max_generations",
@@ -567,6 +585,31 @@ mod tests {
             },
             "mutation_probability",
         );
+        fails(
+            Nsga2Settings {
+                mutation_individual_probability: 1.5,
+                ..ok()
+            },
+            "mutation_individual_probability",
+        );
+        fails(
+            Nsga2Settings {
+                mutation_individual_probability: f64::NAN,
+                ..ok()
+            },
+            "mutation_individual_probability",
+        );
+        // the default 1 is left out of the written settings (configs' resolved files keep
+        // their bytes); another value is written and read back
+        let text = serde_json::to_string(&Nsga2Settings::default()).unwrap();
+        assert!(!text.contains("mutation_individual_probability"), "{text}");
+        let pymoo = Nsga2Settings {
+            mutation_individual_probability: 0.9,
+            ..Default::default()
+        };
+        let back: Nsga2Settings =
+            serde_json::from_str(&serde_json::to_string(&pymoo).unwrap()).unwrap();
+        assert_eq!(back, pymoo);
     }
 
     #[test]

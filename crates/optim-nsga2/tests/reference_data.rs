@@ -238,7 +238,10 @@ fn floats(v: &serde_json::Value) -> Vec<f64> {
 
 /// NSGA-III against pymoo 0.6.2's `NSGA3` at the same settings and budget: Das-Dennis
 /// directions with 12 partitions (91, pymoo's list), population 91, SBX p 1 eta 30,
-/// polynomial mutation eta 20, DTLZ1 (7 variables) for 400 populations and DTLZ2 (12) for
+/// polynomial mutation eta 20 as pymoo's `PM(eta=20)` does it (each child mutated with
+/// probability 0.9, then each variable with 1/n: `mutation_individual_probability = 0.9`;
+/// with every child mutated, a setting pymoo's run did not have, our DTLZ2 median HV was
+/// 0.74312, below pymoo's smallest 0.74350), DTLZ1 (7 variables) for 400 populations and DTLZ2 (12) for
 /// 250 (Deb & Jain 2014, Table III), seeds 0-10 for both. The claim: our median IGD (to
 /// the jMetal front) is at most pymoo's largest over its 11 seeds and our median
 /// hypervolume at 1.1 per objective at least pymoo's smallest - within pymoo's seed
@@ -295,6 +298,7 @@ fn nsga3_within_pymoo_spread_on_dtlz1_dtlz2() {
                     crossover_probability: 1.0,
                     crossover_eta: 30.0,
                     mutation_eta: 20.0,
+                    mutation_individual_probability: 0.9,
                     max_evaluations: Some(evaluations),
                     seed,
                     parallel: false,
@@ -337,16 +341,13 @@ fn nsga3_within_pymoo_spread_on_dtlz1_dtlz2() {
             println!("{name}: median HV {m_hv} < pymoo's smallest {lo_hv}");
         }
     }
-    // KNOWN GAP (open, docs/validation/optimisation.md "NSGA-III"): on DTLZ2 our median HV
-    // is below pymoo's smallest (0.74312 against 0.74350 - 0.74417; IGD is within pymoo's
-    // spread). Our fronts sit farther from the sphere (mean |f| - 1 = 8.5e-4 against
-    // 6.1e-4 after 250 generations, slower from generation 10 on), although the
-    // normalisation and association give pymoo's numbers on the same front and SBX, PM and
-    // NSGA-II match pymoo. The gap is listed here rather than hidden: the test fails when
-    // it grows to another comparison, and when it closes (then delete this line).
-    assert_eq!(
-        failures,
-        ["dtlz2 HV"],
-        "comparisons outside pymoo's seed spread"
+    // Issue 19's DTLZ2 HV gap (our median 0.74312 below pymoo's smallest 0.74350) was
+    // measured with a mutation pymoo's run did not have: its PM leaves 10 % of the children
+    // unmutated (`prob=0.9`), ours mutated every child. At pymoo's setting our median is
+    // 0.74356, within its spread - narrowly. Open (docs/validation/optimisation.md): pymoo
+    // itself is insensitive to that setting (0.74399 with prob=1), ours is not.
+    assert!(
+        failures.is_empty(),
+        "comparisons outside pymoo's seed spread: {failures:?}"
     );
 }
