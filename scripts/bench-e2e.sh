@@ -4,7 +4,10 @@
 #     written into a temporary folder first; their generation is timed too),
 #   - NSGA-II on ZDT1 at 25,000 evaluations,
 #   - telemetry on one and on five Sufni SST files (../shared/data/sufni_sst; skipped when
-#     absent),
+#     absent), and on the one-hour 1 kHz log of issue 21's speed target
+#     (scripts/make-hour-sst.py: the five files concatenated) with its default outputs,
+#     with tables and figures only, and with the full-rate MCAP (`mcap_rate_hz = "full"`),
+#     CPU time being the target's measure (docs/validation/telemetry.md, "Speed"),
 #   - a 100 km road at 0.05 m spacing,
 # RUNS times each (default 5), and prints per case the median wall time, CPU time (user +
 # system, all threads) and peak resident memory (/usr/bin/time's maximum RSS), and the size
@@ -63,7 +66,7 @@ TOML
 estimate() { # name log
     printf '[[experiment]]\nname = "%s"\nkind = "estimate"\n\n[experiment.estimate]\nfile = "%s"\n' "$1" "$2"
 }
-sst() { # name file
+sst() { # name file [extra keys of [experiment.telemetry]]
     cat <<TOML
 [[experiment]]
 name = "$1"
@@ -71,7 +74,8 @@ kind = "telemetry"
 
 [experiment.telemetry]
 format = "sst"
-file = "$shared/$2"
+file = "$2"
+${3:-}
 
 [experiment.telemetry.sufni]
 head_angle_deg = 63.5
@@ -90,9 +94,12 @@ estimate estimate-55s "$tmp/gen/lap-55s/virtual.mcap" > "$tmp/estimate-55s.toml"
 estimate estimate-30min "$tmp/gen/lap-30min/virtual.mcap" > "$tmp/estimate-30min.toml"
 printf '[[experiment]]\nname = "zdt1"\nkind = "optimise"\n\n[experiment.optimise]\nproblem = "zdt1"\n\n[experiment.optimise.nsga2]\nseed = 0\nmax_evaluations = 25000\n' > "$tmp/zdt1.toml"
 printf '[[experiment]]\nname = "road-100km"\nkind = "road"\n\n[experiment.road]\nclass = "D"\nlength_m = 100000.0\nspacing_m = 0.05\nseed = 1\n' > "$tmp/road.toml"
-sst sst-1 00642.SST > "$tmp/sst-1.toml"
+sst sst-1 "$shared/00642.SST" > "$tmp/sst-1.toml"
 : > "$tmp/sst-5.toml"
-for f in 00642 00643 00647 00648 00649; do sst "sst-$f" "$f.SST" >> "$tmp/sst-5.toml"; done
+for f in 00642 00643 00647 00648 00649; do sst "sst-$f" "$shared/$f.SST" >> "$tmp/sst-5.toml"; done
+sst sst-hour "$tmp/hour.SST" > "$tmp/sst-hour.toml"
+sst sst-hour-tables "$tmp/hour.SST" $'timeseries = false\nmcap = false' > "$tmp/sst-hour-tables.toml"
+sst sst-hour-full "$tmp/hour.SST" 'mcap_rate_hz = "full"' > "$tmp/sst-hour-full.toml"
 
 # run NAME CONFIG OUT [RUNS]: median wall, CPU, peak RSS of RUNS fresh runs
 run() {
@@ -131,6 +138,11 @@ run "ZDT1 25,000 evaluations" "$tmp/zdt1.toml" "$tmp/out"
 if [ -d "$shared" ]; then
     run "telemetry, 1 SST file" "$tmp/sst-1.toml" "$tmp/out"
     run "telemetry, 5 SST files" "$tmp/sst-5.toml" "$tmp/out"
+    python3 scripts/make-hour-sst.py "$tmp/hour.SST" "$shared" > /dev/null
+    run "telemetry, 1 h log" "$tmp/sst-hour.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
+    run "  tables/figures only" "$tmp/sst-hour-tables.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
+    run "  MCAP at full rate" "$tmp/sst-hour-full.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
+    rm -f "$tmp/hour.SST"
 else
     echo "(no $shared: SST cases skipped)"
 fi

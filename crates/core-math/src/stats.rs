@@ -284,6 +284,49 @@ pub fn quantiles(sample: &[f64], ps: &[f64]) -> Result<Vec<f64>> {
     Ok(ps.iter().map(|&p| quantile_of_sorted(&sorted, p)).collect())
 }
 
+/// Type-7 quantiles of `work` at several probabilities by selection, $O(n)$ on average per
+/// probability instead of a sort: the order statistics each quantile needs are selected in
+/// increasing order (`select_nth_unstable_by` with `f64::total_cmp`, each in the part above
+/// the previous one), so the values are those of [`quantiles`] bit for bit. `work` is
+/// reordered. Errors as [`quantiles`].
+///
+/// ```
+/// use core_math::stats::{quantiles, quantiles_in_place};
+/// let x = [4.0, -1.0, 3.0, 2.0, 0.5, 7.0];
+/// let mut work = x.to_vec();
+/// assert_eq!(quantiles_in_place(&mut work, &[0.75, 0.25, 0.5])?, quantiles(&x, &[0.75, 0.25, 0.5])?);
+/// # Ok::<(), core_math::Error>(())
+/// ```
+pub fn quantiles_in_place(work: &mut [f64], ps: &[f64]) -> Result<Vec<f64>> {
+    check_sample("quantiles_in_place: sample", work, 1)?;
+    for &p in ps {
+        check_probability(p)?;
+    }
+    let n = work.len();
+    let positions: Vec<(usize, f64)> = ps.iter().map(|&p| type7_position(n, p)).collect();
+    let mut needed: Vec<usize> = positions
+        .iter()
+        .flat_map(|&(lo, _)| [lo, (lo + 1).min(n - 1)])
+        .collect();
+    needed.sort_unstable();
+    needed.dedup();
+    let mut from = 0;
+    for &k in &needed {
+        work[from..].select_nth_unstable_by(k - from, f64::total_cmp);
+        from = k + 1;
+    }
+    Ok(positions
+        .iter()
+        .map(|&(lo, t)| {
+            if lo + 1 >= n {
+                work[n - 1]
+            } else {
+                lerp(work[lo], work[lo + 1], t)
+            }
+        })
+        .collect())
+}
+
 /// The empirical cumulative distribution function of a sample (sorted once at construction).
 ///
 /// ```
@@ -495,6 +538,37 @@ mod tests {
     }
 
     use super::*;
+
+    /// Selection gives the sorted route's quantiles bit for bit: samples with repeats,
+    /// signed zeros, one element, and the probabilities 0 and 1.
+    #[test]
+    fn quantiles_in_place_equal_the_sorted_ones() {
+        let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let ps = [0.75, 0.25, 0.5, 0.0, 1.0, 0.999, 0.1];
+        for len in [1usize, 2, 3, 10, 101, 1000] {
+            let x: Vec<f64> = (0..len)
+                .map(|_| match next() % 5 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 => 0.25,
+                    _ => (next() >> 11) as f64 / (1u64 << 53) as f64 - 0.5,
+                })
+                .collect();
+            let want = quantiles(&x, &ps).unwrap();
+            let mut work = x.clone();
+            let got = quantiles_in_place(&mut work, &ps).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|q| q.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "len {len}");
+        }
+        assert!(quantiles_in_place(&mut [], &[0.5]).is_err());
+        assert!(quantiles_in_place(&mut [1.0], &[1.5]).is_err());
+    }
 
     #[test]
     fn lerp_is_exact_at_ends() {

@@ -46,7 +46,9 @@ pub mod table;
 pub mod tuning;
 pub mod uncertainty;
 
-pub use plot::{Figure, Plot, Series, Style, envelope, heatmap_svg, stack_svg};
+pub use plot::{
+    Figure, Plot, Series, Style, envelope, envelope_by, envelope_uniform, heatmap_svg, stack_svg,
+};
 pub use table::{Table, format_number, json_number};
 
 /// Errors of rendering.

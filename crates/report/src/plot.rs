@@ -112,17 +112,32 @@ pub const DASH_PATTERNS: [(u32, u32); 4] = [(0, 0), (8, 4), (2, 3), (14, 4)];
 /// the envelope of the signal exactly, at a bounded file size. Non-finite points are kept
 /// out of the extremes of their bucket.
 pub fn envelope(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
+    envelope_by(points.len(), |i| points[i], max_points)
+}
+
+/// [`envelope`] of the `len` points `point(0), point(1), ...`, computed as they are
+/// visited: the same points, without the whole series in memory (a one-hour 1 kHz log's
+/// travel is 3.6 M points, 58 MB as pairs; issue 21, "Speed").
+pub fn envelope_by(
+    len: usize,
+    point: impl Fn(usize) -> (f64, f64),
+    max_points: usize,
+) -> Vec<(f64, f64)> {
     let buckets = (max_points / 2).max(1);
-    if points.len() <= max_points.max(2) {
-        return points.to_vec();
+    if len <= max_points.max(2) {
+        return (0..len).map(point).collect();
     }
-    let size = points.len().div_ceil(buckets);
+    let size = len.div_ceil(buckets);
     let mut out = Vec::with_capacity(2 * buckets);
-    for chunk in points.chunks(size) {
-        let finite = chunk.iter().filter(|p| p.0.is_finite() && p.1.is_finite());
-        let mut lo: Option<&(f64, f64)> = None;
-        let mut hi: Option<&(f64, f64)> = None;
-        for p in finite {
+    let mut from = 0;
+    while from < len {
+        let to = (from + size).min(len);
+        let mut lo: Option<(f64, f64)> = None;
+        let mut hi: Option<(f64, f64)> = None;
+        for p in (from..to).map(&point) {
+            if !(p.0.is_finite() && p.1.is_finite()) {
+                continue;
+            }
             if lo.is_none_or(|l| p.1 < l.1) {
                 lo = Some(p);
             }
@@ -131,10 +146,57 @@ pub fn envelope(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
             }
         }
         match (lo, hi) {
-            (Some(l), Some(h)) if l.0 <= h.0 => out.extend([*l, *h]),
-            (Some(l), Some(h)) => out.extend([*h, *l]),
+            (Some(l), Some(h)) if l.0 <= h.0 => out.extend([l, h]),
+            (Some(l), Some(h)) => out.extend([h, l]),
             _ => {}
         }
+        from = to;
+    }
+    out.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+    out
+}
+
+/// [`envelope_by`] of the points $(t_0 + i / f_s, y_i)$, $i = 0 .. len$: a uniformly
+/// sampled series, whose times are computed only for the points kept (a division per
+/// sample saved: issue 21, "Speed"). The same points as [`envelope_by`] whenever every
+/// time is finite (checked; otherwise it is that function).
+pub fn envelope_uniform(
+    len: usize,
+    start: f64,
+    rate: f64,
+    y: impl Fn(usize) -> f64,
+    max_points: usize,
+) -> Vec<(f64, f64)> {
+    let t = |i: usize| start + i as f64 / rate;
+    let buckets = (max_points / 2).max(1);
+    // times increase with i: every one is finite when the first and last are
+    if len <= max_points.max(2) || !(t(0).is_finite() && t(len).is_finite()) {
+        return envelope_by(len, |i| (t(i), y(i)), max_points);
+    }
+    let size = len.div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets);
+    let mut from = 0;
+    while from < len {
+        let to = (from + size).min(len);
+        let mut lo: Option<(usize, f64)> = None;
+        let mut hi: Option<(usize, f64)> = None;
+        for i in from..to {
+            let v = y(i);
+            if !v.is_finite() {
+                continue;
+            }
+            if lo.is_none_or(|l| v < l.1) {
+                lo = Some((i, v));
+            }
+            if hi.is_none_or(|h| v > h.1) {
+                hi = Some((i, v));
+            }
+        }
+        if let (Some(l), Some(h)) = (lo, hi) {
+            let (l, h) = ((t(l.0), l.1), (t(h.0), h.1));
+            out.extend(if l.0 <= h.0 { [l, h] } else { [h, l] });
+        }
+        from = to;
     }
     out.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
     out
@@ -794,6 +856,29 @@ mod tests {
 
     /// The envelope keeps every bucket's extremes: a one-sample spike survives a 100-fold
     /// decimation, the output stays within its budget and in x order.
+    #[test]
+    fn envelope_uniform_is_the_envelope_of_its_points() {
+        // a signal with repeats (ties pick the first), NaN, and a bucket of NaN only
+        let y: Vec<f64> = (0..10_007)
+            .map(|i| match i {
+                500..=520 => f64::NAN,
+                _ => ((i * 7919) % 613) as f64 / 61.0 - 5.0,
+            })
+            .collect();
+        for (start, rate, max) in [(0.0, 1000.0, 400), (12.5, 1600.0, 3), (3.0, 7.0, 20_000)] {
+            let pts: Vec<(f64, f64)> = (0..y.len())
+                .map(|i| (start + i as f64 / rate, y[i]))
+                .collect();
+            let want = envelope(&pts, max);
+            let got = envelope_uniform(y.len(), start, rate, |i| y[i], max);
+            assert_eq!(
+                format!("{got:?}"),
+                format!("{want:?}"),
+                "{start} {rate} {max}"
+            );
+        }
+    }
+
     #[test]
     fn envelope_keeps_peaks_within_budget() {
         let mut pts: Vec<(f64, f64)> = (0..10_000).map(|i| (i as f64, 0.0)).collect();

@@ -3,8 +3,6 @@
 //! columns, at a stated number of decimals ([`Table::fixed_column`]: the precision the data
 //! has, and several times faster to write).
 
-use std::fmt::Write as _;
-
 /// One column's cells.
 #[derive(Debug, Clone, PartialEq)]
 enum Cells {
@@ -23,7 +21,7 @@ impl Cells {
     }
 
     /// Appends cell `r` (nothing past the column's end).
-    fn write_cell(&self, r: usize, out: &mut String) {
+    fn write_cell(&self, r: usize, out: &mut Vec<u8>) {
         match self {
             Cells::Numbers(v) => {
                 if let Some(x) = v.get(r) {
@@ -32,12 +30,12 @@ impl Cells {
             }
             Cells::Fixed(v, d) => {
                 if let Some(x) = v.get(r) {
-                    write_fixed(out, *x, *d);
+                    push_fixed(out, *x, *d);
                 }
             }
             Cells::Text(v) => {
                 if let Some(t) = v.get(r) {
-                    out.push_str(t);
+                    out.extend_from_slice(t.as_bytes());
                 }
             }
         }
@@ -103,74 +101,122 @@ impl Table {
     /// The CSV text: the header row, then one line per row.
     pub fn to_csv(&self) -> String {
         let rows = self.rows();
-        let mut s = String::with_capacity(rows.saturating_mul(12 * self.columns.len() + 1));
-        s.push_str(&self.headers.join(","));
-        s.push('\n');
+        let mut s = Vec::with_capacity(rows.saturating_mul(12 * self.columns.len() + 1));
+        s.extend_from_slice(self.headers.join(",").as_bytes());
+        s.push(b'\n');
         for r in 0..rows {
             for (c, col) in self.columns.iter().enumerate() {
                 if c > 0 {
-                    s.push(',');
+                    s.push(b',');
                 }
                 col.write_cell(r, &mut s);
             }
-            s.push('\n');
+            s.push(b'\n');
         }
-        s
+        ascii_string(s)
+    }
+}
+
+/// The text of bytes that are UTF-8 by construction (headers and text cells are `String`s,
+/// numbers ASCII); never fails, never copies on the path taken.
+pub(crate) fn ascii_string(bytes: Vec<u8>) -> String {
+    match String::from_utf8(bytes) {
+        Ok(s) => s,
+        Err(e) => String::from_utf8_lossy(e.as_bytes()).into_owned(),
     }
 }
 
 /// Shortest round-trip text of a number (`NaN`, `inf` and `-inf` spelled out).
 pub fn format_number(v: f64) -> String {
-    let mut s = String::new();
+    let mut s = Vec::new();
     write_number(&mut s, v);
-    s
+    ascii_string(s)
 }
 
-fn write_number(out: &mut String, v: f64) {
+fn write_number(out: &mut Vec<u8>, v: f64) {
     if v.is_nan() {
-        out.push_str("NaN");
+        out.extend_from_slice(b"NaN");
     } else if v.is_infinite() {
-        out.push_str(if v > 0.0 { "inf" } else { "-inf" });
+        out.extend_from_slice(if v > 0.0 { b"inf" } else { b"-inf" });
     } else {
+        use std::io::Write as _;
+        // writing into a Vec<u8> cannot fail
         let _ = write!(out, "{v}");
     }
 }
 
-/// `v` with `d` decimals, the text of `format!("{v:.d$}")`: $v \cdot 10^d$ rounded to an
-/// integer and its digits written with the point inserted. The product's own rounding error
-/// is at most half an ulp ($< 10^{-7}$ for $|v \cdot 10^d| < 10^9$), so the integer is the
-/// correctly rounded one unless the product lies within $10^{-6}$ of a tie; those, and
-/// products beyond $10^9$, take the standard (exact) formatter.
-fn write_fixed(out: &mut String, v: f64, d: usize) {
+/// $10^d$ for $d \le 12$: exact, the values `10f64.powi(d)` gives.
+const POW10: [f64; 13] = [
+    1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12,
+];
+
+/// The two-digit pairs "00" to "99".
+const PAIRS: &[u8; 200] = b"\
+0001020304050607080910111213141516171819\
+2021222324252627282930313233343536373839\
+4041424344454647484950515253545556575859\
+6061626364656667686970717273747576777879\
+8081828384858687888990919293949596979899";
+
+/// Appends `v` with `d` decimals (at most 12), the text of `format!("{v:.d$}")`:
+/// $v \cdot 10^d$ rounded to an integer (half away from zero, as the standard formatter
+/// rounds the exact decimal value) and its digits written with the point inserted. The
+/// product's own rounding error is at most half an ulp ($< 10^{-7}$ for
+/// $|v \cdot 10^d| < 10^9$), so the integer is the correctly rounded one unless the product
+/// lies within $10^{-6}$ of a tie; those, and products beyond $10^9$, take the standard
+/// (exact) formatter. No allocation, no libm call (rounding by truncation: $|v 10^d| < 10^9$
+/// converts to `i64` exactly and its fraction is exact), digits two at a time: the fast path
+/// of `timeseries.csv` (issue 21, "Speed").
+pub(crate) fn push_fixed(out: &mut Vec<u8>, v: f64, d: usize) {
     if !v.is_finite() {
         write_number(out, v);
         return;
     }
-    let scaled = v * 10f64.powi(d as i32);
-    let r = scaled.round();
-    if scaled.abs() >= 1e9 || ((scaled - r).abs() - 0.5).abs() < 1e-6 {
+    let d = d.min(12);
+    let scaled = v * POW10[d];
+    if scaled.abs() >= 1e9 {
+        use std::io::Write as _;
         let _ = write!(out, "{v:.d$}");
         return;
     }
+    // |scaled| < 1e9 < 2^53: truncation is exact and so is the fraction
+    let t = scaled as i64;
+    let frac = scaled - t as f64;
+    let a = frac.abs();
+    if (a.min(1.0 - a) - 0.5).abs() < 1e-6 {
+        use std::io::Write as _;
+        let _ = write!(out, "{v:.d$}");
+        return;
+    }
+    let n = t.unsigned_abs() + u64::from(a > 0.5);
     if v.is_sign_negative() {
-        out.push('-');
+        out.push(b'-');
     }
-    let mut digits = [0u8; 24];
-    let mut n = r.abs() as u64;
-    let mut len = 0;
-    loop {
-        digits[len] = b'0' + (n % 10) as u8;
-        n /= 10;
-        len += 1;
-        if n == 0 && len > d {
-            break;
-        }
+    // digits of n, at least d + 1 of them (leading zeros), from the end of the buffer
+    let mut buf = [b'0'; 24];
+    let mut pos = buf.len();
+    let mut m = n;
+    while m >= 100 {
+        let k = (m % 100) as usize * 2;
+        m /= 100;
+        pos -= 2;
+        buf[pos..pos + 2].copy_from_slice(&PAIRS[k..k + 2]);
     }
-    for k in (0..len).rev() {
-        out.push(digits[k] as char);
-        if k == d && d > 0 {
-            out.push('.');
-        }
+    if m >= 10 {
+        let k = m as usize * 2;
+        pos -= 2;
+        buf[pos..pos + 2].copy_from_slice(&PAIRS[k..k + 2]);
+    } else {
+        pos -= 1;
+        buf[pos] = b'0' + m as u8;
+    }
+    let len = (buf.len() - pos).max(d + 1);
+    let start = buf.len() - len; // the leading zeros are already in the buffer
+    let point = buf.len() - d;
+    out.extend_from_slice(&buf[start..point]);
+    if d > 0 {
+        out.push(b'.');
+        out.extend_from_slice(&buf[point..]);
     }
 }
 
@@ -235,9 +281,13 @@ mod tests {
         }
         for d in 0..=9 {
             for &v in &values {
-                let mut s = String::new();
-                write_fixed(&mut s, v, d);
-                assert_eq!(s, format!("{v:.d$}"), "{v:e} with {d} decimals");
+                let mut s = Vec::new();
+                push_fixed(&mut s, v, d);
+                assert_eq!(
+                    String::from_utf8(s).unwrap(),
+                    format!("{v:.d$}"),
+                    "{v:e} with {d} decimals"
+                );
             }
         }
         let t = Table::new()

@@ -6,7 +6,9 @@
 //! compression and rebound: times, length, largest travel, peak velocity, bottom-outs),
 //! `<name>_spectrum.csv` (Welch PSD of travel); for the log: `airtime.csv` and
 //! `timeseries.csv` (every sample: time, travel and velocity of each end, idle and airtime
-//! flags; CSV, see `docs/validation/telemetry.md` for why not Parquet).
+//! flags; CSV, see `docs/validation/telemetry.md` for why not Parquet), which is not a
+//! [`Table`] but streamed into the caller's writer by [`write_timeseries_csv`] (a one-hour
+//! 1 kHz log is 157 MB of text; issue 21, "Speed").
 //!
 //! Figures, one colour per end everywhere (front palette 0, rear 1): `travel_histogram.svg`
 //! (bars in % of travel with mean, dynamic sag, maximum and bottom-outs written on),
@@ -23,7 +25,7 @@ use metrics::tuning::TunerReport;
 use metrics::tuning::strokes::StrokeKind;
 
 use crate::plot::Bars;
-use crate::{Artifacts, Figure, Plot, Series, Table, View, envelope};
+use crate::{Artifacts, Figure, Plot, Series, Table, View, envelope_uniform};
 
 /// Palette colour of an end: front 0, rear 1, others after.
 fn end_color(name: &str, index: usize) -> usize {
@@ -57,13 +59,13 @@ pub struct EndTravel<'a> {
 
 /// The tables and figures of `report` (sampled at `sample_rate_hz`, first sample at
 /// `start_s` s into the log), the ends in the order of `ends` (names the report does not
-/// hold are left out). `timeseries` adds `timeseries.csv`.
+/// hold are left out). The full-rate `timeseries.csv` is not among them: it is streamed by
+/// [`write_timeseries_csv`].
 pub fn artifacts(
     report: &TunerReport,
     ends: &[EndTravel<'_>],
     sample_rate_hz: f64,
     start_s: f64,
-    timeseries: bool,
 ) -> Artifacts {
     let fs = sample_rate_hz;
     let mut out = Artifacts::new();
@@ -112,15 +114,6 @@ pub fn artifacts(
     for (from, to, k) in idle_and_airtime_spans(report, start_s, fs) {
         travel_time = travel_time.with_colored_span(from, to, k);
         velocity_time = velocity_time.with_colored_span(from, to, k);
-    }
-    let mut ts = Table::new();
-    if timeseries {
-        let n = ends.first().map_or(0, |e| e.travel.len());
-        ts = ts.fixed_column(
-            "time_s",
-            (0..n).map(|i| start_s + i as f64 / fs).collect(),
-            time_decimals(fs),
-        );
     }
     for (index, end) in ends.iter().enumerate() {
         let name = end.name;
@@ -353,24 +346,24 @@ pub fn artifacts(
             );
             spec_plot = spec_plot.with(Series::line(name, pts).colored(color));
         }
-        let series: Vec<(f64, f64)> = end
-            .travel
-            .iter()
-            .enumerate()
-            .map(|(i, x)| (start_s + i as f64 / fs, pct(*x)))
-            .collect();
-        time_plot =
-            time_plot.with(Series::line(name, envelope(&series, TIME_PLOT_POINTS)).colored(color));
-        let v: Vec<(f64, f64)> = r
-            .velocity
-            .iter()
-            .enumerate()
-            .map(|(i, x)| (start_s + i as f64 / fs, *x))
-            .collect();
-        velocity_time =
-            velocity_time.with(Series::line(name, envelope(&v, TIME_PLOT_POINTS)).colored(color));
-        travel_time = travel_time
-            .with(Series::line(name, envelope(&series, TIME_PLOT_POINTS)).colored(color));
+        // decimated as the samples are visited: the full series is never materialised
+        let travel_env = envelope_uniform(
+            end.travel.len(),
+            start_s,
+            fs,
+            |i| pct(end.travel[i]),
+            TIME_PLOT_POINTS,
+        );
+        let velocity_env = envelope_uniform(
+            r.velocity.len(),
+            start_s,
+            fs,
+            |i| r.velocity[i],
+            TIME_PLOT_POINTS,
+        );
+        time_plot = time_plot.with(Series::line(name, travel_env.clone()).colored(color));
+        velocity_time = velocity_time.with(Series::line(name, velocity_env).colored(color));
+        travel_time = travel_time.with(Series::line(name, travel_env).colored(color));
         let [rebound, compression] = r.knee_velocities_m_s;
         cdf_plot = cdf_plot
             .with(Series::line(name, r.velocity_cdf.clone()).colored(color))
@@ -381,23 +374,6 @@ pub fn artifacts(
                 )
                 .colored(color),
             );
-        if timeseries {
-            // 1 um and 10 um/s: far below the resolution of a 12-bit angle sensor's travel
-            ts = ts
-                .fixed_column(
-                    &format!("{name}_travel_mm"),
-                    end.travel.iter().map(|x| 1e3 * x).collect(),
-                    3,
-                )
-                .fixed_column(&format!("{name}_velocity_m_s"), r.velocity.clone(), 5);
-        }
-    }
-    if timeseries {
-        let flag = |v: &[bool]| v.iter().map(|b| f64::from(u8::from(*b))).collect();
-        ts = ts
-            .fixed_column("idle", flag(&report.flags.idle), 0)
-            .fixed_column("airtime", flag(&report.flags.airtime), 0);
-        out = out.table("timeseries.csv", ts);
     }
     out.table(
         "airtime.csv",
@@ -447,8 +423,80 @@ pub fn artifacts(
     .view("velocity over time", View::Chart(velocity_time))
 }
 
-/// The idle runs (palette colour 8) and the airtimes (colour 3) of a report as time spans
-/// \[s\] from `start_s`.
+/// `timeseries.csv` of `report` (every sample, the ends as [`artifacts`] orders them):
+/// `time_s` (from `start_s`, at the decimals that write every sample time exactly),
+/// `<name>_travel_mm` at 3 decimals and `<name>_velocity_m_s` at 5 (1 um and 10 um/s: far
+/// below the resolution of a 12-bit angle sensor's travel), `idle` and `airtime` (0 or 1).
+/// The text is that of a [`Table`] of [`Table::fixed_column`]s (a shorter column leaves its
+/// cells empty), written row by row through a 1 MiB buffer into `out`, so that a one-hour
+/// 1 kHz log (3.6 M rows, 157 MB) is never held in memory, as columns nor as text (issue 21,
+/// "Speed"). The caller opens and owns the file.
+pub fn write_timeseries_csv<W: std::io::Write>(
+    report: &TunerReport,
+    ends: &[EndTravel<'_>],
+    sample_rate_hz: f64,
+    start_s: f64,
+    mut out: W,
+) -> std::io::Result<()> {
+    let fs = sample_rate_hz;
+    let mut header = String::from("time_s");
+    let mut columns: Vec<(&[f64], &[f64])> = Vec::new();
+    for end in ends {
+        let Some(r) = report.suspensions.get(end.name) else {
+            continue;
+        };
+        if r.travel_histogram.is_none() || r.velocity_histogram.is_none() {
+            continue;
+        }
+        header.push_str(&format!(",{0}_travel_mm,{0}_velocity_m_s", end.name));
+        columns.push((end.travel, &r.velocity));
+    }
+    header.push_str(",idle,airtime\n");
+    let (idle, air) = (&report.flags.idle, &report.flags.airtime);
+    let n = ends.first().map_or(0, |e| e.travel.len());
+    let rows = columns
+        .iter()
+        .map(|(t, v)| t.len().max(v.len()))
+        .chain([n, idle.len(), air.len()])
+        .max()
+        .unwrap_or(0);
+    let td = time_decimals(fs);
+    const FLUSH: usize = 1 << 20;
+    let mut buf: Vec<u8> = Vec::with_capacity(FLUSH + 4096);
+    buf.extend_from_slice(header.as_bytes());
+    let flag = |buf: &mut Vec<u8>, f: Option<&bool>| {
+        if let Some(&f) = f {
+            buf.push(if f { b'1' } else { b'0' });
+        }
+    };
+    for i in 0..rows {
+        if i < n {
+            crate::table::push_fixed(&mut buf, start_s + i as f64 / fs, td);
+        }
+        for (travel, velocity) in &columns {
+            buf.push(b',');
+            if let Some(x) = travel.get(i) {
+                crate::table::push_fixed(&mut buf, 1e3 * x, 3);
+            }
+            buf.push(b',');
+            if let Some(v) = velocity.get(i) {
+                crate::table::push_fixed(&mut buf, *v, 5);
+            }
+        }
+        buf.push(b',');
+        flag(&mut buf, idle.get(i));
+        buf.push(b',');
+        flag(&mut buf, air.get(i));
+        buf.push(b'\n');
+        if buf.len() >= FLUSH {
+            out.write_all(&buf)?;
+            buf.clear();
+        }
+    }
+    out.write_all(&buf)?;
+    out.flush()
+}
+
 /// Decimals that write every sample time of a log at `fs` \[Hz\] exactly: the fewest $d \le
 /// 9$ with $10^d / f_s$ an integer (1000 Hz: 3, 1600 Hz: 6, 0.000625 s), 9 (ns) otherwise.
 fn time_decimals(fs: f64) -> usize {
@@ -460,6 +508,8 @@ fn time_decimals(fs: f64) -> usize {
         .unwrap_or(9)
 }
 
+/// The idle runs (palette colour 8) and the airtimes (colour 3) of a report as time spans
+/// \[s\] from `start_s`.
 fn idle_and_airtime_spans(report: &TunerReport, start_s: f64, fs: f64) -> Vec<(f64, f64, usize)> {
     let mut out = Vec::new();
     let mut from: Option<usize> = None;

@@ -151,6 +151,40 @@ impl ExperimentDir {
         Ok(p)
     }
 
+    /// Writes a file atomically by streaming into it (`fill` gets a buffered writer),
+    /// synced by [`ExperimentDir::finish`]: for outputs too large to hold in memory first
+    /// (the telemetry kind's full-rate `timeseries.csv`, issue 21).
+    pub fn write_with(
+        &self,
+        name: &str,
+        fill: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+    ) -> Result<PathBuf, CliError> {
+        let p = self.file(name);
+        std::fs::create_dir_all(&self.path).map_err(|source| CliError::Write {
+            path: self.path.clone(),
+            source,
+        })?;
+        telemetry::atomic::write_atomic_unsynced(&p, |w| {
+            fill(w).map_err(|source| telemetry::Error::Io {
+                path: p.clone(),
+                source,
+            })
+        })?;
+        let mut unsynced = self.unsynced.lock().unwrap_or_else(PoisonError::into_inner);
+        if !unsynced.contains(&p) {
+            unsynced.push(p.clone());
+        }
+        // listed among the written files (report.html links it) by name only: its text
+        // is not kept
+        if let Ok(mut w) = self.written.lock() {
+            w.files.push((
+                format!("{}{name}", self.prefix),
+                report::Document::Text(String::new()),
+            ));
+        }
+        Ok(p)
+    }
+
     /// Writes pretty-printed JSON atomically (keys in sorted order: deterministic).
     pub fn write_json(&self, name: &str, value: &serde_json::Value) -> Result<PathBuf, CliError> {
         let mut text = serde_json::to_string_pretty(value).map_err(|e| CliError::Json {

@@ -330,6 +330,46 @@ fn telemetry_range_files_convert_and_bad_input() {
     assert!((peak - 1.0).abs() <= res, "{sp}");
     assert!(d.join("out/range/timeseries.csv").is_file());
     assert!(d.join("out/range/telemetry.mcap").is_file());
+    // telemetry.mcap at the content rate by default (issue 21, "Speed"): every 5th sample
+    // of the 1 kHz log (5 x the 40 Hz stop edge), the travel as single precision floats;
+    // `mcap_rate_hz = "full"` every sample, as timeseries.csv has them.
+    assert_eq!(s["mcap_rate_hz"], 200.0);
+    let travel = |i: usize| {
+        let t = i as f64 / 1000.0;
+        f64::from((0.05 - 0.04 * (std::f64::consts::TAU * t).cos()) as f32)
+    };
+    let m = telemetry::mcap_log::read_mcap_file(&d.join("out/range/telemetry.mcap")).unwrap();
+    assert_eq!((m.sample_rate_hz(), m.len()), (200.0, 1200));
+    let x = m.samples("suspension/front_travel").unwrap();
+    assert!((0..1200).all(|j| x[j] == travel(2000 + 5 * j)));
+    let c = cfg(
+        "full",
+        &format!(
+            "file = \"log.csv\"\n{}\nrange_s = [2.0, 8.0]\nmcap_rate_hz = \"full\"",
+            sus("front", 0.1)
+        ),
+    );
+    run(&c, &d.join("out"), true);
+    let full = telemetry::mcap_log::read_mcap_file(&d.join("out/full/telemetry.mcap")).unwrap();
+    assert_eq!((full.sample_rate_hz(), full.len()), (1000.0, 6000));
+    assert_eq!(full.start_time_ns(), m.start_time_ns());
+    let x = full.samples("suspension/front_travel").unwrap();
+    assert!((0..6000).all(|j| x[j] == travel(2000 + j)));
+    let rows = std::fs::read_to_string(d.join("out/full/timeseries.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 6001);
+    assert!(rows.starts_with("time_s,front_travel_mm,front_velocity_m_s,idle,airtime\n2.000,"));
+    let c = cfg(
+        "r300",
+        &format!(
+            "file = \"log.csv\"\n{}\nmcap_rate_hz = 300",
+            sus("front", 0.1)
+        ),
+    );
+    let err = fails(&c);
+    assert!(
+        err.contains("mcap_rate_hz") && err.contains("does not divide"),
+        "{err}"
+    );
     // files: one sub-folder per label and the comparison.
     let c = cfg(
         "two",

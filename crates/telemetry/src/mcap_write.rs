@@ -98,12 +98,43 @@ struct ChunkIndex {
     uncompressed: u64,
 }
 
-/// The open chunk: its uncompressed records and their per-channel index.
+/// The open chunk: its uncompressed records and their per-channel index. The buffers are
+/// kept from chunk to chunk (cleared, not freed): a one-hour 1 kHz log is hundreds of
+/// chunks, and a fresh megabyte per chunk cost a page fault per 4 KiB (issue 21, "Speed").
 #[derive(Default)]
 struct Chunk {
     records: Vec<u8>,
-    index: BTreeMap<u16, Vec<(u64, u64)>>,
+    /// Per channel (in the order first seen in the file; sorted by id when written): the
+    /// (log time, offset) of its messages in this chunk.
+    index: Vec<(u16, Vec<(u64, u64)>)>,
+    /// Position in `index` of the channel of the last message.
+    last: usize,
     bounds: Option<(u64, u64)>,
+}
+
+impl Chunk {
+    /// The index entries of `channel_id` (usually the last message's channel: no search).
+    fn entries(&mut self, channel_id: u16) -> &mut Vec<(u64, u64)> {
+        if self.index.get(self.last).is_none_or(|e| e.0 != channel_id) {
+            self.last = match self.index.iter().position(|e| e.0 == channel_id) {
+                Some(k) => k,
+                None => {
+                    self.index.push((channel_id, Vec::new()));
+                    self.index.len() - 1
+                }
+            };
+        }
+        &mut self.index[self.last].1
+    }
+
+    /// Empties the chunk, keeping its buffers.
+    fn clear(&mut self) {
+        self.records.clear();
+        for (_, e) in &mut self.index {
+            e.clear();
+        }
+        self.bounds = None;
+    }
 }
 
 /// An MCAP file being written to `W` (see the module docs).
@@ -125,6 +156,8 @@ pub(crate) struct Writer<W: Write> {
     bounds: Option<(u64, u64)>,
     /// Reused buffer of a chunk record.
     scratch: Vec<u8>,
+    /// Reused buffer of a compressed chunk.
+    compressed: Vec<u8>,
 }
 
 fn io(e: std::io::Error) -> Error {
@@ -163,6 +196,7 @@ impl<W: Write> Writer<W> {
             counts: BTreeMap::new(),
             bounds: None,
             scratch: Vec::new(),
+            compressed: Vec::new(),
         };
         w.emit(MAGIC)?;
         let mut body = Vec::new();
@@ -258,15 +292,13 @@ impl<W: Write> Writer<W> {
         }
         let c = &mut self.chunk;
         let offset = c.records.len() as u64;
-        c.index
-            .entry(channel_id)
-            .or_default()
-            .push((log_time, offset));
+        c.entries(channel_id).push((log_time, offset));
         c.bounds = Some(match c.bounds {
             None => (log_time, log_time),
             Some((a, b)) => (a.min(log_time), b.max(log_time)),
         });
         let r = &mut c.records;
+        r.reserve(31 + data.len());
         r.push(op::MESSAGE);
         put_u64(r, 22 + data.len() as u64);
         put_u16(r, channel_id);
@@ -274,11 +306,7 @@ impl<W: Write> Writer<W> {
         put_u64(r, log_time);
         put_u64(r, publish_time);
         r.extend_from_slice(data);
-        *self.counts.entry(channel_id).or_insert(0) += 1;
-        self.bounds = Some(match self.bounds {
-            None => (log_time, log_time),
-            Some((a, b)) => (a.min(log_time), b.max(log_time)),
-        });
+        // the message counts are added up per chunk (flush_chunk)
         Ok(())
     }
 
@@ -287,28 +315,47 @@ impl<W: Write> Writer<W> {
         let Some((start, end)) = self.chunk.bounds else {
             return Ok(());
         };
-        let chunk = std::mem::take(&mut self.chunk);
+        self.bounds = Some(match self.bounds {
+            None => (start, end),
+            Some((a, b)) => (a.min(start), b.max(end)),
+        });
+        let mut chunk = std::mem::take(&mut self.chunk);
+        chunk.index.sort_unstable_by_key(|e| e.0);
+        for (channel, entries) in &chunk.index {
+            if !entries.is_empty() {
+                *self.counts.entry(*channel).or_insert(0) += entries.len() as u64;
+            }
+        }
         let uncompressed = chunk.records.len() as u64;
         let uncompressed_crc = crc32fast::hash(&chunk.records);
-        let (name, compressed): (&str, std::borrow::Cow<'_, [u8]>) = match self.compression {
+        let mut compressed = std::mem::take(&mut self.compressed);
+        compressed.clear();
+        let name = match self.compression {
             McapCompression::Zstd => {
                 let z = self
                     .zstd
                     .as_mut()
                     .ok_or_else(|| Error::InvalidLog("MCAP writer: no zstd context".into()))?;
-                ("zstd", z.compress(&chunk.records).map_err(io)?.into())
+                compressed.reserve(zstd::zstd_safe::compress_bound(chunk.records.len()));
+                z.compress_to_buffer(&chunk.records, &mut compressed)
+                    .map_err(io)?;
+                "zstd"
             }
             McapCompression::Lz4 => {
                 let mut enc = lz4::EncoderBuilder::new()
                     .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
-                    .build(Vec::with_capacity(chunk.records.len() / 2))
+                    .build(compressed)
                     .map_err(io)?;
                 enc.write_all(&chunk.records).map_err(io)?;
                 let (v, r) = enc.finish();
                 r.map_err(io)?;
-                ("lz4", v.into())
+                compressed = v;
+                "lz4"
             }
-            McapCompression::None => ("", chunk.records.as_slice().into()),
+            McapCompression::None => {
+                compressed.extend_from_slice(&chunk.records);
+                ""
+            }
         };
         let mut body = std::mem::take(&mut self.scratch);
         body.clear();
@@ -324,11 +371,15 @@ impl<W: Write> Writer<W> {
         let length = self.position - offset;
         let compressed_len = compressed.len() as u64;
         self.scratch = body;
+        self.compressed = compressed;
 
         let index_start = self.position;
         let mut index_offsets = BTreeMap::new();
         let mut ib = Vec::new();
         for (channel, entries) in &chunk.index {
+            if entries.is_empty() {
+                continue;
+            }
             ib.clear();
             put_u16(&mut ib, *channel);
             put_u32(&mut ib, len32(entries.len() * 16)?);
@@ -349,6 +400,8 @@ impl<W: Write> Writer<W> {
             compressed: compressed_len,
             uncompressed,
         });
+        chunk.clear();
+        self.chunk = chunk;
         Ok(())
     }
 

@@ -441,6 +441,13 @@ impl SstRecording {
     ///
     /// Travel is computed once per possible count (4096 values) and looked up per sample.
     pub fn to_log(&self, setup: &SufniSetup) -> Result<Log> {
+        self.to_log_channels(setup, |_| true)
+    }
+
+    /// [`SstRecording::to_log`] with only the channels `keep` accepts (by name; the
+    /// metadata is the same): a one-hour 1 kHz log's six channels are 173 MB, and the
+    /// telemetry kind analyses two of them (issue 21, "Speed").
+    pub fn to_log_channels(&self, setup: &SufniSetup, keep: impl Fn(&str) -> bool) -> Result<Log> {
         setup.check()?;
         let mut channels = Vec::with_capacity(6);
         let mut metadata = BTreeMap::from([
@@ -448,14 +455,19 @@ impl SstRecording {
             ("sst.version".to_string(), "3".to_string()),
         ]);
         let as_f64 = |c: &[u16]| c.iter().map(|&v| f64::from(v)).collect::<Vec<f64>>();
+        let mut push = |name: &str, unit: &str, samples: &dyn Fn() -> Vec<f64>| {
+            if keep(name) {
+                channels.push(Channel::new(name, unit, samples()));
+            }
+        };
         if let Some(counts) = self.fork() {
-            channels.push(Channel::new(FORK_COUNTS, "count", as_f64(counts)));
+            push(FORK_COUNTS, "count", &|| as_f64(counts));
             if let Some(cal) = &setup.front {
                 let sin_head = setup.head_angle_rad.sin();
                 let stroke = lut(cal, setup.fork_stroke_m, |x| x);
                 let wheel: Vec<f64> = stroke.iter().map(|x| x * sin_head).collect();
-                channels.push(Channel::new(FORK_TRAVEL, "m", apply(counts, &stroke)));
-                channels.push(Channel::new(FRONT_WHEEL_TRAVEL, "m", apply(counts, &wheel)));
+                push(FORK_TRAVEL, "m", &|| apply(counts, &stroke));
+                push(FRONT_WHEEL_TRAVEL, "m", &|| apply(counts, &wheel));
                 metadata.insert(
                     format!("{FRONT_WHEEL_TRAVEL}.max_m"),
                     format!("{:?}", setup.max_front_wheel_travel_m()),
@@ -463,10 +475,10 @@ impl SstRecording {
             }
         }
         if let Some(counts) = self.shock() {
-            channels.push(Channel::new(SHOCK_COUNTS, "count", as_f64(counts)));
+            push(SHOCK_COUNTS, "count", &|| as_f64(counts));
             if let Some(cal) = &setup.rear {
                 let stroke = lut(cal, setup.shock_stroke_m, |x| x);
-                channels.push(Channel::new(SHOCK_TRAVEL, "m", apply(counts, &stroke)));
+                push(SHOCK_TRAVEL, "m", &|| apply(counts, &stroke));
                 if let (Some(linkage), Some(max)) =
                     (&setup.linkage, setup.max_rear_wheel_travel_m())
                 {
@@ -474,7 +486,7 @@ impl SstRecording {
                         .iter()
                         .map(|&x| linkage.wheel_travel_m(x).clamp(0.0, max))
                         .collect();
-                    channels.push(Channel::new(REAR_WHEEL_TRAVEL, "m", apply(counts, &wheel)));
+                    push(REAR_WHEEL_TRAVEL, "m", &|| apply(counts, &wheel));
                     metadata.insert(format!("{REAR_WHEEL_TRAVEL}.max_m"), format!("{max:?}"));
                 }
             }
@@ -874,5 +886,18 @@ mod tests {
         let rear = log.samples(REAR_WHEEL_TRAVEL).unwrap();
         assert_eq!(rear[1], table().wheel_travel_m(shock[1]));
         assert!(log.metadata.contains_key("rear_wheel_travel.max_m"));
+        // only the channels asked for, the same samples and metadata
+        let two = rec
+            .to_log_channels(&setup, |n| n == FORK_TRAVEL || n == REAR_WHEEL_TRAVEL)
+            .unwrap();
+        let names: Vec<&str> = two.channels().iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, [FORK_TRAVEL, REAR_WHEEL_TRAVEL]);
+        assert_eq!(two.samples(FORK_TRAVEL).unwrap(), fork);
+        assert_eq!(two.samples(REAR_WHEEL_TRAVEL).unwrap(), rear);
+        assert_eq!(two.metadata, log.metadata);
+        assert_eq!(
+            (two.sample_rate_hz(), two.start_time_ns(), two.len()),
+            (log.sample_rate_hz(), log.start_time_ns(), log.len())
+        );
     }
 }

@@ -47,9 +47,10 @@ use super::strokes::{
     AirtimeEvent, PhaseFlags, PhaseRules, SampleMask, StrokeParams, Strokes, airtimes, phase_flags,
     savitzky_golay_velocity, segment,
 };
-use super::{BottomOutParams, SpeedBands, TimeShares, VelocityCdf, bottom_outs, time_shares};
+use super::{BottomOutCounter, BottomOutParams, SpeedBands, TimeShareCounter, TimeShares};
+use crate::Accumulator;
 use crate::error::{Error, Result};
-use crate::histogram::{Bins, histogram};
+use crate::histogram::Bins;
 
 /// How the velocity is computed from the travel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -116,6 +117,24 @@ impl Default for TunerReportConfig {
 }
 
 impl TunerReportConfig {
+    /// The decimation $k = \max(1, \lfloor f_s / (5 f_{stop}) \rfloor)$ that keeps the
+    /// content of the velocity ($f_{stop}$ the differentiator's stop edge,
+    /// `velocity_band_hz.1`; 1000 Hz and 40 Hz: every 5th sample, 200 Hz), for a stored
+    /// copy of the series (the telemetry kind's `telemetry.mcap`, issue 21, "Speed"): the
+    /// Kaiser velocity has no content above $f_{stop}$, and $5 f_{stop}$ puts the Nyquist
+    /// frequency at $2.5 f_{stop}$, the rule of the estimator's stored rate
+    /// (`estimator::PreprocessConfig::content_decimation`). A stored travel sample is then
+    /// at most $(k - 1)/f_s$ (4 ms) from any travel sample; every statistic of the report
+    /// is computed at the full rate.
+    pub fn content_decimation(&self, sample_rate_hz: f64) -> usize {
+        let k = (sample_rate_hz / (5.0 * self.velocity_band_hz.1)).floor();
+        if k.is_finite() && k >= 1.0 {
+            k.min(u32::MAX as f64) as usize
+        } else {
+            1
+        }
+    }
+
     /// Checks every value; `Err((key, message))` of the first problem (the key dotted as
     /// in the config: `strokes.stroke_min_m`).
     pub fn check(&self) -> std::result::Result<(), (String, String)> {
@@ -575,6 +594,44 @@ pub fn tuner_report(
     })
 }
 
+/// $\hat F(g_j)$, the share of `values` at or below each point of the ascending `grid`:
+/// what `core_math::stats::Ecdf::eval` gives at each point (the count of values $\le g_j$
+/// over their number), without sorting the values: each value is counted at the first
+/// grid point at or above it (a binary search) and the counts are summed up the grid.
+fn ecdf_on_grid(values: &[f64], grid: &[f64]) -> Vec<f64> {
+    let m = grid.len();
+    let mut first_at = vec![0u64; m + 1];
+    let (g0, span) = match (grid.first(), grid.last()) {
+        (Some(&a), Some(&b)) if b > a => (a, b - a),
+        _ => (0.0, 0.0),
+    };
+    for &v in values {
+        // a guess from the (near-uniform) spacing, then settled by comparisons alone: the
+        // index is the binary search's, `grid.partition_point(|&g| g < v)`
+        let mut j = if span > 0.0 {
+            (((v - g0) / span * (m - 1) as f64) as usize).min(m)
+        } else {
+            grid.partition_point(|&g| g < v)
+        };
+        while j > 0 && grid[j - 1] >= v {
+            j -= 1;
+        }
+        while j < m && grid[j] < v {
+            j += 1;
+        }
+        first_at[j] += 1;
+    }
+    let n = values.len() as f64;
+    let mut count = 0u64;
+    first_at[..grid.len()]
+        .iter()
+        .map(|c| {
+            count += c;
+            count as f64 / n
+        })
+        .collect()
+}
+
 fn end_report(
     sus: &SuspensionTravel<'_>,
     velocity: Vec<f64>,
@@ -587,41 +644,56 @@ fn end_report(
     let x = sus.travel;
     let full = sus.stroke_m;
     let mask = cfg.mask.select(&strokes, flags);
-    let xs: Vec<f64> = x.iter().zip(&mask).filter(|p| *p.1).map(|p| *p.0).collect();
-    let vs: Vec<f64> = velocity
-        .iter()
-        .zip(&mask)
-        .filter(|p| *p.1)
-        .map(|p| *p.0)
-        .collect();
-    let used = xs.len();
-    if used == 0 {
-        return Err(Error::Invalid(
-            "no sample is selected by the mask (every stroke is airborne or idle)".into(),
-        ));
-    }
-    let nf = used as f64;
-    let max_x = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mean_x = xs.iter().sum::<f64>() / nf;
-    // Bottom-outs over the selected samples, run by run (a gap in the selection ends one).
+    // One pass over the selected samples, in time order (issue 21, "Speed": no copy of the
+    // selected travel, no sort): the sums are accumulated in the order the earlier
+    // copies were summed (`Iterator::sum`, from -0.0), so every statistic is the same bit
+    // for bit. Bottom-outs are counted run by run (a gap in the selection ends one).
     let bo_params =
         BottomOutParams::from_stroke(full, cfg.bottom_out_margin_m, cfg.bottom_out_hysteresis_m)?;
     let mut bo = super::BottomOuts {
         events: 0,
         samples_bottomed: 0,
     };
-    let mut i = 0;
-    while i < x.len() {
-        if !mask[i] {
-            i += 1;
+    let mut run: Option<BottomOutCounter> = None;
+    let tbins = Bins::uniform(0.0, full, cfg.travel_bins)?;
+    let mut th = crate::histogram::Histogram::new(tbins.clone());
+    let mut shares = TimeShareCounter::new(*bands);
+    let mut vs: Vec<f64> = Vec::new();
+    let (mut max_x, mut sum_x, mut sum_v) = (f64::NEG_INFINITY, -0.0, -0.0);
+    let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut close = |run: &mut Option<BottomOutCounter>| -> Result<()> {
+        if let Some(c) = run.take() {
+            let b = c.result()?;
+            bo.events += b.events;
+            bo.samples_bottomed += b.samples_bottomed;
+        }
+        Ok(())
+    };
+    for ((&xi, &vi), &m) in x.iter().zip(&velocity).zip(&mask) {
+        if !m {
+            close(&mut run)?;
             continue;
         }
-        let j = mask[i..].iter().position(|m| !m).map_or(x.len(), |k| i + k);
-        let b = bottom_outs(&x[i..j], &bo_params)?;
-        bo.events += b.events;
-        bo.samples_bottomed += b.samples_bottomed;
-        i = j;
+        run.get_or_insert_with(|| BottomOutCounter::new(bo_params))
+            .push(xi);
+        max_x = max_x.max(xi);
+        sum_x += xi;
+        th.push(xi);
+        vs.push(vi);
+        sum_v += vi;
+        vmin = vmin.min(vi);
+        vmax = vmax.max(vi);
+        shares.push(vi);
     }
+    close(&mut run)?;
+    let used = vs.len();
+    if used == 0 {
+        return Err(Error::Invalid(
+            "no sample is selected by the mask (every stroke is airborne or idle)".into(),
+        ));
+    }
+    let nf = used as f64;
+    let mean_x = sum_x / nf;
     let bottom_outs_sufni: u64 = strokes.strokes().map(|s| u64::from(s.bottom_outs)).sum();
     // Sufni's speeds.
     let (mut csum, mut ccount, mut cmax) = (0.0, 0usize, 0.0f64);
@@ -637,27 +709,25 @@ fn end_report(
         rmax = rmax.min(r.peak_velocity_m_s);
     }
     let avg = |s: f64, c: usize| if c > 0 { s / c as f64 } else { f64::NAN };
-    let cdf = VelocityCdf::new(&vs)?;
-    let knees = cdf.knees();
-    let shares = time_shares(&vs, bands)?;
-    let mu = vs.iter().sum::<f64>() / nf;
+    let shares = shares.shares()?;
+    let mu = sum_v / nf;
     let sigma = (vs.iter().map(|v| (v - mu).powi(2)).sum::<f64>() / nf).sqrt();
-    // Histograms.
-    let tbins = Bins::uniform(0.0, full, cfg.travel_bins)?;
-    let th = histogram(&xs, &tbins)?;
+    // Velocity histogram (its range from the selected velocities), stacked by travel band.
     let step = cfg.velocity_bin_m_s;
-    let vmin = vs.iter().copied().fold(f64::INFINITY, f64::min);
-    let vmax = vs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let lo = ((vmin / step).floor() - 0.5) * step;
     let hi = ((vmax / step).floor() + 1.5) * step;
     let nv = ((hi - lo) / step).round().max(1.0) as usize;
     let vbins = Bins::uniform(lo, hi, nv)?;
-    let vh = histogram(&vs, &vbins)?;
+    let mut vh = crate::histogram::Histogram::new(vbins.clone());
     let mut by_band = vec![vec![0.0; nv]; cfg.travel_bands];
     let band_width = full / cfg.travel_bands as f64;
-    for (&xi, &vi) in xs.iter().zip(&vs) {
-        let b = ((xi / band_width).floor().max(0.0) as usize).min(cfg.travel_bands - 1);
-        let k = (((vi - lo) / step).floor().max(0.0) as usize).min(nv - 1);
+    let selected = x.iter().zip(&mask).filter(|p| *p.1).map(|p| *p.0);
+    for (xi, &vi) in selected.zip(&vs) {
+        vh.push(vi);
+        // `q as usize` is `q.floor().max(0.0) as usize` for every q (truncation and floor
+        // agree at q >= 0; below, and for NaN, both give 0), without a libm call
+        let b = ((xi / band_width) as usize).min(cfg.travel_bands - 1);
+        let k = (((vi - lo) / step) as usize).min(nv - 1);
         by_band[b][k] += 1.0 / nf;
     }
     let share = |h: &crate::histogram::Histogram, b: &Bins| ShareHistogram {
@@ -666,10 +736,14 @@ fn end_report(
         share: h.counts().iter().map(|c| *c as f64 / nf).collect(),
     };
     let (clo, chi) = (lo.min(-step), hi.max(step));
-    let velocity_cdf = (0..=200)
+    let grid: Vec<f64> = (0..=200)
         .map(|i| clo + (chi - clo) * i as f64 / 200.0)
-        .map(|v| (v, cdf.eval(v)))
         .collect();
+    let velocity_cdf = grid.iter().copied().zip(ecdf_on_grid(&vs, &grid)).collect();
+    // The quartiles last: selection reorders the selected velocities.
+    let quartiles: [f64; 3] = core_math::stats::quantiles_in_place(&mut vs, &[0.25, 0.5, 0.75])?
+        .try_into()
+        .map_err(|_| Error::Invalid("three quartiles".into()))?;
     // Balance.
     let pct = |s: &super::strokes::Stroke| 100.0 * s.max_travel_m / full;
     let comp: Vec<(f64, f64)> = strokes
@@ -711,8 +785,8 @@ fn end_report(
         max_compression_m_s: cmax,
         avg_rebound_m_s: avg(rsum, rcount),
         max_rebound_m_s: rmax,
-        knee_velocities_m_s: [knees.rebound, knees.compression],
-        velocity_quartiles_m_s: cdf.quartiles(),
+        knee_velocities_m_s: [quartiles[0], quartiles[2]],
+        velocity_quartiles_m_s: quartiles,
         velocity_normal_m_s: [mu, sigma],
         time_shares: shares.into(),
         balance,
@@ -730,6 +804,15 @@ fn end_report(
 mod tests {
     use super::*;
     use std::f64::consts::{PI, TAU};
+
+    #[test]
+    fn content_decimation_keeps_five_times_the_stop_edge() {
+        let c = TunerReportConfig::default();
+        assert_eq!(c.content_decimation(1000.0), 5); // 200 Hz for the 40 Hz stop edge
+        assert_eq!(c.content_decimation(1600.0), 8);
+        assert_eq!(c.content_decimation(100.0), 1);
+        assert_eq!(c.content_decimation(f64::NAN), 1);
+    }
 
     #[test]
     fn check_names_the_key_of_each_rule() {

@@ -9,8 +9,11 @@
 //! This file only maps files to settings and back: it reads the log, picks the channels
 //! (rear wheel travel from the leverage table by default, the fork along its axis or
 //! projected on the vertical), cuts `range_s`, and writes the tables and plots
-//! ([`report::tuning`]), the full-rate `timeseries.csv` and `telemetry.mcap` (travel,
-//! velocity and the idle/airtime flags with the log's absolute timestamps). With
+//! ([`report::tuning`]), the full-rate `timeseries.csv` (streamed to its file) and
+//! `telemetry.mcap` (travel, velocity and the idle/airtime flags with the log's absolute
+//! timestamps, at the content rate `mcap_rate_hz`). For speed (issue 21: a one-hour
+//! 1 kHz log in about a second of CPU) an SST log is read with only the two travel channels
+//! analysed, and no series is copied for the outputs. With
 //! `files = [...]` each log is analysed in its own sub-folder and `comparison.csv` puts
 //! every statistic side by side with its change.
 
@@ -25,6 +28,7 @@ use telemetry::sufni::{
 };
 use telemetry::{Channel, Log};
 
+use super::estimate::{McapRate, RateName};
 use crate::RunContext;
 use crate::error::KindError;
 use report::json_number;
@@ -118,10 +122,38 @@ pub struct Settings {
     pub range_s: Option<[f64; 2]>,
     /// Write `timeseries.csv` (every sample; default true).
     pub timeseries: bool,
-    /// Write `telemetry.mcap` (every sample, for Foxglove; default true).
+    /// Write `telemetry.mcap` (for Foxglove; default true).
     pub mcap: bool,
+    /// Sample rate of `telemetry.mcap`: `auto` (default: every k-th sample,
+    /// [`TunerReportConfig::content_decimation`], 200 Hz for a 1 kHz log and the 40 Hz stop
+    /// edge), `full` (every sample) or a rate \[Hz\] that divides the log's. Left out of
+    /// `config.resolved.toml` at its default.
+    #[serde(skip_serializing_if = "is_auto")]
+    pub mcap_rate_hz: McapRate,
     /// The analysis (`[experiment.telemetry.analysis]`; defaults of [`TunerReportConfig`]).
     pub analysis: TunerReportConfig,
+}
+
+fn is_auto(r: &McapRate) -> bool {
+    *r == McapRate::default()
+}
+
+/// The decimation of `telemetry.mcap` for a log at `fs` \[Hz\] (the estimate kind's
+/// `mcap_rate_hz` rule; `auto` by [`TunerReportConfig::content_decimation`]).
+fn mcap_every(rate: McapRate, fs: f64, cfg: &TunerReportConfig) -> Result<usize, String> {
+    match rate {
+        McapRate::Named(RateName::Auto) => Ok(cfg.content_decimation(fs)),
+        McapRate::Named(RateName::Full) => Ok(1),
+        McapRate::Hz(r) => {
+            let k = (fs / r).round();
+            if !(k >= 1.0 && (k * r - fs).abs() <= 1e-9 * fs) {
+                return Err(format!(
+                    "mcap_rate_hz = {r} does not divide the log's rate {fs} Hz (a rate fs/k, k = 1, 2, ...; or \"auto\", \"full\")"
+                ));
+            }
+            Ok(k.min(u32::MAX as f64) as usize)
+        }
+    }
 }
 
 fn is_empty_path(p: &std::path::Path) -> bool {
@@ -142,6 +174,7 @@ impl Default for Settings {
             range_s: None,
             timeseries: true,
             mcap: true,
+            mcap_rate_hz: McapRate::default(),
             analysis: TunerReportConfig::default(),
         }
     }
@@ -209,6 +242,11 @@ impl Settings {
                 ));
             }
         }
+        if let McapRate::Hz(r) = self.mcap_rate_hz
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(("mcap_rate_hz".into(), format!("{r} must be > 0")));
+        }
         if let Some([a, b]) = self.range_s
             && !(a.is_finite() && b.is_finite() && 0.0 <= a && a < b)
         {
@@ -237,6 +275,19 @@ pub(crate) fn load(
     csv: Option<&CsvConfig>,
     ctx: &RunContext<'_>,
 ) -> Result<(Log, Option<telemetry::SufniSetup>), KindError> {
+    load_channels(format, file, sufni, csv, ctx, None)
+}
+
+/// [`load`]; an SST log with only the channels of `keep` that its setup can give (all of
+/// them when none can): the analysis reads two of the six (issue 21, "Speed").
+fn load_channels(
+    format: Format,
+    file: &std::path::Path,
+    sufni: Option<&SufniSetupConfig>,
+    csv: Option<&CsvConfig>,
+    ctx: &RunContext<'_>,
+    keep: Option<&[&str]>,
+) -> Result<(Log, Option<telemetry::SufniSetup>), KindError> {
     let path = ctx.input(file);
     Ok(match format {
         Format::Sst => {
@@ -248,7 +299,11 @@ pub(crate) fn load(
             }
             let setup = setup_cfg.check(&ctx.config_dir)?;
             let rec = telemetry::sst::SstRecording::from_path(&path)?;
-            (rec.to_log(&setup)?, Some(setup))
+            let log = match keep.map(|k| rec.to_log_channels(&setup, |n| k.contains(&n))) {
+                Some(Ok(log)) => log,
+                _ => rec.to_log(&setup)?,
+            };
+            (log, Some(setup))
         }
         Format::Mcap => (telemetry::mcap_log::read_mcap_file(&path)?, None),
         Format::Csv => {
@@ -265,13 +320,27 @@ fn load_for_report(
     file: &std::path::Path,
     ctx: &RunContext<'_>,
 ) -> Result<Loaded, KindError> {
-    let (log, setup) = load(s.format, file, s.sufni.as_ref(), s.csv.as_ref(), ctx)?;
+    // An SST log analysed with the default suspensions: only the front and rear travel
+    // channels they read are built (the rear wheel travel with a leverage table).
+    let front_channel = match s.front_travel {
+        FrontTravel::Fork => FORK_TRAVEL,
+        FrontTravel::Wheel => FRONT_WHEEL_TRAVEL,
+    };
+    let rear_channel = match (&s.sufni, s.rear_travel) {
+        (Some(c), RearTravel::Wheel) if c.leverage_ratio_file.is_some() => REAR_WHEEL_TRAVEL,
+        _ => SHOCK_TRAVEL,
+    };
+    let keep = [front_channel, rear_channel];
+    let keep = (s.format == Format::Sst && s.suspensions.is_empty()).then_some(&keep[..]);
+    let (log, setup) = load_channels(s.format, file, s.sufni.as_ref(), s.csv.as_ref(), ctx, keep)?;
     let mut suspensions = s.suspensions.clone();
     let mut leverage = None;
     if let Some(setup) = setup
         && suspensions.is_empty()
     {
-        if setup.front.is_some() && log.channel(FORK_TRAVEL).is_some() {
+        // FORK_TRAVEL and FRONT_WHEEL_TRAVEL exist together (a fork sensor and its
+        // calibration), as SHOCK_TRAVEL does with REAR_WHEEL_TRAVEL when there is a linkage
+        if setup.front.is_some() && log.channel(front_channel).is_some() {
             let (channel, full) = match s.front_travel {
                 FrontTravel::Fork => (FORK_TRAVEL, setup.fork_stroke_m),
                 FrontTravel::Wheel => (FRONT_WHEEL_TRAVEL, setup.max_front_wheel_travel_m()),
@@ -282,7 +351,7 @@ fn load_for_report(
                 stroke_m: full,
             });
         }
-        if setup.rear.is_some() && log.channel(SHOCK_TRAVEL).is_some() {
+        if setup.rear.is_some() && log.channel(rear_channel).is_some() {
             let wheel = match (&setup.linkage, setup.max_rear_wheel_travel_m()) {
                 (Some(l), Some(max)) if s.rear_travel == RearTravel::Wheel => {
                     l.check_covers(setup.shock_stroke_m)?;
@@ -306,6 +375,8 @@ fn load_for_report(
         }
     }
     if suspensions.is_empty() {
+        // every channel of the log in the message, not only those built for the analysis
+        let (log, _) = load(s.format, file, s.sufni.as_ref(), s.csv.as_ref(), ctx)?;
         return Err(format!(
             "{}: no suspension travel channel to analyse (channels: {})",
             ctx.input(file).display(),
@@ -404,16 +475,64 @@ fn run_one(
             travel: i.travel,
         })
         .collect();
-    let mut files = report::tuning::artifacts(&report, &ends, fs, start_s, s.timeseries);
+    let mut files = report::tuning::artifacts(&report, &ends, fs, start_s);
     if let Some((w, r)) = &loaded.leverage {
         files = files.figure("leverage.svg", report::tuning::leverage_plot(w, r));
     }
     dir.write_artifacts(&files)?;
-    if s.mcap {
-        write_mcap(&report, &input, log, first, dir)?;
+    if s.timeseries {
+        // streamed: 157 MB of text for a one-hour 1 kHz log, never in memory (issue 21)
+        dir.write_with("timeseries.csv", |w| {
+            report::tuning::write_timeseries_csv(&report, &ends, fs, start_s, w)
+        })?;
     }
+    let (records, duration_s) = (log.len(), log.duration_s());
+    let every = if s.mcap {
+        mcap_every(s.mcap_rate_hz, fs, &s.analysis).map_err(|e| format!("mcap_rate_hz: {e}"))?
+    } else {
+        1
+    };
+    let suspensions = if s.mcap {
+        let names: Vec<String> = input.iter().map(|i| i.name.to_string()).collect();
+        let Loaded {
+            log, suspensions, ..
+        } = loaded;
+        write_mcap(
+            &mut report,
+            &names,
+            &suspensions,
+            log,
+            first..last,
+            every,
+            dir,
+        )?;
+        suspensions
+    } else {
+        loaded.suspensions
+    };
+    let (mut summary, report, names) = finish_summary(
+        &path,
+        report,
+        &suspensions,
+        (records, duration_s),
+        (start_s, last as f64 / fs, fs),
+    );
+    if s.mcap {
+        summary["mcap_rate_hz"] = json_number(fs / every as f64);
+    }
+    Ok((summary, report, names))
+}
+
+/// The summary of one log (and its report and end names, for a comparison).
+fn finish_summary(
+    path: &std::path::Path,
+    report: TunerReport,
+    suspensions: &[SuspensionChannel],
+    (records, duration_s): (usize, f64),
+    (start_s, end_s, fs): (f64, f64, f64),
+) -> (serde_json::Value, TunerReport, Vec<String>) {
     let mut per = serde_json::Map::new();
-    for sus in &loaded.suspensions {
+    for sus in suspensions {
         if let Some(r) = report.suspensions.get(&sus.name) {
             let mut j = json!(r);
             j["travel_channel"] = json!(sus.travel_channel);
@@ -424,12 +543,12 @@ fn run_one(
     summary["suspensions"] = serde_json::Value::Object(per);
     summary["suggestions"] = json!(metrics::tuning::suggest::suggestions(&report));
     summary["file"] = json!(path.display().to_string());
-    summary["records"] = json!(log.len());
-    summary["duration_s"] = json_number(log.duration_s());
-    summary["analysed_s"] = json!([json_number(start_s), json_number(last as f64 / fs)]);
+    summary["records"] = json!(records);
+    summary["duration_s"] = json_number(duration_s);
+    summary["analysed_s"] = json!([json_number(start_s), json_number(end_s)]);
     summary["sample_rate_hz"] = json_number(fs);
-    let names = loaded.suspensions.iter().map(|s| s.name.clone()).collect();
-    Ok((summary, report, names))
+    let names = suspensions.iter().map(|s| s.name.clone()).collect();
+    (summary, report, names)
 }
 
 /// The Welch PSD of `travel` over the end's riding span (first to last stroke), cut and
@@ -460,34 +579,78 @@ fn travel_spectrum(
     )))
 }
 
-/// `telemetry.mcap`: one topic `/suspension` (one message per sample: a third of the
+/// `telemetry.mcap`: one topic `/suspension` (one message per stored sample: a third of the
 /// records of a topic per end, issue 16) with per end `<name>_travel` \[m\] and
-/// `<name>_velocity` \[m/s\], and `idle`, `airtime` (0 or 1), from the log's start time
-/// plus the range.
+/// `<name>_velocity` \[m/s\], and `idle`, `airtime` (0 or 1), every `every`-th sample of
+/// `range` (`mcap_rate_hz`), from the log's start time plus the range. At the full rate the
+/// travel channels are moved out of the log (cut to `range` in place) and the velocities
+/// out of the report (which keeps none: nothing reads them after the outputs), so that
+/// the file's log costs no copy of a series (issue 21, "Speed").
 fn write_mcap(
-    report: &TunerReport,
-    input: &[SuspensionTravel<'_>],
-    log: &Log,
-    first: usize,
+    report: &mut TunerReport,
+    names: &[String],
+    suspensions: &[SuspensionChannel],
+    log: Log,
+    range: std::ops::Range<usize>,
+    every: usize,
     dir: &crate::output::ExperimentDir,
 ) -> Result<(), KindError> {
     let fs = log.sample_rate_hz();
-    let mut channels = Vec::new();
-    for i in input {
-        if let Some(r) = report.suspensions.get(i.name) {
-            channels.push(Channel::new(
-                format!("suspension/{}_travel", i.name),
-                "m",
-                i.travel.to_vec(),
-            ));
-            channels.push(Channel::new(
-                format!("suspension/{}_velocity", i.name),
-                "m/s",
-                r.velocity.clone(),
-            ));
-        }
+    let t0 = log.start_time_ns() + (range.start as f64 / fs * 1e9).round() as u64;
+    let metadata = log.metadata.clone();
+    let mut travels = log.into_channels();
+    let mut channels: Vec<Channel> = Vec::new();
+    let thin = |v: &[f64]| v.iter().step_by(every).copied().collect::<Vec<f64>>();
+    // (log channel, position in `channels`) of each travel moved so far
+    let mut moved: Vec<(usize, usize)> = Vec::new();
+    for name in names {
+        let Some(r) = report.suspensions.get_mut(name) else {
+            continue;
+        };
+        let Some(sus) = suspensions.iter().find(|s| &s.name == name) else {
+            continue;
+        };
+        let Some(k) = travels.iter().position(|c| c.name == sus.travel_channel) else {
+            continue;
+        };
+        let travel = match moved.iter().find(|m| m.0 == k) {
+            // two ends on one channel: the second a copy of the first
+            Some(&(_, at)) => channels[at].samples.clone(),
+            None if every > 1 => {
+                moved.push((k, channels.len()));
+                thin(&travels[k].samples[range.clone()])
+            }
+            None => {
+                let mut t = std::mem::take(&mut travels[k].samples);
+                t.truncate(range.end);
+                t.drain(..range.start);
+                moved.push((k, channels.len()));
+                t
+            }
+        };
+        let velocity = if every > 1 {
+            thin(&r.velocity)
+        } else {
+            std::mem::take(&mut r.velocity)
+        };
+        channels.push(Channel::new(
+            format!("suspension/{name}_travel"),
+            "m",
+            travel,
+        ));
+        channels.push(Channel::new(
+            format!("suspension/{name}_velocity"),
+            "m/s",
+            velocity,
+        ));
     }
-    let flag = |v: &[bool]| v.iter().map(|b| f64::from(u8::from(*b))).collect();
+    drop(travels);
+    let flag = |v: &[bool]| {
+        v.iter()
+            .step_by(every)
+            .map(|b| f64::from(u8::from(*b)))
+            .collect()
+    };
     channels.push(Channel::new(
         "suspension/idle",
         "1",
@@ -498,9 +661,8 @@ fn write_mcap(
         "1",
         flag(&report.flags.airtime),
     ));
-    let t0 = log.start_time_ns() + (first as f64 / fs * 1e9).round() as u64;
-    let mut out = Log::new(fs, t0, channels)?;
-    out.metadata = log.metadata.clone();
+    let mut out = Log::new(fs / every as f64, t0, channels)?;
+    out.metadata = metadata;
     // single precision: the 12-bit angle sensors resolve ~0.05 mm, f32 ~1e-8 m at 0.2 m
     let options = telemetry::mcap_log::McapOptions {
         precision: telemetry::mcap_log::McapPrecision::Single,
