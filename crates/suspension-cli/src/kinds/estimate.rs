@@ -121,15 +121,17 @@ impl Default for McapRate {
 }
 
 impl McapRate {
-    fn is_auto(&self) -> bool {
+    pub(crate) fn is_auto(&self) -> bool {
         *self == McapRate::Named(RateName::Auto)
     }
 
-    /// The decimation factor for a log at `fs` \[Hz\]: `(key, message)` when a rate does not
-    /// divide it.
-    fn factor(&self, fs: f64, pre: &PreprocessConfig) -> Result<usize, String> {
+    /// The decimation factor for a log at `fs` \[Hz\], `auto` that of `"auto"` (the domain
+    /// crate's content rule: `estimator::PreprocessConfig::content_decimation`,
+    /// `metrics::tuning::TunerReportConfig::content_decimation`); a message when a rate
+    /// does not divide `fs`. Shared by the estimate and telemetry kinds.
+    pub(crate) fn factor(&self, fs: f64, auto: usize) -> Result<usize, String> {
         match *self {
-            McapRate::Named(RateName::Auto) => Ok(pre.content_decimation(fs)),
+            McapRate::Named(RateName::Auto) => Ok(auto),
             McapRate::Named(RateName::Full) => Ok(1),
             McapRate::Hz(r) => {
                 let k = (fs / r).round();
@@ -355,7 +357,7 @@ pub fn run(
     let n = lap.estimates.len();
     let every = s
         .mcap_rate_hz
-        .factor(fs, &s.preprocess)
+        .factor(fs, s.preprocess.content_decimation(fs))
         .map_err(|e| format!("mcap_rate_hz: {e}"))?;
     let channels = lap
         .series_every(every)

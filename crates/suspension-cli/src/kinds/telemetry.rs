@@ -28,7 +28,7 @@ use telemetry::sufni::{
 };
 use telemetry::{Channel, Log};
 
-use super::estimate::{McapRate, RateName};
+use super::estimate::McapRate;
 use crate::RunContext;
 use crate::error::KindError;
 use report::json_number;
@@ -128,32 +128,10 @@ pub struct Settings {
     /// [`TunerReportConfig::content_decimation`], 200 Hz for a 1 kHz log and the 40 Hz stop
     /// edge), `full` (every sample) or a rate \[Hz\] that divides the log's. Left out of
     /// `config.resolved.toml` at its default.
-    #[serde(skip_serializing_if = "is_auto")]
+    #[serde(skip_serializing_if = "McapRate::is_auto")]
     pub mcap_rate_hz: McapRate,
     /// The analysis (`[experiment.telemetry.analysis]`; defaults of [`TunerReportConfig`]).
     pub analysis: TunerReportConfig,
-}
-
-fn is_auto(r: &McapRate) -> bool {
-    *r == McapRate::default()
-}
-
-/// The decimation of `telemetry.mcap` for a log at `fs` \[Hz\] (the estimate kind's
-/// `mcap_rate_hz` rule; `auto` by [`TunerReportConfig::content_decimation`]).
-fn mcap_every(rate: McapRate, fs: f64, cfg: &TunerReportConfig) -> Result<usize, String> {
-    match rate {
-        McapRate::Named(RateName::Auto) => Ok(cfg.content_decimation(fs)),
-        McapRate::Named(RateName::Full) => Ok(1),
-        McapRate::Hz(r) => {
-            let k = (fs / r).round();
-            if !(k >= 1.0 && (k * r - fs).abs() <= 1e-9 * fs) {
-                return Err(format!(
-                    "mcap_rate_hz = {r} does not divide the log's rate {fs} Hz (a rate fs/k, k = 1, 2, ...; or \"auto\", \"full\")"
-                ));
-            }
-            Ok(k.min(u32::MAX as f64) as usize)
-        }
-    }
 }
 
 fn is_empty_path(p: &std::path::Path) -> bool {
@@ -488,7 +466,9 @@ fn run_one(
     }
     let (records, duration_s) = (log.len(), log.duration_s());
     let every = if s.mcap {
-        mcap_every(s.mcap_rate_hz, fs, &s.analysis).map_err(|e| format!("mcap_rate_hz: {e}"))?
+        s.mcap_rate_hz
+            .factor(fs, s.analysis.content_decimation(fs))
+            .map_err(|e| format!("mcap_rate_hz: {e}"))?
     } else {
         1
     };
