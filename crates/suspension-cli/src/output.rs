@@ -116,19 +116,32 @@ impl ExperimentDir {
         self.path.join(name)
     }
 
-    /// Writes a text file atomically (synced by [`ExperimentDir::finish`]).
-    pub fn write_text(&self, name: &str, text: &str) -> Result<PathBuf, CliError> {
+    /// Creates the folder, writes the file `name` with `write` (atomically, unsynced) and
+    /// remembers it for the one sync of [`ExperimentDir::finish`].
+    fn write_file(
+        &self,
+        name: &str,
+        write: impl FnOnce(&Path) -> Result<(), CliError>,
+    ) -> Result<PathBuf, CliError> {
         let p = self.file(name);
         std::fs::create_dir_all(&self.path).map_err(|source| CliError::Write {
             path: self.path.clone(),
             source,
         })?;
-        telemetry::atomic::replace_unsynced(&p, text.as_bytes())?;
+        write(&p)?;
         let mut unsynced = self.unsynced.lock().unwrap_or_else(PoisonError::into_inner);
         if !unsynced.contains(&p) {
             unsynced.push(p.clone());
         }
         Ok(p)
+    }
+
+    /// Writes a text file atomically (synced by [`ExperimentDir::finish`]).
+    pub fn write_text(&self, name: &str, text: &str) -> Result<PathBuf, CliError> {
+        self.write_file(name, |p| {
+            telemetry::atomic::replace_unsynced(p, text.as_bytes())?;
+            Ok(())
+        })
     }
 
     /// Writes an MCAP log into the folder, atomically, synced by [`ExperimentDir::finish`].
@@ -138,17 +151,10 @@ impl ExperimentDir {
         log: &telemetry::Log,
         options: &telemetry::mcap_log::McapOptions,
     ) -> Result<PathBuf, CliError> {
-        let p = self.file(name);
-        std::fs::create_dir_all(&self.path).map_err(|source| CliError::Write {
-            path: self.path.clone(),
-            source,
-        })?;
-        telemetry::mcap_log::write_mcap_file_unsynced(log, &p, options)?;
-        let mut unsynced = self.unsynced.lock().unwrap_or_else(PoisonError::into_inner);
-        if !unsynced.contains(&p) {
-            unsynced.push(p.clone());
-        }
-        Ok(p)
+        self.write_file(name, |p| {
+            telemetry::mcap_log::write_mcap_file_unsynced(log, p, options)?;
+            Ok(())
+        })
     }
 
     /// Writes a file atomically by streaming into it (`fill` gets a buffered writer),
@@ -159,21 +165,15 @@ impl ExperimentDir {
         name: &str,
         fill: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
     ) -> Result<PathBuf, CliError> {
-        let p = self.file(name);
-        std::fs::create_dir_all(&self.path).map_err(|source| CliError::Write {
-            path: self.path.clone(),
-            source,
+        let p = self.write_file(name, |p| {
+            telemetry::atomic::write_atomic_unsynced(p, |w| {
+                fill(w).map_err(|source| telemetry::Error::Io {
+                    path: p.to_path_buf(),
+                    source,
+                })
+            })?;
+            Ok(())
         })?;
-        telemetry::atomic::write_atomic_unsynced(&p, |w| {
-            fill(w).map_err(|source| telemetry::Error::Io {
-                path: p.clone(),
-                source,
-            })
-        })?;
-        let mut unsynced = self.unsynced.lock().unwrap_or_else(PoisonError::into_inner);
-        if !unsynced.contains(&p) {
-            unsynced.push(p.clone());
-        }
         // listed among the written files (report.html links it) by name only: its text
         // is not kept
         if let Ok(mut w) = self.written.lock() {
