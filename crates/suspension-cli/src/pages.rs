@@ -39,15 +39,17 @@ pub fn provenance(l: &Loaded, run: &Provenance) -> Vec<(String, String)> {
 }
 
 /// Writes `report-data.json` (always: `suspension report` draws the page from it) and,
-/// unless the run was asked for `--no-report`, `report.html`.
+/// unless the run was asked for `--no-report`, `report.html`; `run` is the provenance
+/// written into `summary.json`.
 pub fn write_experiment(
     l: &Loaded,
     ctx: &RunContext<'_>,
+    run: &Provenance,
     summary: &Value,
     resolved: &str,
 ) -> Result<(), CliError> {
     let cfg = &l.config;
-    let provenance = provenance(l, &ctx.provenance());
+    let provenance = provenance(l, run);
     let data = report::html::report_data(&ctx.dir.written());
     let saved = json!({
         "name": cfg.name,

@@ -30,24 +30,7 @@ pub fn write_atomic<F>(path: &Path, fill: F) -> Result<()>
 where
     F: FnOnce(&mut BufWriter<File>) -> Result<()>,
 {
-    let tmp = temp_path(path)?;
-    let result = (|| {
-        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        let mut w = BufWriter::new(file);
-        fill(&mut w)?;
-        w.flush().map_err(|e| Error::io(&tmp, e))?;
-        let file = w
-            .into_inner()
-            .map_err(|e| Error::io(&tmp, e.into_error()))?;
-        file.sync_all().map_err(|e| Error::io(&tmp, e))?;
-        drop(file);
-        fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
-    })();
-    if result.is_err() {
-        // Best effort: the temporary file may not exist if creating it failed.
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    write_via_temp(path, fill, true)
 }
 
 /// [`write_atomic`] without the sync: `fill` writes a buffered temporary file that is then
@@ -58,16 +41,32 @@ pub fn write_atomic_unsynced<F>(path: &Path, fill: F) -> Result<()>
 where
     F: FnOnce(&mut BufWriter<File>) -> Result<()>,
 {
+    write_via_temp(path, fill, false)
+}
+
+/// The body of [`write_atomic`] (`sync`) and [`write_atomic_unsynced`]: a temporary file
+/// beside `path`, filled, flushed, synced if asked, renamed; removed on any error.
+fn write_via_temp<F>(path: &Path, fill: F, sync: bool) -> Result<()>
+where
+    F: FnOnce(&mut BufWriter<File>) -> Result<()>,
+{
     let tmp = temp_path(path)?;
     let result = (|| {
         let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
         let mut w = BufWriter::new(file);
         fill(&mut w)?;
         w.flush().map_err(|e| Error::io(&tmp, e))?;
-        drop(w);
+        let file = w
+            .into_inner()
+            .map_err(|e| Error::io(&tmp, e.into_error()))?;
+        if sync {
+            file.sync_all().map_err(|e| Error::io(&tmp, e))?;
+        }
+        drop(file);
         fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
     })();
     if result.is_err() {
+        // Best effort: the temporary file may not exist if creating it failed.
         let _ = fs::remove_file(&tmp);
     }
     result

@@ -498,7 +498,7 @@ pub fn run_experiment(l: &Loaded, ctx: &RunContext<'_>) -> Result<(), CliError> 
         .map_err(|e| CliError::run(name, format!("cannot serialise the resolved config: {e}")))?;
     let resolved = ctx.rebased(&resolved);
     ctx.dir.write_text("config.resolved.toml", &resolved)?;
-    crate::pages::write_experiment(l, ctx, &summary, &resolved)?;
+    crate::pages::write_experiment(l, ctx, &provenance, &summary, &resolved)?;
     // The completion marker, after one sync of every file written (issue 16).
     ctx.dir.finish("summary.json", &summary)?;
     Ok(())
