@@ -970,8 +970,19 @@ fn infer_rate(times: &[u64]) -> std::result::Result<f64, String> {
 /// Every time within half a period of the uniform grid from `t0` at `rate`, in integer
 /// nanoseconds (an `f64` of a Unix time in ns is only good to 512 ns).
 fn check_grid(times: &[u64], t0: u64, rate: f64) -> std::result::Result<(), String> {
+    check_grid_from(times, 0, t0, rate)
+}
+
+/// [`check_grid`] of messages `first..first + times.len()`.
+fn check_grid_from(
+    times: &[u64],
+    first: usize,
+    t0: u64,
+    rate: f64,
+) -> std::result::Result<(), String> {
     let half = 0.5e9 / rate;
-    for (i, &t) in times.iter().enumerate() {
+    for (k, &t) in times.iter().enumerate() {
+        let i = first + k;
         let offset = (i as f64 * 1e9 / rate).round();
         let expected = (offset < u64::MAX as f64)
             .then(|| t0.checked_add(offset as u64))
@@ -1203,89 +1214,419 @@ pub fn read_mcap_bytes(bytes: &[u8]) -> Result<Log> {
 /// Reads an MCAP file of `len` bytes from `src` as a stream (issue 16: the file is never
 /// held whole in memory beside the log decoded from it; the reader holds one record - at
 /// most one chunk - at a time).
-fn read_mcap_stream<R: Read>(mut src: R, len: u64) -> Result<Log> {
-    let limit = usize::try_from(len).unwrap_or(usize::MAX);
-    let mut reader = LinearReader::new_with_options(
-        LinearReaderOptions::default()
-            .with_emit_chunks(true)
-            .with_validate_data_section_crc(true)
-            .with_validate_summary_section_crc(true)
-            .with_record_length_limit(limit),
-    );
+fn read_mcap_stream<R: Read>(src: R, len: u64) -> Result<Log> {
+    let mut pump = Pump::new(src, len)?;
     let mut state = State::default();
-    // Byte offset of the next record: the reader yields records in file order, each framed
-    // as opcode (1) + length (8) + body.
-    let mut offset = mcap::MAGIC.len() as u64;
-    let mut magic = [0u8; 8];
-    let got = read_full(&mut src, &mut magic).map_err(|e| Error::InvalidLog(e.to_string()))?;
-    if got < mcap::MAGIC.len() || magic[..] != mcap::MAGIC[..] {
-        return Err(Error::format(
-            FORMAT,
-            0,
-            "not an MCAP file: bad or missing magic",
-        ));
+    while pump.step(&mut state)? {}
+    pump.finished(&state)?;
+    state.finish(pump.offset)
+}
+
+/// The record pump of the readers: one record (a chunk with its messages, or a record
+/// outside chunks) per [`Pump::step`], from a byte source read in pieces.
+struct Pump<R: Read> {
+    src: R,
+    reader: LinearReader,
+    /// Byte offset of the next record: the reader yields records in file order, each
+    /// framed as opcode (1) + length (8) + body.
+    offset: u64,
+    /// Bytes read ahead while checking the magic, fed to the reader first.
+    head: Vec<u8>,
+    fed: u64,
+    record: Vec<u8>,
+}
+
+impl<R: Read> Pump<R> {
+    fn new(mut src: R, len: u64) -> Result<Self> {
+        let limit = usize::try_from(len).unwrap_or(usize::MAX);
+        let reader = LinearReader::new_with_options(
+            LinearReaderOptions::default()
+                .with_emit_chunks(true)
+                .with_validate_data_section_crc(true)
+                .with_validate_summary_section_crc(true)
+                .with_record_length_limit(limit),
+        );
+        let mut magic = [0u8; 8];
+        let got = read_full(&mut src, &mut magic).map_err(|e| Error::InvalidLog(e.to_string()))?;
+        if got < mcap::MAGIC.len() || magic[..] != mcap::MAGIC[..] {
+            return Err(Error::format(
+                FORMAT,
+                0,
+                "not an MCAP file: bad or missing magic",
+            ));
+        }
+        Ok(Self {
+            src,
+            reader,
+            offset: mcap::MAGIC.len() as u64,
+            head: magic[..got].to_vec(),
+            fed: 0,
+            record: Vec::new(),
+        })
     }
-    let mut head: &[u8] = &magic[..got];
-    let mut fed = 0u64;
-    let mut record = Vec::new();
-    while let Some(event) = reader.next_event() {
-        match event {
-            Ok(LinearReadEvent::ReadRequest(need)) => {
-                let buf = reader.insert(need);
-                let mut n = head.len().min(buf.len());
-                buf[..n].copy_from_slice(&head[..n]);
-                head = &head[n..];
-                if n < buf.len() {
-                    n += read_full(&mut src, &mut buf[n..])
-                        .map_err(|e| Error::InvalidLog(e.to_string()))?;
-                }
-                if n == 0 {
-                    return Err(Error::format(
-                        FORMAT,
-                        offset,
-                        format!(
-                            "truncated: the file ends at byte {fed} inside or before the record \
-                             at this offset (no footer and closing magic)"
-                        ),
-                    ));
-                }
-                reader.notify_read(n);
-                fed += n as u64;
-            }
-            Ok(LinearReadEvent::Record { data, opcode }) => {
-                let here = offset;
-                offset += 9 + data.len() as u64;
-                if !NEEDED.contains(&opcode) {
-                    continue;
-                }
-                check_record_lengths(opcode, data).map_err(|e| {
-                    Error::format(FORMAT, here, format!("record 0x{opcode:02X}: {e}"))
-                })?;
-                let rec = mcap::parse_record(opcode, data)
-                    .map_err(|e| mcap_err(here, format_args!("record 0x{opcode:02X}"), e))?;
-                match rec {
-                    Record::Chunk { header, .. } => {
-                        check_chunk_sizes(&header, here)?;
-                        // the chunk record as framed in the file: opcode, length, body
-                        record.clear();
-                        record.push(opcode);
-                        record.extend_from_slice(&(data.len() as u64).to_le_bytes());
-                        record.extend_from_slice(data);
-                        let limit = usize::try_from(header.uncompressed_size)
-                            .unwrap_or(usize::MAX)
-                            .max(record.len());
-                        read_chunk(&record, limit, here, &mut state)?;
+
+    /// Handles the next record into `state`; `false` once the file has ended.
+    fn step(&mut self, state: &mut State) -> Result<bool> {
+        while let Some(event) = self.reader.next_event() {
+            match event {
+                Ok(LinearReadEvent::ReadRequest(need)) => {
+                    let buf = self.reader.insert(need);
+                    let mut n = self.head.len().min(buf.len());
+                    buf[..n].copy_from_slice(&self.head[..n]);
+                    self.head.drain(..n);
+                    if n < buf.len() {
+                        n += read_full(&mut self.src, &mut buf[n..])
+                            .map_err(|e| Error::InvalidLog(e.to_string()))?;
                     }
-                    other => state.record(other, here, false)?,
+                    if n == 0 {
+                        return Err(Error::format(
+                            FORMAT,
+                            self.offset,
+                            format!(
+                                "truncated: the file ends at byte {} inside or before the \
+                                 record at this offset (no footer and closing magic)",
+                                self.fed
+                            ),
+                        ));
+                    }
+                    self.reader.notify_read(n);
+                    self.fed += n as u64;
+                }
+                Ok(LinearReadEvent::Record { data, opcode }) => {
+                    let here = self.offset;
+                    self.offset += 9 + data.len() as u64;
+                    if !NEEDED.contains(&opcode) {
+                        continue;
+                    }
+                    check_record_lengths(opcode, data).map_err(|e| {
+                        Error::format(FORMAT, here, format!("record 0x{opcode:02X}: {e}"))
+                    })?;
+                    let rec = mcap::parse_record(opcode, data)
+                        .map_err(|e| mcap_err(here, format_args!("record 0x{opcode:02X}"), e))?;
+                    match rec {
+                        Record::Chunk { header, .. } => {
+                            check_chunk_sizes(&header, here)?;
+                            // the chunk record as framed in the file: opcode, length, body
+                            let record = &mut self.record;
+                            record.clear();
+                            record.push(opcode);
+                            record.extend_from_slice(&(data.len() as u64).to_le_bytes());
+                            record.extend_from_slice(data);
+                            let limit = usize::try_from(header.uncompressed_size)
+                                .unwrap_or(usize::MAX)
+                                .max(record.len());
+                            read_chunk(record, limit, here, state)?;
+                        }
+                        other => state.record(other, here, false)?,
+                    }
+                    return Ok(true);
+                }
+                Err(e) => return Err(mcap_err(self.offset, "record", e)),
+            }
+        }
+        Ok(false)
+    }
+
+    /// The end of a complete file: its footer was read.
+    fn finished(&self, state: &State) -> Result<()> {
+        if !state.seen_footer {
+            return Err(Error::format(
+                FORMAT,
+                self.offset,
+                "truncated: no footer record",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// An MCAP log read as a stream of rows of chosen channels (issue 16: a log is never held
+/// whole; memory is bounded by one chunk and the rows not yet complete on every topic).
+///
+/// [`McapRows::open`] reads the records up to the first messages: every channel must be
+/// declared by then (our files declare them all before the first chunk; files of the `mcap`
+/// crate's writer declare each channel just before its first message, which for a log on a
+/// uniform grid is within the first sample). Every topic read must carry the
+/// `telemetry.sample_rate_hz` metadata of our files ([`McapRows::streamable`] says why a file
+/// cannot be streamed; read it whole with [`read_mcap_file`] then). The checks of the
+/// whole-file reader are kept: every message on the uniform grid, the same rate, start and
+/// sample count on every topic read, declared counts, CRCs, a footer at the end.
+///
+/// ```
+/// use telemetry::{Channel, Log, mcap_log};
+/// let log = Log::new(100.0, 0, vec![
+///     Channel::new("a", "m", vec![1.0, 2.0, 3.0]),
+///     Channel::new("b", "N", vec![4.0, 5.0, 6.0]),
+/// ])?;
+/// let bytes = mcap_log::to_mcap_bytes(&log, &mcap_log::McapOptions::default())?;
+/// let mut rows = mcap_log::McapRows::open(&bytes[..], bytes.len() as u64)?;
+/// rows.streamable().unwrap();
+/// rows.select(&["b", "a"])?;
+/// let mut out = Vec::new();
+/// while rows.next_rows(&mut out)? > 0 {}
+/// assert_eq!(out, [4.0, 1.0, 5.0, 2.0, 6.0, 3.0]);
+/// # Ok::<(), telemetry::Error>(())
+/// ```
+pub struct McapRows<R: Read> {
+    pump: Pump<R>,
+    state: State,
+    /// Topics declared when opened.
+    topics: usize,
+    /// Per selected channel: (topic, field).
+    selected: Vec<(usize, usize)>,
+    /// Per topic: rows handed out so far, and the grid's start \[ns\] once known.
+    emitted: Vec<usize>,
+    start: Vec<Option<u64>>,
+    ended: bool,
+}
+
+impl<R: Read> McapRows<R> {
+    /// Opens the file (`len` bytes) and reads up to its first messages.
+    pub fn open(src: R, len: u64) -> Result<Self> {
+        let mut pump = Pump::new(src, len)?;
+        let mut state = State::default();
+        let mut ended = false;
+        while !state.topics.iter().any(|t| !t.times.is_empty()) {
+            if !pump.step(&mut state)? {
+                ended = true;
+                break;
+            }
+        }
+        let topics = state.topics.len();
+        Ok(Self {
+            pump,
+            state,
+            topics,
+            selected: Vec::new(),
+            emitted: vec![0; topics],
+            start: vec![None; topics],
+            ended,
+        })
+    }
+
+    /// `Err` with the reason when the file cannot be read as a stream (no readable
+    /// topic, a topic without the `telemetry.sample_rate_hz` metadata, topics of
+    /// different rates).
+    pub fn streamable(&self) -> std::result::Result<(), String> {
+        let read: Vec<&TopicRead> = self
+            .state
+            .topics
+            .iter()
+            .filter(|t| t.wire.is_some())
+            .collect();
+        if read.is_empty() {
+            return Err("no topic with JSON or telemetry protobuf messages".into());
+        }
+        let mut rate = None;
+        for t in read {
+            let Some(r) = t.rate else {
+                return Err(format!(
+                    "topic {} has no {KEY_RATE} metadata (its rate would be inferred from every message)",
+                    t.topic
+                ));
+            };
+            if rate.is_some_and(|q: f64| q.to_bits() != r.to_bits()) {
+                return Err(format!("topic {} has another sample rate", t.topic));
+            }
+            rate = Some(r);
+        }
+        Ok(())
+    }
+
+    /// The log's channels (names, units, order, rate and start as [`read_mcap_file`] gives
+    /// them) without samples, for channel maps and messages.
+    pub fn header(&self) -> Result<Log> {
+        let mut channels: Vec<(usize, Channel)> = Vec::new();
+        let mut next_free = 0usize;
+        let read = self.state.topics.iter().filter(|t| t.wire.is_some());
+        let any_indexed = self
+            .state
+            .topics
+            .iter()
+            .any(|t| t.wire.is_some() && t.indices.is_some());
+        let (mut rate, mut t0) = (None, None);
+        for t in read {
+            let k = t.names.len();
+            let idx = t.indices.clone().unwrap_or_else(|| {
+                let base = if any_indexed { usize::MAX / 2 } else { 0 } + next_free;
+                (base..base + k).collect()
+            });
+            next_free += k;
+            for ((name, unit), i) in t.names.iter().zip(&t.units).zip(idx) {
+                channels.push((i, Channel::new(name.clone(), unit.clone(), Vec::new())));
+            }
+            rate = rate.or(t.rate);
+            t0 = t0.or(t.start).or(t.times.first().copied());
+        }
+        channels.sort_by_key(|(i, _)| *i);
+        let rate = rate.ok_or_else(|| {
+            Error::format(FORMAT, self.pump.offset, "no topic declares a sample rate")
+        })?;
+        let mut log = Log::new(
+            rate,
+            t0.unwrap_or(0),
+            channels.into_iter().map(|(_, c)| c).collect(),
+        )?;
+        log.metadata = self.state.metadata.clone().unwrap_or_default();
+        Ok(log)
+    }
+
+    /// The sample count the file declares (`telemetry.samples`), when it does.
+    pub fn declared_samples(&self) -> Option<usize> {
+        self.state
+            .topics
+            .iter()
+            .filter(|t| t.wire.is_some())
+            .find_map(|t| t.samples)
+    }
+
+    /// Chooses the channels [`McapRows::next_rows`] gives, in this order; topics without a
+    /// chosen channel are no longer decoded. Errors: a name that is not a channel.
+    pub fn select(&mut self, names: &[&str]) -> Result<()> {
+        let mut sel = Vec::with_capacity(names.len());
+        for name in names {
+            let hit = self.state.topics.iter().enumerate().find_map(|(ti, t)| {
+                (t.wire.is_some())
+                    .then(|| t.names.iter().position(|n| n == name).map(|f| (ti, f)))
+                    .flatten()
+            });
+            match hit {
+                Some(h) => sel.push(h),
+                None => {
+                    return Err(Error::MissingChannel {
+                        name: name.to_string(),
+                        available: self
+                            .header()?
+                            .channels()
+                            .iter()
+                            .map(|c| c.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    });
                 }
             }
-            Err(e) => return Err(mcap_err(offset, "record", e)),
+        }
+        for (ti, t) in self.state.topics.iter_mut().enumerate() {
+            if !sel.iter().any(|(s, _)| *s == ti) {
+                t.wire = None;
+                t.columns.iter_mut().for_each(Vec::clear);
+                t.times.clear();
+            }
+        }
+        self.selected = sel;
+        Ok(())
+    }
+
+    /// Appends the next complete rows (row-major, the selected channels in their order) to
+    /// `out` and returns how many; 0 once the log has ended (after the end-of-file checks).
+    pub fn next_rows(&mut self, out: &mut Vec<f64>) -> Result<usize> {
+        loop {
+            let active: Vec<usize> = self.active_topics();
+            let ready = active
+                .iter()
+                .map(|&ti| self.state.topics[ti].times.len())
+                .min()
+                .unwrap_or(0);
+            if ready > 0 {
+                self.emit(&active, ready, out)?;
+                return Ok(ready);
+            }
+            if self.ended {
+                return self.end(&active).map(|()| 0);
+            }
+            if !self.pump.step(&mut self.state)? {
+                self.ended = true;
+            }
+            if self.state.topics.len() != self.topics {
+                return Err(Error::format(
+                    FORMAT,
+                    self.pump.offset,
+                    "a channel is declared after the first messages: read this file whole",
+                ));
+            }
         }
     }
-    if !state.seen_footer {
-        return Err(Error::format(FORMAT, offset, "truncated: no footer record"));
+
+    fn active_topics(&self) -> Vec<usize> {
+        let mut v: Vec<usize> = self.selected.iter().map(|(t, _)| *t).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
     }
-    state.finish(offset)
+
+    fn emit(&mut self, active: &[usize], ready: usize, out: &mut Vec<f64>) -> Result<()> {
+        let end = self.pump.offset;
+        for &ti in active {
+            let t = &self.state.topics[ti];
+            let rate = t.rate.ok_or_else(|| {
+                Error::format(
+                    FORMAT,
+                    end,
+                    format!("topic {}: no {KEY_RATE} metadata", t.topic),
+                )
+            })?;
+            let t0 =
+                *self.start[ti].get_or_insert(t.start.or(t.times.first().copied()).unwrap_or(0));
+            check_grid_from(&t.times[..ready], self.emitted[ti], t0, rate)
+                .map_err(|e| Error::format(FORMAT, end, format!("topic {}: {e}", t.topic)))?;
+        }
+        out.reserve(ready * self.selected.len());
+        for i in 0..ready {
+            for &(ti, f) in &self.selected {
+                out.push(self.state.topics[ti].columns[f][i]);
+            }
+        }
+        for &ti in active {
+            let t = &mut self.state.topics[ti];
+            t.times.drain(..ready);
+            t.columns.iter_mut().for_each(|c| {
+                c.drain(..ready);
+            });
+            self.emitted[ti] += ready;
+        }
+        Ok(())
+    }
+
+    fn end(&self, active: &[usize]) -> Result<()> {
+        self.pump.finished(&self.state)?;
+        let end = self.pump.offset;
+        let mut n: Option<(usize, &str)> = None;
+        for &ti in active {
+            let t = &self.state.topics[ti];
+            let m = self.emitted[ti] + t.times.len();
+            if let Some(s) = t.samples
+                && s != m
+            {
+                return Err(Error::format(
+                    FORMAT,
+                    end,
+                    format!(
+                        "topic {} declares {s} samples but holds {m} messages",
+                        t.topic
+                    ),
+                ));
+            }
+            if let Some((p, other)) = n
+                && p != m
+            {
+                return Err(Error::format(
+                    FORMAT,
+                    end,
+                    format!("topic {} and topic {other} differ in sample count", t.topic),
+                ));
+            }
+            n = Some((m, &t.topic));
+        }
+        Ok(())
+    }
+}
+
+/// Opens the MCAP file at `path` as a stream of rows ([`McapRows`]); errors name the file.
+pub fn open_mcap_rows(path: &Path) -> Result<McapRows<std::io::BufReader<std::fs::File>>> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    McapRows::open(std::io::BufReader::with_capacity(1 << 20, file), len)
+        .map_err(|e| e.in_file(path))
 }
 
 /// Reads into `buf` until it is full or the source ends; the bytes read.
@@ -1345,6 +1686,69 @@ mod tests {
         McapOptions {
             encoding: McapEncoding::Json,
             ..McapOptions::default()
+        }
+    }
+
+    /// Rows streamed from small chunks (many per file) equal the whole log's samples in
+    /// both encodings and precisions; the end-of-file check of the whole-file reader holds
+    /// (a truncated file is an error); a name not in the log is
+    /// refused listing the channels.
+    #[test]
+    fn rows_streamed_in_small_chunks_equal_the_whole_log() {
+        let log = demo();
+        for (encoding, precision) in [
+            (McapEncoding::Protobuf, McapPrecision::Double),
+            (McapEncoding::Protobuf, McapPrecision::Single),
+            (McapEncoding::Json, McapPrecision::Double),
+        ] {
+            let opt = McapOptions {
+                encoding,
+                precision,
+                chunk_size: 256,
+                ..McapOptions::default()
+            };
+            let bytes = to_mcap_bytes(&log, &opt).unwrap();
+            let whole = read_mcap_bytes(&bytes).unwrap();
+            let mut rows = McapRows::open(&bytes[..], bytes.len() as u64).unwrap();
+            rows.streamable().unwrap();
+            let header = rows.header().unwrap();
+            assert_eq!(header.sample_rate_hz(), whole.sample_rate_hz());
+            assert_eq!(header.start_time_ns(), whole.start_time_ns());
+            assert_eq!(header.metadata, whole.metadata);
+            let names: Vec<&str> = header.channels().iter().map(|c| c.name.as_str()).collect();
+            let want: Vec<&str> = whole.channels().iter().map(|c| c.name.as_str()).collect();
+            assert_eq!(names, want);
+            rows.select(&["truth/N_r", "a_x"]).unwrap();
+            let (mut out, mut calls) = (Vec::new(), 0);
+            while rows.next_rows(&mut out).unwrap() > 0 {
+                calls += 1;
+            }
+            assert!(calls > 1, "{encoding:?}: more than one chunk");
+            let (nr, ax) = (
+                whole.samples("truth/N_r").unwrap(),
+                whole.samples("a_x").unwrap(),
+            );
+            assert_eq!(out.len(), 2 * whole.len());
+            for i in 0..whole.len() {
+                assert_eq!(out[2 * i].to_bits(), nr[i].to_bits());
+                assert_eq!(out[2 * i + 1].to_bits(), ax[i].to_bits());
+            }
+            // truncated: named at the end, never a silent short log
+            let cut = &bytes[..bytes.len() * 2 / 3];
+            let mut rows = McapRows::open(cut, cut.len() as u64).unwrap();
+            rows.select(&["a_x"]).unwrap();
+            let mut out = Vec::new();
+            let err = loop {
+                match rows.next_rows(&mut out) {
+                    Ok(0) => panic!("a truncated file read to its end"),
+                    Ok(_) => {}
+                    Err(e) => break e.to_string(),
+                }
+            };
+            assert!(err.contains("truncated"), "{err}");
+            let mut rows = McapRows::open(&bytes[..], bytes.len() as u64).unwrap();
+            let err = rows.select(&["a_y"]).unwrap_err().to_string();
+            assert!(err.contains("a_y") && err.contains("truth/N_f"), "{err}");
         }
     }
 
