@@ -49,6 +49,7 @@ mod fastfir;
 pub mod pipeline;
 pub mod preprocess;
 pub mod solve;
+pub mod stream;
 pub mod truth;
 
 // What a caller needs to estimate a lap: the bike and suspension types the estimator takes

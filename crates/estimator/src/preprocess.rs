@@ -321,7 +321,7 @@ pub struct InputFinding {
 }
 
 impl InputChecks {
-    fn range(&self, s: SensorId) -> (f64, f64) {
+    pub(crate) fn range(&self, s: SensorId) -> (f64, f64) {
         use bike_planar::sensors::SensorKind as K;
         match s.kind() {
             K::Accelerometer => self.accelerometer,
@@ -509,24 +509,33 @@ pub(crate) fn hampel_outliers(x: &[f64], window: usize, mads: f64) -> Vec<bool> 
             win.insert(j, new);
             start += 1;
         }
-        let med = win[half];
-        // The MAD is the smallest radius holding half + 1 of the window's values around the
-        // median; in the sorted window those are a contiguous run win[a..=a + half] (which
-        // holds win[half]), so MAD = min over a of the larger end deviation - the same
-        // floats as the (half)-th smallest |win[i] - med| (negation and subtraction exact).
-        let mut mad = f64::INFINITY;
-        for a in 0..=half.min(window - 1 - half) {
-            let d = (med - win[a]).max(win[a + half] - med);
-            mad = mad.min(d);
-        }
-        let sigma = 1.4826 * mad;
-        // a flat window (sigma 0) has no spike scale: a step there is no spike
-        *o = sigma > 0.0 && (x[k] - med).abs() > mads * sigma;
+        *o = hampel_flag(&win, x[k], mads);
     }
     out
 }
 
-fn range_key(s: SensorId) -> &'static str {
+/// The Hampel test of `x` against its `win`dow (sorted, odd length): `|x - m| > mads *
+/// 1.4826 MAD > 0` with the window's median $m$ and MAD. Shared by [`hampel_outliers`] and
+/// the streaming checks ([`crate::stream::InputStream`]).
+#[inline]
+pub(crate) fn hampel_flag(win: &[f64], x: f64, mads: f64) -> bool {
+    let half = win.len() / 2;
+    let med = win[half];
+    // The MAD is the smallest radius holding half + 1 of the window's values around the
+    // median; in the sorted window those are a contiguous run win[a..=a + half] (which
+    // holds win[half]), so MAD = min over a of the larger end deviation - the same
+    // floats as the (half)-th smallest |win[i] - med| (negation and subtraction exact).
+    let mut mad = f64::INFINITY;
+    for a in 0..=half.min(win.len() - 1 - half) {
+        let d = (med - win[a]).max(win[a + half] - med);
+        mad = mad.min(d);
+    }
+    let sigma = 1.4826 * mad;
+    // a flat window (sigma 0) has no spike scale: a step there is no spike
+    sigma > 0.0 && (x - med).abs() > mads * sigma
+}
+
+pub(crate) fn range_key(s: SensorId) -> &'static str {
     use bike_planar::sensors::SensorKind as K;
     match s.kind() {
         K::Accelerometer => "accelerometer",

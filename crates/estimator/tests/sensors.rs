@@ -377,3 +377,146 @@ fn chain_pull_shows_in_the_residuals_of_test_4_not_test_3() {
         );
     }
 }
+
+/// The lap as a stream (`estimator::stream::LapStream`, issue 16) on thesis test 1 (the
+/// redundant set, no noise, 10 m/s):
+///
+/// - with the linear-phase streaming filters and no mean correction, its estimates are
+///   the batch's, aligned to the input time: 1e-4 RMS of the normal forces over the
+///   interior, the bound of `streaming_matches_batch_after_its_latency` (the same
+///   difference: the stream's first-stage pitch rate);
+/// - its summary is its accumulators over every sample: with every estimate stored, the
+///   batch formulas of `LapEstimate::summary` on the stored forces give the same rms8
+///   (1e-12 relative: `PowerMean`'s bound), detachments and flying times (exact: counts)
+///   and impulses (1e-9 N s: sums in another order);
+/// - with the default Butterworth streaming filters (mean corrections off in both: see
+///   there), the summary beside the batch's: the normal forces' rms8 within 0.1 %
+///   (measured 0.006 %, 0.002 %, 0.001 %) and the braking impulses within 1 % (measured
+///   0.1 %, 0.2 %): the IIR and the FIR lowpass pass the same band.
+#[test]
+fn the_lap_as_a_stream() {
+    use estimator::pipeline::LapOptions;
+    use estimator::stream::{LapStream, StreamSettings};
+    let bike = BikeConfig::virtual_experiment().check().unwrap();
+    let r = experiment(1, false);
+    let n = r.len();
+    let susp = ForwardConfig::from_bike(&bike).check().unwrap();
+    let cfg = EstimatorConfig::default();
+    let run = |pc: &PreprocessConfig, every: usize| {
+        let pre = Preprocessor::for_rate(pc, FS, &bike).unwrap();
+        let mut d = SensorData::new(FS, n);
+        for (k, s) in SensorId::ALL.into_iter().enumerate() {
+            d.set(s, r.measured[k].clone()).unwrap();
+        }
+        let kin = pre.run(&d).unwrap();
+        let batch = estimate_lap(&bike, &susp, &RiderModel::default(), &cfg, &kin).unwrap();
+        let bs = batch.summary(&kin, &LapOptions::default()).unwrap();
+        let settings = StreamSettings {
+            store_every: every,
+            ..StreamSettings::default()
+        };
+        let mut st =
+            LapStream::new(&pre, &bike, &susp, &RiderModel::default(), &cfg, &settings).unwrap();
+        for i in 0..n {
+            let raw: [f64; 13] = std::array::from_fn(|k| r.measured[k][i]);
+            st.push(&raw, None).unwrap();
+        }
+        (batch, bs, st.finish().unwrap())
+    };
+    // 1. linear phase, no means: the batch's estimates
+    let pc = PreprocessConfig {
+        mean_correction: false,
+        zero_mean_forward_acceleration: false,
+        streaming_filter: StreamingFilter::LinearPhase,
+        ..PreprocessConfig::default()
+    };
+    let (batch, _, s) = run(&pc, 4);
+    assert_eq!(s.samples, n);
+    assert_eq!(s.stored.estimates.len(), n.div_ceil(4));
+    let (a, b) = (
+        s.latency_samples + (0.5 * FS) as usize,
+        n - (0.25 * FS) as usize,
+    );
+    for k in 0..2 {
+        let idx: Vec<usize> = (a..b).filter(|i| i % 4 == 0).collect();
+        let e: Vec<f64> = idx
+            .iter()
+            .map(|&i| s.stored.estimates[i / 4].forces[k] - batch.estimates[i].forces[k])
+            .collect();
+        let t: Vec<f64> = idx.iter().map(|&i| batch.estimates[i].forces[k]).collect();
+        let rel = rms(&e) / rms(&t);
+        eprintln!("force {k}: lap stream vs batch, rms rel {rel:e}");
+        assert!(rel < 1e-4, "{k}: {rel}");
+    }
+    // 2. the accumulators against the batch formulas on the stream's own forces
+    let (_, bs, s) = run(&PreprocessConfig::default(), 1);
+    let f = |k: usize| -> Vec<f64> { s.stored.estimates.iter().map(|e| e.forces[k]).collect() };
+    let (nf, nr) = (f(0), f(1));
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    assert!(
+        rel(
+            s.summary.rms8_normal_n.front,
+            metrics::means::rms8(&nf).unwrap()
+        ) < 1e-12
+    );
+    assert!(
+        rel(
+            s.summary.rms8_normal_n.rear,
+            metrics::means::rms8(&nr).unwrap()
+        ) < 1e-12
+    );
+    let o = LapOptions::default();
+    let det = |x: &[f64]| {
+        metrics::contact::detachments(x, FS, o.detachment_threshold_n, o.min_detachment_s, 0.0)
+            .unwrap()
+    };
+    assert_eq!(s.summary.detachments.front, det(&nf).count);
+    assert_eq!(s.summary.flying_time_s.rear, det(&nr).airborne_s);
+    let bf: f64 = f(2).iter().sum::<f64>() / FS;
+    assert!((s.summary.braking_impulse_n_s.front - bf).abs() < 1e-9);
+    // 3. the default (Butterworth) streaming filters beside the batch, both without the
+    // mean corrections: test 1 is a braking manoeuvre, not a lap, and the per-lap and
+    // running means of its forward acceleration differ by construction
+    let pc = PreprocessConfig {
+        mean_correction: false,
+        zero_mean_forward_acceleration: false,
+        ..PreprocessConfig::default()
+    };
+    let (_, bs, s) = run(&pc, 16);
+    eprintln!("batch  {bs:?}\nstream {:?}", s.summary);
+    for (x, y, what) in [
+        (
+            s.summary.rms8_normal_n.front,
+            bs.rms8_normal_n.front,
+            "rms8 N_f",
+        ),
+        (
+            s.summary.rms8_normal_n.rear,
+            bs.rms8_normal_n.rear,
+            "rms8 N_r",
+        ),
+        (
+            s.summary.rms8_normal_n.total,
+            bs.rms8_normal_n.total,
+            "rms8 N_f + N_r",
+        ),
+    ] {
+        eprintln!(
+            "{what}: stream {x:.3} N, batch {y:.3} N, {:+.3} %",
+            100.0 * (x - y) / y
+        );
+        assert!(rel(x, y) < 1e-3, "{what}: {x} vs {y}");
+    }
+    for (x, y) in [
+        (
+            s.summary.braking_impulse_n_s.front,
+            bs.braking_impulse_n_s.front,
+        ),
+        (
+            s.summary.braking_impulse_n_s.rear,
+            bs.braking_impulse_n_s.rear,
+        ),
+    ] {
+        assert!(rel(x, y) < 0.01, "braking impulse {x} vs {y}");
+    }
+}

@@ -109,28 +109,68 @@ pub fn detachments(
 /// previous counted run continuing it (shorter runs in between are ignored). A NaN sample
 /// counts as contact.
 pub fn count_detachments(x: &[f64], threshold: f64, min_len: usize, min_gap: usize) -> usize {
-    let min_len = min_len.max(1);
-    let mut count = 0;
-    let mut run = 0;
-    // one past the last sample of the last run of at least `min_len`
-    let mut last_end: Option<usize> = None;
-    for (i, &v) in x.iter().enumerate() {
-        if v <= threshold {
-            run += 1;
-            if run == min_len {
-                let start = i + 1 - run;
-                if last_end.is_none_or(|e| start - e >= min_gap) {
-                    count += 1;
-                }
-            }
-            if run >= min_len {
-                last_end = Some(i + 1);
-            }
-        } else {
-            run = 0;
+    let mut c = DetachmentCounter::new(threshold, min_len, min_gap);
+    for &v in x {
+        c.push(v);
+    }
+    c.count()
+}
+
+/// [`count_detachments`] one sample at a time (the same rule and the same count; the
+/// streaming lap estimate's).
+#[derive(Debug, Clone, Copy)]
+pub struct DetachmentCounter {
+    threshold: f64,
+    min_len: usize,
+    min_gap: usize,
+    count: usize,
+    run: usize,
+    /// Samples pushed.
+    i: usize,
+    /// One past the last sample of the last run of at least `min_len`.
+    last_end: Option<usize>,
+}
+
+impl DetachmentCounter {
+    /// A counter of runs of at least `min_len` (>= 1) samples `<= threshold`, joined
+    /// across contacts shorter than `min_gap` samples.
+    pub fn new(threshold: f64, min_len: usize, min_gap: usize) -> Self {
+        Self {
+            threshold,
+            min_len: min_len.max(1),
+            min_gap,
+            count: 0,
+            run: 0,
+            i: 0,
+            last_end: None,
         }
     }
-    count
+
+    /// Takes the next sample (NaN counts as contact).
+    #[inline]
+    pub fn push(&mut self, v: f64) {
+        let i = self.i;
+        self.i += 1;
+        if v <= self.threshold {
+            self.run += 1;
+            if self.run == self.min_len {
+                let start = i + 1 - self.run;
+                if self.last_end.is_none_or(|e| start - e >= self.min_gap) {
+                    self.count += 1;
+                }
+            }
+            if self.run >= self.min_len {
+                self.last_end = Some(i + 1);
+            }
+        } else {
+            self.run = 0;
+        }
+    }
+
+    /// Detachments counted so far.
+    pub fn count(&self) -> usize {
+        self.count
+    }
 }
 
 /// Streaming flying time (eq. 2.1.11); [`Accumulator::value`] is in seconds.
