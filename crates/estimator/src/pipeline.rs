@@ -368,31 +368,9 @@ impl LapEstimate {
     /// copies (26 values per sample: 600 MB for a 30-minute lap at 1600 Hz).
     pub fn series_every(&self, every: usize) -> Vec<NamedSeries> {
         let every = every.max(1);
-        let col = |name: String, unit, f: &dyn Fn(&Estimate) -> f64| NamedSeries {
-            name,
-            unit,
-            samples: self.estimates.iter().step_by(every).map(f).collect(),
-        };
-        let mut out = Vec::with_capacity(26);
-        for (k, name) in FORCE_NAMES.iter().enumerate() {
-            out.push(col(format!("estimate/{name}"), "N", &|e| e.forces[k]));
-        }
-        for (k, name) in RESIDUAL_NAMES.iter().enumerate() {
-            let unit = if k == 2 || k == 4 { "N m" } else { "N" };
-            out.push(col(format!("residual/{name}"), unit, &|e| e.residual[k]));
-        }
-        for k in 0..5 {
-            out.push(col(format!("weights/W_{0}{0}", k + 1), "", &|e| {
-                e.activation[k]
-            }));
-        }
-        out.push(col("status/code".into(), "", &|e| e.status.code() as f64));
-        for (k, name) in FORCE_NAMES.iter().enumerate() {
-            out.push(NamedSeries {
-                name: format!("simple/{name}"),
-                unit: "N",
-                samples: self.simple.iter().step_by(every).map(|f| f[k]).collect(),
-            });
+        let mut out = empty_series(self.estimates.len().div_ceil(every));
+        for (e, simple) in self.estimates.iter().zip(&self.simple).step_by(every) {
+            push_series(&mut out, e, simple);
         }
         out
     }
@@ -470,6 +448,54 @@ impl LapEstimate {
                 .filter(|e| e.status != crate::solve::Status::Converged)
                 .count(),
         })
+    }
+}
+
+/// The 26 series of [`LapEstimate::series`], named and empty (room for `n` samples each).
+pub fn empty_series(n: usize) -> Vec<NamedSeries> {
+    let mut out = Vec::with_capacity(SERIES_PER_SAMPLE);
+    let mut col = |name: String, unit: &'static str| {
+        out.push(NamedSeries {
+            name,
+            unit,
+            samples: Vec::with_capacity(n),
+        })
+    };
+    for name in FORCE_NAMES {
+        col(format!("estimate/{name}"), "N");
+    }
+    for (k, name) in RESIDUAL_NAMES.iter().enumerate() {
+        col(
+            format!("residual/{name}"),
+            if k == 2 || k == 4 { "N m" } else { "N" },
+        );
+    }
+    for k in 0..5 {
+        col(format!("weights/W_{0}{0}", k + 1), "");
+    }
+    col("status/code".into(), "");
+    for name in FORCE_NAMES {
+        col(format!("simple/{name}"), "N");
+    }
+    out
+}
+
+/// Values per sample of [`LapEstimate::series`].
+pub const SERIES_PER_SAMPLE: usize = 26;
+
+/// Appends one sample (its estimate and simple methods) to series made by
+/// [`empty_series`].
+pub fn push_series(out: &mut [NamedSeries], e: &Estimate, simple: &[f64; 5]) {
+    let values = e
+        .forces
+        .iter()
+        .chain(&e.residual)
+        .chain(&e.activation)
+        .copied()
+        .chain(std::iter::once(e.status.code() as f64))
+        .chain(simple.iter().copied());
+    for (c, v) in out.iter_mut().zip(values) {
+        c.samples.push(v);
     }
 }
 

@@ -1295,6 +1295,16 @@ impl Preprocessor {
     pub fn streamer(&self) -> Streamer {
         Streamer::new(self)
     }
+
+    /// A streaming preprocessor with the batch's linear-phase FIRs whatever
+    /// `streaming_filter` says (the lap stream's: a log processed offline has no use for
+    /// the Butterworth filters' short latency, and the FIRs give the batch's output).
+    pub fn linear_phase_streamer(&self) -> Streamer {
+        let mut p = self.clone();
+        p.streaming_lowpass = None;
+        p.cfg.streaming_filter = StreamingFilter::LinearPhase;
+        Streamer::new(&p)
+    }
 }
 
 fn zero_mean(x: &mut [f64]) {
@@ -1513,6 +1523,24 @@ impl Streamer {
                 ) + 1.0 / fs
             }
         }
+    }
+
+    /// Restarts every running mean at 0 (instead of at its next value), after a warm-up:
+    /// the lap stream holds the first sample before the log's start so that the filters
+    /// settle, and neither their start-up transient nor the first sample (often mid-manoeuvre)
+    /// should stay in the means for their time constant. 0 is the value the per-lap means
+    /// of the batch remove on a lap without sensor bias: the mean of an acceleration or a
+    /// velocity over a lap that ends as it starts (measured on the 55 s lap: the normal
+    /// forces' errors against the truth 2.1 % and 2.4 % against the batch's 1.8 % and 2.3 %;
+    /// started at the first sample: 44 % and 12 %; as the mean of the samples so far: 9.8 %
+    /// and 4.6 %; `docs/validation/estimator.md`). The price: a constant sensor bias is
+    /// learnt over the time constant `running_mean_s` rather than at once.
+    pub fn restart_means(&mut self) {
+        let tau = self.pre.cfg.running_mean_s * self.pre.lowpass.sample_rate_hz();
+        self.means.iter_mut().for_each(|m| {
+            *m = RunningMean::new(tau);
+            m.started = true;
+        });
     }
 
     /// Samples pushed so far; the first [`Streamer::latency_samples`] outputs (and a few

@@ -62,7 +62,9 @@ use metrics::contact::DetachmentCounter;
 use metrics::means::PowerMean;
 use rider::RiderForces;
 
-use crate::pipeline::{FlyingTime, LapEstimate, LapOptions, LapSummary, PerWheel, Rms8Normal};
+use crate::pipeline::{
+    FlyingTime, LapEstimate, LapOptions, LapSummary, NamedSeries, PerWheel, Rms8Normal,
+};
 use crate::preprocess::{
     InputChecks, InputFinding, Preprocessor, Streamer, hampel_flag, range_key,
 };
@@ -85,8 +87,11 @@ pub struct StreamSettings {
     pub input_checks: InputChecks,
     /// The lap summary's options.
     pub summary: LapOptions,
-    /// Keep every n-th estimate for the files (>= 1; default 16).
+    /// Keep every n-th estimate, its inputs and truth for the files (>= 1; default 16).
     pub store_every: usize,
+    /// Keep the 26 series of [`LapEstimate::series`] at every n-th sample (0: none;
+    /// default 8, the content rate at 1600 Hz).
+    pub series_every: usize,
 }
 
 impl Default for StreamSettings {
@@ -95,6 +100,7 @@ impl Default for StreamSettings {
             input_checks: InputChecks::default(),
             summary: LapOptions::default(),
             store_every: 16,
+            series_every: 8,
         }
     }
 }
@@ -420,9 +426,14 @@ pub struct StreamedLap {
     pub stored: LapEstimate,
     /// The decimation of `stored`.
     pub store_every: usize,
+    /// The 26 series of [`LapEstimate::series`] at every `series_every`-th sample (empty
+    /// series when `series_every` is 0).
+    pub series: Vec<NamedSeries>,
     /// The raw inputs at the stored samples, after the input checks (`[s as usize]` for
     /// sensor `s`; 0 outside the set).
     pub stored_inputs: Vec<[f64; 13]>,
+    /// The true forces at the stored samples, when they were pushed.
+    pub stored_truth: Vec<[f64; 5]>,
     /// Non-finite samples repaired per sensor and the input findings (as the batch's).
     pub repaired: Vec<(SensorId, usize)>,
     /// The input findings.
@@ -504,6 +515,8 @@ pub struct LapStream<'a> {
     acc: Accumulators,
     stored: LapEstimate,
     stored_inputs: Vec<[f64; 13]>,
+    stored_truth: Vec<[f64; 5]>,
+    series: Vec<NamedSeries>,
 }
 
 enum RiderPerSample {
@@ -575,7 +588,7 @@ impl<'a> LapStream<'a> {
             }
         };
         let fs = pre.lowpass().sample_rate_hz();
-        let streamer = pre.streamer();
+        let streamer = pre.linear_phase_streamer();
         let latency = streamer.latency_samples();
         let min_len = (opt.min_detachment_s * fs).round() as usize;
         let min_gap = (opt.min_contact_s * fs).round() as usize;
@@ -620,6 +633,8 @@ impl<'a> LapStream<'a> {
                 suspension: Vec::new(),
             },
             stored_inputs: Vec::new(),
+            stored_truth: Vec::new(),
+            series: crate::pipeline::empty_series(0),
         })
     }
 
@@ -665,6 +680,7 @@ impl<'a> LapStream<'a> {
             for _ in 0..self.warmup {
                 self.streamer.push(row)?;
             }
+            self.streamer.restart_means();
         }
         let m = self.streamer.push(row)?;
         self.inputs.push_back(*row);
@@ -732,15 +748,25 @@ impl<'a> LapStream<'a> {
         a.impulse[1] += f[3];
         a.impulse[2] += f[4];
         a.not_converged += usize::from(e.status != Status::Converged);
-        if let Some(t) = self.truth.as_mut() {
-            let truth = self.truth_in.pop_front().unwrap_or([0.0; 5]);
-            t.push(&f, &truth)?;
+        let truth = match self.truth.as_mut() {
+            Some(t) => {
+                let truth = self.truth_in.pop_front().unwrap_or([0.0; 5]);
+                t.push(&f, &truth)?;
+                Some(truth)
+            }
+            None => None,
+        };
+        let simple = simple_methods_from(bike, n_qc, m.qdd[0], self.rider_mass);
+        let se = self.settings.series_every;
+        if se > 0 && i.is_multiple_of(se) {
+            crate::pipeline::push_series(&mut self.series, &e, &simple);
         }
         if i.is_multiple_of(self.settings.store_every) {
+            if let Some(t) = truth {
+                self.stored_truth.push(t);
+            }
             self.stored.estimates.push(e);
-            self.stored
-                .simple
-                .push(simple_methods_from(bike, n_qc, m.qdd[0], self.rider_mass));
+            self.stored.simple.push(simple);
             self.stored.suspension.push(s.suspension);
             self.stored.rider.push(s.rider);
             self.stored_inputs.push(*input);
@@ -814,6 +840,8 @@ impl<'a> LapStream<'a> {
             stored: self.stored,
             store_every: self.settings.store_every,
             stored_inputs: self.stored_inputs,
+            stored_truth: self.stored_truth,
+            series: self.series,
             repaired,
             findings,
             latency_samples: self.latency,
@@ -920,14 +948,13 @@ mod tests {
         x
     }
 
+    type Checked<T> = Result<(Vec<(SensorId, usize)>, Vec<InputFinding>, T)>;
+
     fn run_both(
         n: usize,
         cfg: &InputChecks,
         set: SensorSet,
-    ) -> (
-        Result<(Vec<(SensorId, usize)>, Vec<InputFinding>, SensorData)>,
-        Result<(Vec<(SensorId, usize)>, Vec<InputFinding>, Vec<[f64; 13]>)>,
-    ) {
+    ) -> (Checked<SensorData>, Checked<Vec<[f64; 13]>>) {
         let fs = 100.0;
         let chans: Vec<Vec<f64>> = (0..13).map(|k| channel(k, n)).collect();
         let batch = (|| {

@@ -449,7 +449,7 @@ fn the_lap_as_a_stream() {
         assert!(rel < 1e-4, "{k}: {rel}");
     }
     // 2. the accumulators against the batch formulas on the stream's own forces
-    let (_, bs, s) = run(&PreprocessConfig::default(), 1);
+    let (_, _, s) = run(&PreprocessConfig::default(), 1);
     let f = |k: usize| -> Vec<f64> { s.stored.estimates.iter().map(|e| e.forces[k]).collect() };
     let (nf, nr) = (f(0), f(1));
     let rel = |a: f64, b: f64| ((a - b) / b).abs();

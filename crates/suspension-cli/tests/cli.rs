@@ -2744,3 +2744,106 @@ fn an_array_element_error_names_the_arrays_line() {
         "{err}"
     );
 }
+
+/// `mode = "stream"` of the estimate (issue 16: constant memory): on the lap fixture,
+/// with the mean corrections off in both modes (the stream's running means are not the
+/// batch's per-lap means; `docs/validation/estimator.md`), the stream writes the batch's
+/// files and summary keys (and `mode`), its rms8 of the normal forces within 1 % of the
+/// batch's (measured 0.5 %: the first and last samples, held by the stream, reflected by
+/// the batch), the same detachment counts within one, and a `truth_comparison`. The CSV
+/// log of a bike at rest streams too (read whole: CSV has no stream reader), its total
+/// normal force within 1 % of the batch's (see there). Rider A is refused naming `mode`; the key is left
+/// out of `config.resolved.toml` at its default.
+#[test]
+fn estimate_stream_mode_gives_the_batch_files() {
+    let d = scratch("estimate-stream");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/laps/lap.mcap");
+    let cfg = |name: &str, keys: &str| {
+        write(
+            &d,
+            &format!("{name}.toml"),
+            &format!(
+                "[[experiment]]\nname = \"{name}\"\nkind = \"estimate\"\n[experiment.estimate]\n\
+                 file = {:?}\n{keys}[experiment.estimate.preprocess]\nmean_correction = false\n",
+                file.display().to_string()
+            ),
+        )
+    };
+    run(&cfg("batch", ""), &d.join("out"), false);
+    run(&cfg("stream", "mode = \"stream\"\n"), &d.join("out"), false);
+    let (b, s) = (
+        read_json(&d.join("out/batch/summary.json")),
+        read_json(&d.join("out/stream/summary.json")),
+    );
+    let keys = |v: &serde_json::Value| -> Vec<String> {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.retain(|k| k != "mode" && k != "name");
+        k.sort();
+        k
+    };
+    assert_eq!(keys(&b), keys(&s));
+    assert_eq!(s["mode"], "stream");
+    assert_eq!(s["records"], b["records"]);
+    for end in ["front", "rear"] {
+        let (x, y) = (
+            s["rms8_normal_n"][end].as_f64().unwrap(),
+            b["rms8_normal_n"][end].as_f64().unwrap(),
+        );
+        assert!((x - y).abs() < 0.01 * y, "{end}: stream {x}, batch {y}");
+        let (x, y) = (
+            s["detachments"][end].as_i64().unwrap(),
+            b["detachments"][end].as_i64().unwrap(),
+        );
+        assert!((x - y).abs() <= 1, "{end}: detachments {x} vs {y}");
+    }
+    assert!(s["truth_comparison"]["N_f"]["raw"]["rms_error_over_rms_truth"].is_number());
+    let files = |dir: &str| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d.join("out").join(dir))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(files("batch"), files("stream"));
+    let log = telemetry::mcap_log::read_mcap_file(&d.join("out/stream/estimate.mcap")).unwrap();
+    assert_eq!(log.sample_rate_hz(), 200.0);
+    assert_eq!(log.channels().len(), 26);
+    let resolved = std::fs::read_to_string(d.join("out/batch/config.resolved.toml")).unwrap();
+    assert!(!resolved.contains("\nmode = "), "{resolved}");
+    let resolved = std::fs::read_to_string(d.join("out/stream/config.resolved.toml")).unwrap();
+    assert!(resolved.contains("mode = \"stream\""), "{resolved}");
+    // rider A needs the whole lap
+    let err = invalid(&cfg("a", "mode = \"stream\"\nrider = { model = \"a\" }\n"));
+    assert!(
+        err.contains("a.toml:6") && err.contains("estimate.mode") && err.contains("rider A"),
+        "{err}"
+    );
+    // a CSV log streams (read whole)
+    let (d, cfg) = estimate_setup(
+        "estimate-stream-csv",
+        &format!(
+            "{ESTIMATE_CSV_CHANNELS}[experiment.estimate.channels]\ngamma2 = {{ channel = \"pitch\", unit = \"deg\" }}\n\
+             v3 = {{ channel = \"speed\", unit = \"m/s\" }}\n"
+        ),
+    );
+    let text = std::fs::read_to_string(&cfg).unwrap().replace(
+        "format = \"csv\"\n",
+        "format = \"csv\"\nmode = \"stream\"\n",
+    );
+    let scfg = write(&d, "s.toml", &text.replace("name = \"e\"", "name = \"s\""));
+    run(&cfg, &d.join("out"), false);
+    run(&scfg, &d.join("out"), false);
+    let (b, s) = (
+        read_json(&d.join("out/e/summary.json")),
+        read_json(&d.join("out/s/summary.json")),
+    );
+    let (x, y) = (
+        s["rms8_normal_n"]["total"].as_f64().unwrap(),
+        b["rms8_normal_n"]["total"].as_f64().unwrap(),
+    );
+    // the log's constant offsets (a7, a8 against the bike's caster) are learnt by the
+    // stream's running means over their 10 s time constant, by the batch at once: on this
+    // 2 s log 0.7 % apart (measured)
+    assert!((x - y).abs() < 0.01 * y, "at rest: stream {x}, batch {y}");
+}

@@ -92,6 +92,29 @@ pub struct Settings {
     /// `config.resolved.toml` at its default.
     #[serde(skip_serializing_if = "McapRate::is_auto")]
     pub mcap_rate_hz: McapRate,
+    /// `batch` (default: the thesis' preprocessing with per-lap means, the whole lap in
+    /// memory) or `stream` (`estimator::stream::LapStream`: the log read and estimated
+    /// one sample at a time in constant memory, causal filters and running means). Left
+    /// out of `config.resolved.toml` at its default.
+    #[serde(skip_serializing_if = "Mode::is_batch")]
+    pub mode: Mode,
+}
+
+/// `mode`: how the lap is estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// The whole lap at once (`estimator::estimate_lap`).
+    #[default]
+    Batch,
+    /// One sample at a time (`estimator::stream::LapStream`).
+    Stream,
+}
+
+impl Mode {
+    fn is_batch(&self) -> bool {
+        *self == Mode::Batch
+    }
 }
 
 /// `mcap_rate_hz`: `"auto"`, `"full"` or a rate \[Hz\].
@@ -171,6 +194,7 @@ impl Default for Settings {
             mcap_encoding: McapEncoding::Protobuf,
             mcap_precision: McapPrecision::Single,
             mcap_rate_hz: McapRate::default(),
+            mode: Mode::Batch,
         }
     }
 }
@@ -223,6 +247,12 @@ impl Settings {
         }
         if let McapRate::Hz(r) = self.mcap_rate_hz {
             super::finite_pos("mcap_rate_hz", r)?;
+        }
+        if self.mode == Mode::Stream && matches!(self.rider, RiderModel::A(_)) {
+            return Err((
+                "mode".into(),
+                "rider A integrates along the whole lap: use mode = \"batch\" (or rider B, \"static\", \"none\")".into(),
+            ));
         }
         let keyed = |table: &str, e: estimator::Error| match e.key() {
             Some(k) => (format!("{table}.{k}"), e.to_string()),
@@ -315,6 +345,9 @@ pub fn run(
     s: &Settings,
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
+    if s.mode == Mode::Stream {
+        return run_stream(s, ctx);
+    }
     let (log, path, data, input_checks) = load_inputs(s, ctx)?;
     let fs = log.sample_rate_hz();
     // what the rest needs of the log, then the log is dropped (issue 16: peak memory; the
@@ -426,4 +459,294 @@ fn truth_comparison(
     ctx.dir
         .write_artifacts(&report::estimate::truth_artifacts(lap, truth))?;
     Ok(Some(json!(errors)))
+}
+
+/// The rows of a log for the stream: an MCAP file read as a stream when it can be
+/// ([`telemetry::mcap_log::McapRows`]), else (CSV, or an MCAP without the rate metadata) the
+/// whole log read and its rows handed out.
+enum Rows {
+    Mcap(Box<telemetry::mcap_log::McapRows<std::io::BufReader<std::fs::File>>>),
+    Whole {
+        log: Log,
+        names: Vec<String>,
+        next: usize,
+    },
+}
+
+impl Rows {
+    fn select(&mut self, names: &[&str]) -> Result<(), telemetry::Error> {
+        match self {
+            Rows::Mcap(r) => r.select(names),
+            Rows::Whole { log, names: n, .. } => {
+                for name in names {
+                    log.samples(name)?;
+                }
+                *n = names.iter().map(|s| s.to_string()).collect();
+                Ok(())
+            }
+        }
+    }
+
+    /// Appends up to 64 Ki rows; 0 at the end.
+    fn next_rows(&mut self, out: &mut Vec<f64>) -> Result<usize, telemetry::Error> {
+        match self {
+            Rows::Mcap(r) => r.next_rows(out),
+            Rows::Whole { log, names, next } => {
+                let cols: Vec<&[f64]> = names
+                    .iter()
+                    .map(|n| log.samples(n))
+                    .collect::<Result<_, _>>()?;
+                let end = (*next + 65_536).min(log.len());
+                for i in *next..end {
+                    out.extend(cols.iter().map(|c| c[i]));
+                }
+                let k = end - *next;
+                *next = end;
+                Ok(k)
+            }
+        }
+    }
+}
+
+/// `mode = "stream"`: the log estimated one sample at a time (`estimator::stream`), the
+/// same files as the batch from the stored estimates (module docs of `estimator::stream`;
+/// `docs/config.md`).
+fn run_stream(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<serde_json::Value, crate::error::KindError> {
+    use estimator::stream::{LapStream, StreamSettings};
+    let path = ctx.input(&s.file);
+    let (mut rows, header) = match (s.format, &s.csv) {
+        (Format::Csv, Some(csv)) => {
+            let log = telemetry::csv_log::read_csv_file(&path, csv)?;
+            let header = Log::new(
+                log.sample_rate_hz(),
+                log.start_time_ns(),
+                log.channels()
+                    .iter()
+                    .map(|c| Channel::new(c.name.clone(), c.unit.clone(), Vec::new()))
+                    .collect(),
+            )?;
+            (
+                Rows::Whole {
+                    log,
+                    names: Vec::new(),
+                    next: 0,
+                },
+                header,
+            )
+        }
+        (Format::Csv, None) => {
+            return Err("format = \"csv\" needs [experiment.estimate.csv]".into());
+        }
+        (Format::Mcap, _) => {
+            let r = telemetry::mcap_log::open_mcap_rows(&path)?;
+            match r.streamable() {
+                Ok(()) => {
+                    let header = r.header().map_err(|e| e.in_file(&path))?;
+                    (Rows::Mcap(Box::new(r)), header)
+                }
+                Err(why) => {
+                    eprintln!(
+                        "note: {}: read whole, not as a stream ({why})",
+                        path.display()
+                    );
+                    let log = telemetry::mcap_log::read_mcap_file(&path)?;
+                    let header = Log::new(
+                        log.sample_rate_hz(),
+                        log.start_time_ns(),
+                        log.channels()
+                            .iter()
+                            .map(|c| Channel::new(c.name.clone(), c.unit.clone(), Vec::new()))
+                            .collect(),
+                    )?;
+                    (
+                        Rows::Whole {
+                            log,
+                            names: Vec::new(),
+                            next: 0,
+                        },
+                        header,
+                    )
+                }
+            }
+        }
+    };
+    let fs = header.sample_rate_hz();
+    if let Some(r) = s.expected_rate_hz
+        && (fs - r).abs() > 1e-9 * r
+    {
+        return Err(format!(
+            "{}: sample rate {fs} Hz, expected_rate_hz = {r}",
+            path.display()
+        )
+        .into());
+    }
+    // the sensors of the set: their channels and factors to SI (the batch's maps)
+    let mut sensors: Vec<(SensorId, String, f64)> = Vec::new();
+    for sensor in SensorId::ALL {
+        if !s.preprocess.set.contains(sensor) {
+            continue;
+        }
+        let sym = sensor.symbol();
+        let m = match s.channels.get(sym) {
+            Some(m) => m.clone(),
+            None => ChannelMap::default_for(&header, sensor.name(), sensor.unit()),
+        };
+        m.read(&header, sensor.unit()).map_err(|e| match e {
+            telemetry::Error::MissingChannel { name, available } => format!(
+                "sensor {sym} ({:?} set): channel `{name}` is not in the log (channels: {available}); map it in [experiment.estimate.channels]",
+                s.preprocess.set
+            ),
+            e => format!("sensor {sym}: {e}"),
+        })?;
+        let f = m
+            .factor(sensor.unit())
+            .map_err(|e| format!("sensor {sym}: {e}"))?;
+        sensors.push((sensor, m.channel.clone(), f));
+    }
+    let truth_names: Vec<String> = FORCE_NAMES.iter().map(|n| format!("truth/{n}")).collect();
+    let has_truth = truth_names.iter().all(|n| header.channel(n).is_some());
+    let mut names: Vec<&str> = sensors.iter().map(|(_, c, _)| c.as_str()).collect();
+    if has_truth {
+        names.extend(truth_names.iter().map(String::as_str));
+    }
+    rows.select(&names).map_err(|e| e.in_file(&path))?;
+
+    let bike = BikeConfig::virtual_experiment().check()?;
+    let pre = Preprocessor::for_rate(&s.preprocess, fs, &bike)
+        .map_err(|e| format!("preprocessing: {e}"))?;
+    let susp = ForwardConfig::from_bike(&bike).check()?;
+    let every = s
+        .mcap_rate_hz
+        .factor(fs, s.preprocess.content_decimation(fs))
+        .map_err(|e| format!("mcap_rate_hz: {e}"))?;
+    let store = s.decimate;
+    let settings = StreamSettings {
+        input_checks: s.preprocess.input_checks,
+        summary: s.summary,
+        store_every: store,
+        series_every: every,
+    };
+    let mut lap = LapStream::new(&pre, &bike, &susp, &s.rider, &s.estimator, &settings)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if has_truth {
+        lap.compare_with_truth(pre.lowpass());
+    }
+    let bar = ctx.bar("samples");
+    use core_math::progress::Progress;
+    bar.start(header_samples(&rows));
+    let width = names.len();
+    let mut buf: Vec<f64> = Vec::with_capacity(65_536 * width);
+    loop {
+        buf.clear();
+        let k = rows.next_rows(&mut buf).map_err(|e| e.in_file(&path))?;
+        if k == 0 {
+            break;
+        }
+        for row in buf.chunks_exact(width) {
+            let mut raw = [0.0; 13];
+            for ((sensor, _, f), v) in sensors.iter().zip(row) {
+                raw[*sensor as usize] = v * f;
+            }
+            let truth: Option<[f64; 5]> =
+                has_truth.then(|| std::array::from_fn(|j| row[sensors.len() + j]));
+            lap.push(&raw, truth.as_ref())
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+        bar.advance(k as u64);
+    }
+    drop(rows);
+    let out = lap
+        .finish()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+
+    // estimate.mcap at the content rate
+    let channels = out
+        .series
+        .into_iter()
+        .map(|c| Channel::new(c.name, c.unit, c.samples))
+        .collect();
+    let mut mcap_log = Log::new(fs / every as f64, header.start_time_ns(), channels)?;
+    mcap_log
+        .metadata
+        .insert("source".into(), path.display().to_string());
+    std::fs::create_dir_all(ctx.dir.path())
+        .map_err(|e| format!("{}: {e}", ctx.dir.path().display()))?;
+    let mcap = ctx.mcap_options(McapOptions {
+        encoding: s.mcap_encoding,
+        precision: s.mcap_precision,
+        ..McapOptions::default()
+    });
+    ctx.dir.write_mcap("estimate.mcap", &mcap_log, &mcap)?;
+    drop(mcap_log);
+
+    let (w, l_r) = (bike.config().wheelbase, bike.config().swingarm_length);
+    let thr = s.summary.detachment_threshold_n;
+    let files = report::estimate::artifacts(&out.stored, 1, thr, w, l_r);
+    ctx.dir.write_artifacts(&files)?;
+    // the input views: the checked sensors of the set in SI units, at the stored rate
+    let inputs: Vec<(SensorId, Vec<f64>)> = sensors
+        .iter()
+        .map(|(sensor, _, _)| {
+            (
+                *sensor,
+                out.stored_inputs
+                    .iter()
+                    .map(|r| r[*sensor as usize])
+                    .collect(),
+            )
+        })
+        .collect();
+    let views: Vec<(&str, &str, &[f64])> = inputs
+        .iter()
+        .map(|(sensor, x)| (sensor.name(), sensor.unit(), x.as_slice()))
+        .collect();
+    ctx.dir
+        .write_artifacts(&report::estimate::sensor_views(fs / store as f64, &views))?;
+    if has_truth {
+        let truth: Vec<Vec<f64>> = (0..5)
+            .map(|k| out.stored_truth.iter().map(|t| t[k]).collect())
+            .collect();
+        let t: [&[f64]; 5] = std::array::from_fn(|k| truth[k].as_slice());
+        ctx.dir
+            .write_artifacts(&report::estimate::truth_artifacts(&out.stored, t))?;
+    }
+
+    let mut input_checks: Vec<serde_json::Value> = out
+        .repaired
+        .iter()
+        .map(|(sensor, n)| {
+            json!({
+                "channel": sensor.name(), "finding": "non_finite", "samples": n, "repaired": true,
+            })
+        })
+        .collect();
+    input_checks.extend(out.findings.iter().map(|f| json!(f)));
+    let mut summary_json = json!(out.summary);
+    summary_json["file"] = json!(path.display().to_string());
+    summary_json["records"] = json!(out.samples);
+    summary_json["sample_rate_hz"] = json_number(fs);
+    summary_json["mcap_rate_hz"] = json_number(fs / every as f64);
+    summary_json["input_checks"] = json!(input_checks);
+    summary_json["sensor_set"] = json!(format!("{:?}", s.preprocess.set).to_lowercase());
+    summary_json["mode"] = json!("stream");
+    summary_json["preprocessing"] = json!({
+        "lowpass_taps": pre.lowpass().len(),
+        "differentiator_taps": pre.differentiator().len(),
+        "streaming_latency_s": json_number(pre.streamer().latency_s()),
+    });
+    if let Some(t) = out.truth {
+        summary_json["truth_comparison"] = json!(t);
+    }
+    Ok(summary_json)
+}
+
+/// The sample count the log declares, for the progress bar (0 when unknown).
+fn header_samples(rows: &Rows) -> u64 {
+    match rows {
+        Rows::Mcap(r) => r.declared_samples().unwrap_or(0) as u64,
+        Rows::Whole { log, .. } => log.len() as u64,
+    }
 }
