@@ -399,7 +399,9 @@ pub struct ManoeuvreConfig {
     pub jump_speed: Option<f64>,
     /// Settings of the active rider (`rider = "active"`); its mass is `rider_mass` and its
     /// peg and bar the bike's, whatever this table says. Default
-    /// [`rider::active::ActiveRiderConfig::default`].
+    /// [`rider::active::ActiveRiderConfig::default`]; its key `tuning` picks the tuning of
+    /// the manoeuvre ([`rider::active::RiderTuning`]: `"whoops"`, `"jump"`; the keys given
+    /// override it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub active_rider: Option<rider::active::ActiveRiderConfig>,
 }
@@ -746,6 +748,9 @@ pub struct RideTrace {
     pub contact: Vec<[bool; 2]>,
     /// Front and rear axle chainage \[m\].
     pub axle_x: Vec<[f64; 2]>,
+    /// Front (fork) and rear (shock) travel as a fraction of the stroke (the feasibility
+    /// band of a run is \[-0.1, 1.2\]).
+    pub stroke_used: Vec<[f64; 2]>,
     /// Peg force on the chassis $(L_x, L_z)$ \[N\].
     pub peg: Vec<[f64; 2]>,
     /// Handlebar force on the chassis $(A_x, A_z)$ \[N\].
@@ -1266,6 +1271,8 @@ impl Manoeuvre {
             ride.contact.push([cf.touching(0), cf.touching(1)]);
             ride.axle_x
                 .push([front_axle.position[0], rear_axle.position[0]]);
+            ride.stroke_used
+                .push([y[ZF] / sus.front_stroke, s_travel / sus.rear_stroke]);
             ride.peg.push(ev.rider.peg());
             ride.bar.push(ev.rider.bar());
             ride.controls.push([
@@ -1655,21 +1662,37 @@ mod tests {
     /// [force_z_min, force_z_max], |dF/dt| <= force_rate_max (exact by construction, bound
     /// with 1e-9 relative for rounding), and the limb forces of the muscles' split
     /// |L|, |A| <= 1500 N (thesis 4.4; exact scaling, 1e-9). On 0.1 m at least one wheel is
-    /// in contact >= 60 % of the window (issue target; measured 0.68). The other figures
-    /// (docs/models/rider-controller.md) are printed.
+    /// in contact >= 60 % of the window (issue target; measured 0.67). The other figures
+    /// (docs/models/rider-controller.md) are printed. The base tuning (the defaults).
     #[test]
     fn active_rider_rides_the_thesis_whoops() {
+        rides_the_thesis_whoops(rider::active::RiderTuning::Base);
+    }
+
+    /// The whoops tuning (the thesis' rear-wheel throttle, `RiderTuning::Whoops`) rides the
+    /// same three whoops within the same bounds (the base's: the tunings share them, test
+    /// `rider::active::tests::tuning_is_the_base_of_the_table`), and on 0.3 m at least 80 %
+    /// of the contacts are on the crest side of the bump (issue 18's target; measured 0.82).
+    #[test]
+    fn whoops_tuning_rides_the_crests() {
+        rides_the_thesis_whoops(rider::active::RiderTuning::Whoops);
+    }
+
+    fn rides_the_thesis_whoops(tuning: rider::active::RiderTuning) {
         let bike = BikeConfig::default().check().unwrap();
         let c = rider::active::ActiveRiderConfig::default();
         for a in [0.1, 0.2, 0.3] {
             let sc = Manoeuvre::new(
                 &bike,
                 SuspensionSet::reference(&bike),
-                &whoops(a, RiderChoice::Active),
+                &ManoeuvreConfig {
+                    active_rider: Some(tuning.config()),
+                    ..whoops(a, RiderChoice::Active)
+                },
             )
             .unwrap();
             let Ride::Completed { trace, ride } = sc.ride(&REFERENCE_DESIGN).unwrap() else {
-                panic!("{a} m: the active rider does not complete the whoops")
+                panic!("{a} m: the active rider ({tuning:?}) does not complete the whoops")
             };
             let tol = 1.0 + 1e-9;
             for rs in &ride.rider {
@@ -1687,10 +1710,14 @@ mod tests {
                 }
             }
             let s = sc.summarise(&trace, &ride);
-            eprintln!("{a} m: {s:?}");
+            eprintln!("{tuning:?} {a} m: {s:?}");
             assert_eq!(s.samples, trace.t.len());
             if a == 0.1 {
                 assert!(s.contact_fraction[2] >= 0.6, "{:?}", s.contact_fraction);
+            }
+            if a == 0.3 && tuning == rider::active::RiderTuning::Whoops {
+                let cf = s.crest_fraction.unwrap();
+                assert!(cf[2] >= 0.8, "crest side {cf:?}");
             }
             // the reference exists now: J1 = J2 = 1 for x = 1
             let r = sc.reference().unwrap();
@@ -1751,6 +1778,7 @@ mod tests {
             pitch: vec![0.1, -0.2, 0.0, 0.0],
             contact: vec![[true, true], [true, false], [false, false], [false, true]],
             axle_x: vec![[crest, trough]; n],
+            stroke_used: vec![[0.5; 2]; n],
             peg: vec![[0.0, 700.0]; n],
             bar: vec![[300.0, 400.0]; n],
             controls: vec![[0.0; 3]; n],
@@ -1781,6 +1809,19 @@ mod tests {
     /// on the table top at 12 m/s (comparison).
     #[test]
     fn active_rider_lands_jumps() {
+        lands_jumps(rider::active::RiderTuning::Base);
+    }
+
+    /// The jump tuning (the thesis' rear-wheel throttle, `RiderTuning::Jump`) passes the
+    /// same jump test unchanged (the same speeds, jumps and bounds; measured worst 0.052
+    /// rad and 22 ms). The base law with the rear-wheel throttle alone lands the double at
+    /// 9 m/s 0.51 rad off its slope (docs/models/rider-controller.md).
+    #[test]
+    fn jump_tuning_lands_jumps() {
+        lands_jumps(rider::active::RiderTuning::Jump);
+    }
+
+    fn lands_jumps(tuning: rider::active::RiderTuning) {
         let bike = BikeConfig::default().check().unwrap();
         let double = road::track::SectionConfig::Jump {
             takeoff_length_m: 3.0,
@@ -1798,6 +1839,7 @@ mod tests {
                     jump: Some(jump.clone()),
                     jump_speed: Some(v),
                     rider: RiderChoice::Active,
+                    active_rider: Some(tuning.config()),
                     ..ManoeuvreConfig::new(ManoeuvreKind::Jump)
                 };
                 let sc = Manoeuvre::new(&bike, SuspensionSet::reference(&bike), &cfg).unwrap();
@@ -1805,7 +1847,7 @@ mod tests {
                     panic!("{v} m/s: the active rider does not land {jump:?}")
                 };
                 let j = sc.jump_summary(&trace, &ride).unwrap();
-                eprintln!("{v} m/s: {j:?}");
+                eprintln!("{tuning:?} {v} m/s: {j:?}");
                 assert!((0.4..1.2).contains(&j.flight_time), "{j:?}");
                 if v == 11.0
                     && matches!(
@@ -1829,7 +1871,7 @@ mod tests {
             }
         }
         eprintln!(
-            "worst landing: pitch {} rad, wheels {} s apart",
+            "{tuning:?}: worst landing: pitch {} rad, wheels {} s apart",
             worst[0], worst[1]
         );
         assert!(worst[0] < 0.1 && worst[1] < 0.06, "{worst:?}");

@@ -133,8 +133,14 @@ pub type ActiveState = [f64; N_ACTIVE];
 
 /// Unchecked configuration of [`ActiveRider`] (TOML table `active_rider`). Points are
 /// chassis-frame $(x_3, z_3)$ \[m\] from the chassis centre of mass with the chassis level.
+///
+/// **Per-manoeuvre tuning.** The table's key `tuning` ([`RiderTuning`]: `"base"`, the
+/// default, `"whoops"` or `"jump"`) chooses the values every key not given takes
+/// ([`RiderTuning::config`]); the keys given override them. Without `tuning` the
+/// defaults are [`ActiveRiderConfig::default`] (the session-9 law, bit for bit). The key
+/// is read only: the configuration serialises every resolved value, not the tuning's name.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields, from = "ActiveRiderTable")]
 pub struct ActiveRiderConfig {
     /// Rider mass $m$ \[kg\], > 0. Default 75 (thesis 4.4).
     pub mass: f64,
@@ -202,7 +208,7 @@ pub struct ActiveRiderConfig {
     pub throttle_on_rear_contact: bool,
     /// Leg extension in the air as a fraction of the vertical reach, in \[0, 1\]: the
     /// posture target rises by this much of `reach[1]` while both wheels are off the
-    /// ground, pushing the bike down towards the terrain (and the body up). Default 0.8.
+    /// ground, pushing the bike down towards the terrain (and the body up). Default 0.
     pub flight_extension: f64,
 }
 
@@ -237,6 +243,113 @@ impl Default for ActiveRiderConfig {
         }
     }
 }
+
+/// A named tuning of the active rider for one kind of manoeuvre (key `active_rider.tuning`;
+/// `docs/models/rider-controller.md`, "Tuning per manoeuvre"): real riders ride whoops and
+/// jumps differently, so a scenario picks the tuning of its manoeuvre and may override any
+/// key of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RiderTuning {
+    /// [`ActiveRiderConfig::default`]: the session-9 law (throttle enabled by the front
+    /// wheel's contact), as every existing configuration rides.
+    #[default]
+    Base,
+    /// Whoops with the thesis' rear-wheel throttle (5.2.1.2): see [`RiderTuning::config`].
+    Whoops,
+    /// Jumps with the thesis' rear-wheel throttle: see [`RiderTuning::config`].
+    Jump,
+}
+
+impl RiderTuning {
+    /// The configuration of this tuning. Every tuning keeps the force bounds, the force
+    /// rate, the lag, the reach and the end stops of the base (the human limits are the
+    /// rider's, not the manoeuvre's); they differ in the strategy:
+    ///
+    /// - `Base`: [`ActiveRiderConfig::default`].
+    /// - `Whoops`: `throttle_on_rear_contact` (the thesis' rule), `envelope_length` 1.2 m
+    ///   (a third of a whoop: the reference follows the next crest, not the highest point
+    ///   of the next wavelength), `flight_extension` 0.6 (legs extended in the air, the
+    ///   bike pushed down towards the next crest). On the Table 3.2.2 bike's ten 0.3 m
+    ///   whoops 82 % of the contacts are on the crest side (base: 69 %).
+    /// - `Jump`: `throttle_on_rear_contact`, `preview_time` 0.3 s (on the take-off the
+    ///   rider looks at the landing, 2.7-3.9 m ahead at 9-13 m/s: with the base's 0.15 s
+    ///   the preview at the lip of a short double sees the landing's face and the
+    ///   rear-wheel throttle wheelies the bike off the lip, landing 0.39 rad nose-up).
+    ///
+    /// The figures and the ranges over which each choice holds are in
+    /// `docs/models/rider-controller.md` ("Tuning per manoeuvre").
+    pub fn config(self) -> ActiveRiderConfig {
+        let base = ActiveRiderConfig::default();
+        match self {
+            RiderTuning::Base => base,
+            RiderTuning::Whoops => ActiveRiderConfig {
+                throttle_on_rear_contact: true,
+                envelope_length: 1.2,
+                flight_extension: 0.6,
+                ..base
+            },
+            RiderTuning::Jump => ActiveRiderConfig {
+                throttle_on_rear_contact: true,
+                preview_time: 0.3,
+                ..base
+            },
+        }
+    }
+}
+
+/// The TOML form of [`ActiveRiderConfig`]: the tuning, then every key optional over it.
+macro_rules! active_rider_table {
+    ($($field:ident: $ty:ty),* $(,)?) => {
+        #[derive(Debug, Clone, Default, serde::Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        struct ActiveRiderTable {
+            tuning: RiderTuning,
+            com: Option<[f64; 2]>,
+            $($field: Option<$ty>,)*
+        }
+
+        impl From<ActiveRiderTable> for ActiveRiderConfig {
+            fn from(t: ActiveRiderTable) -> Self {
+                let mut c = t.tuning.config();
+                if t.com.is_some() {
+                    c.com = t.com;
+                }
+                $(if let Some(v) = t.$field {
+                    c.$field = v;
+                })*
+                c
+            }
+        }
+    };
+}
+
+active_rider_table!(
+    mass: f64,
+    gravity: f64,
+    peg: [f64; 2],
+    bar: [f64; 2],
+    limb_force_max: f64,
+    force_x_max: f64,
+    force_z_min: f64,
+    force_z_max: f64,
+    force_rate_max: f64,
+    force_lag: f64,
+    reach: [f64; 2],
+    stop_stiffness: f64,
+    stop_damping: f64,
+    posture_frequency: f64,
+    posture_damping: f64,
+    pitch_stiffness: f64,
+    pitch_damping: f64,
+    throttle_stiffness: f64,
+    throttle_damping: f64,
+    preview_time: f64,
+    perception_period: f64,
+    envelope_length: f64,
+    throttle_on_rear_contact: bool,
+    flight_extension: f64,
+);
 
 fn nonneg(name: &'static str, v: f64) -> Result<()> {
     if v.is_finite() && v >= 0.0 {
@@ -726,6 +839,87 @@ mod tests {
         }
         let e = toml_like_unknown();
         assert!(e.is_err());
+    }
+
+    /// The table form: no key gives the defaults bit for bit; `tuning` sets the base of the
+    /// keys not given and the keys given override it; a serialised configuration (every key,
+    /// no tuning) reads back equal, so no key of the struct is missing from the table.
+    #[test]
+    fn tuning_is_the_base_of_the_table() {
+        let d: ActiveRiderConfig = serde_json::from_str("{}").unwrap();
+        assert_eq!(d, ActiveRiderConfig::default());
+        let b: ActiveRiderConfig = serde_json::from_str(r#"{"tuning": "base"}"#).unwrap();
+        assert_eq!(b, RiderTuning::Base.config());
+        for t in [RiderTuning::Whoops, RiderTuning::Jump] {
+            let name = serde_json::to_string(&t).unwrap();
+            let c: ActiveRiderConfig = serde_json::from_str(&format!(
+                r#"{{"tuning": {name}, "pitch_stiffness": 1234.0}}"#
+            ))
+            .unwrap();
+            assert_eq!(
+                c,
+                ActiveRiderConfig {
+                    pitch_stiffness: 1234.0,
+                    ..t.config()
+                }
+            );
+            assert!(c.throttle_on_rear_contact);
+            // the human limits are the base's whatever the tuning
+            let b = ActiveRiderConfig::default();
+            assert_eq!(
+                (
+                    c.limb_force_max,
+                    c.force_x_max,
+                    c.force_z_min,
+                    c.force_z_max
+                ),
+                (
+                    b.limb_force_max,
+                    b.force_x_max,
+                    b.force_z_min,
+                    b.force_z_max
+                )
+            );
+            assert_eq!(
+                (c.force_rate_max, c.force_lag, c.reach),
+                (b.force_rate_max, b.force_lag, b.reach)
+            );
+            assert_eq!(
+                (c.stop_stiffness, c.stop_damping),
+                (b.stop_stiffness, b.stop_damping)
+            );
+        }
+        let odd = ActiveRiderConfig {
+            mass: 81.0,
+            gravity: 9.8,
+            peg: [-0.1, 0.2],
+            bar: [0.2, -0.6],
+            com: Some([-0.3, -0.7]),
+            limb_force_max: 1400.0,
+            force_x_max: 600.0,
+            force_z_min: -200.0,
+            force_z_max: 1400.0,
+            force_rate_max: 7000.0,
+            force_lag: 0.05,
+            reach: [0.2, 0.15],
+            stop_stiffness: 40_000.0,
+            stop_damping: 1500.0,
+            posture_frequency: 1.5,
+            posture_damping: 0.9,
+            pitch_stiffness: 2500.0,
+            pitch_damping: 450.0,
+            throttle_stiffness: 9000.0,
+            throttle_damping: 900.0,
+            preview_time: 0.2,
+            perception_period: 0.01,
+            envelope_length: 2.0,
+            throttle_on_rear_contact: true,
+            flight_extension: 0.3,
+        };
+        let j = serde_json::to_string(&odd).unwrap();
+        let back: ActiveRiderConfig = serde_json::from_str(&j).unwrap();
+        assert_eq!(back, odd);
+        assert!(serde_json::from_str::<ActiveRiderConfig>(r#"{"tuning": "sand"}"#).is_err());
     }
 
     fn toml_like_unknown() -> std::result::Result<ActiveRiderConfig, serde_json::Error> {
