@@ -6,7 +6,8 @@
 //! Run: `cargo run -p bike-planar --example jump_rider`; `RIDER='{"tuning": "jump", ...}'`
 //! replaces the active rider's table (one
 //! active run per speed; `ONLY=double` or `ONLY=table`: that jump only;
-//! `ONLY_ACTIVE=1`: the active rider only).
+//! `ONLY_ACTIVE=1`: the active rider only; `BIKE=mx450`: the 450 cc preset with
+//! `SuspensionSet::mx450` and its 80 kg rider instead of the Table 3.2.2 bike).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // an example: a panic is a failed run
 
 use bike_planar::params::BikeConfig;
@@ -18,7 +19,21 @@ use rider::active::RiderTuning;
 use road::track::SectionConfig;
 
 fn main() {
-    let bike = BikeConfig::default().check().expect("preset");
+    // BIKE=mx450: the 450 cc preset with its chapter-5 suspension and 80 kg rider
+    let mx450 = std::env::var("BIKE").is_ok_and(|b| b == "mx450");
+    let (bike, rider_mass) = if mx450 {
+        (
+            bike_planar::presets::mx450().check().expect("preset"),
+            bike_planar::presets::MX450_RIDER_MASS,
+        )
+    } else {
+        (BikeConfig::default().check().expect("preset"), 75.0)
+    };
+    let suspension = if mx450 {
+        SuspensionSet::mx450()
+    } else {
+        SuspensionSet::reference(&bike)
+    };
     let double = SectionConfig::Jump {
         takeoff_length_m: 3.0,
         takeoff_height_m: 1.0,
@@ -48,13 +63,14 @@ fn main() {
                     jump: Some(jump.clone()),
                     jump_speed: Some(v),
                     rider,
+                    rider_mass,
                     active_rider: Some(match std::env::var("RIDER") {
                         Ok(j) => serde_json::from_str(&j).expect("RIDER: JSON"),
                         Err(_) => tuning.config(),
                     }),
                     ..ManoeuvreConfig::new(ManoeuvreKind::Jump)
                 };
-                let sc = Manoeuvre::new(&bike, SuspensionSet::reference(&bike), &cfg).unwrap();
+                let sc = Manoeuvre::new(&bike, suspension.clone(), &cfg).unwrap();
                 match sc.ride(&REFERENCE_DESIGN).unwrap() {
                     Ride::Completed { trace, ride } => {
                         let j = sc.jump_summary(&trace, &ride);

@@ -1958,8 +1958,12 @@ mod tests {
     /// spring rates, rising-rate linkage and C_ref): the linkage is the preset's (shock
     /// 128 mm over 0.53 rad, leverage 3.0 to 2.0), and with the active rider (80 kg) the
     /// reference is feasible in braking, acceleration, ten 0.1 m whoops and the default
-    /// table top. (On 0.2 and 0.3 m whoops it is not: the rear leaves its feasibility band
-    /// at 2.3-2.6 s, docs/models/rider-controller.md; not asserted, work left.)
+    /// table top. With the base tuning on 0.2 and 0.3 m whoops it is not (the rear tops out
+    /// through its band in the air under the full pitch throttle, docs/models/
+    /// rider-controller.md, "The 450 on 0.3 m whoops"); the rider of
+    /// `configs/optimise-full-active-450.toml` (the whoops tuning with a 5000 N m/rad,
+    /// 800 N m s/rad pitch throttle) rides ten 0.3 m whoops to a feasible reference, and the
+    /// jump tuning the table top: asserted here, the ride figures printed.
     #[test]
     fn mx450_suspension_rides_the_chapter_5_scenarios() {
         let bike = crate::presets::mx450().check().unwrap();
@@ -1971,23 +1975,32 @@ mod tests {
         let (_, rate0) = sus.shock(0.0, 1.0);
         let (_, rate1) = sus.shock(crate::presets::MX450_SWINGARM_TRAVEL, 1.0);
         assert!((0.58 / rate0 - 3.0).abs() < 1e-9 && (0.58 / rate1 - 2.0).abs() < 1e-9);
-        for (kind, a) in [
-            (ManoeuvreKind::Braking, 0.2),
-            (ManoeuvreKind::Acceleration, 0.2),
-            (ManoeuvreKind::Whoops, 0.1),
-            (ManoeuvreKind::Jump, 0.2),
+        use rider::active::RiderTuning;
+        let config_450_whoops = rider::active::ActiveRiderConfig {
+            throttle_stiffness: 5000.0,
+            throttle_damping: 800.0,
+            ..RiderTuning::Whoops.config()
+        };
+        for (kind, a, active) in [
+            (ManoeuvreKind::Braking, 0.2, None),
+            (ManoeuvreKind::Acceleration, 0.2, None),
+            (ManoeuvreKind::Whoops, 0.1, None),
+            (ManoeuvreKind::Jump, 0.2, None),
+            (ManoeuvreKind::Whoops, 0.3, Some(config_450_whoops)),
+            (ManoeuvreKind::Jump, 0.2, Some(RiderTuning::Jump.config())),
         ] {
             let cfg = ManoeuvreConfig {
                 whoops_amplitude: a,
                 rider: RiderChoice::Active,
                 rider_mass: crate::presets::MX450_RIDER_MASS,
+                active_rider: active,
                 ..ManoeuvreConfig::new(kind)
             };
             let sc = Manoeuvre::new(&bike, sus.clone(), &cfg).unwrap();
             match sc.ride(&REFERENCE_DESIGN).unwrap() {
                 Ride::Completed { trace, ride } => {
                     let s = sc.summarise(&trace, &ride);
-                    eprintln!("mx450 {kind:?}: {s:?}");
+                    eprintln!("mx450 {kind:?} {a}: {s:?}");
                     if kind == ManoeuvreKind::Jump {
                         eprintln!("  {:?}", sc.jump_summary(&trace, &ride));
                     }
