@@ -178,6 +178,47 @@ impl<C: Controller> Controller for RiderThrottle<C> {
     }
 }
 
+/// The ground of the coupled model: `inner`, with each wheel's last
+/// [`Ground::under_wheel`] remembered (issue 18, cost). One evaluation looks up the terrain
+/// under each wheel twice at the same chainage - the rider's contact weights
+/// ([`ActiveRiderCoupled`]'s step 1) and the bike's tyre forces; the second look-up returns
+/// the first's value, keyed by the chainage's bits, so the result is the look-up's exactly.
+#[derive(Debug, Clone)]
+struct LastUnderWheel<G> {
+    inner: G,
+    /// Per wheel: the chainage's bits and the look-up's (elevation, slope).
+    last: [std::cell::Cell<Option<LookUp>>; 2],
+}
+
+/// A remembered terrain look-up: the chainage's bits, the elevation and slope.
+type LookUp = (u64, (f64, f64));
+
+impl<G: Ground> Ground for LastUnderWheel<G> {
+    #[inline]
+    fn height(&self, x: f64) -> f64 {
+        self.inner.height(x)
+    }
+    #[inline]
+    fn slope(&self, x: f64) -> f64 {
+        self.inner.slope(x)
+    }
+    #[inline]
+    fn under_wheel(&self, wheel: usize, x: f64) -> (f64, f64) {
+        let Some(cell) = self.last.get(wheel) else {
+            return self.inner.under_wheel(wheel, x);
+        };
+        let key = x.to_bits();
+        if let Some((k, v)) = cell.get()
+            && k == key
+        {
+            return v;
+        }
+        let v = self.inner.under_wheel(wheel, x);
+        cell.set(Some((key, v)));
+        v
+    }
+}
+
 /// Everything one evaluation of [`ActiveRiderCoupled`] computes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActiveEvaluation {
@@ -196,7 +237,7 @@ pub struct ActiveEvaluation {
 
 /// The forward model with the active rider in the loop: 18 states (module docs).
 pub struct ActiveRiderCoupled<'a, G, C> {
-    model: ForwardModel<'a, G, ActiveSlot, RiderThrottle<C>>,
+    model: ForwardModel<'a, LastUnderWheel<G>, ActiveSlot, RiderThrottle<C>>,
     bike: &'a Bike,
     /// The bike's static pitch on level ground $\mu_0$ \[rad\] (sag front and rear): the
     /// rider's "level", added to the terrain's pitch reference.
@@ -261,6 +302,10 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
             forces: RiderForces::default(),
         };
         slot.set(state, 0.0, (0.0, 1.0));
+        let ground = LastUnderWheel {
+            inner: ground,
+            last: Default::default(),
+        };
         let mut model = ForwardModel::new(bike, cfg, ground, slot, throttle)?;
         // the static pitch with the rider on the pegs (Newton on the accelerations; the
         // resting estimate if it does not converge)
@@ -280,7 +325,7 @@ impl<'a, G: Ground, C: Controller> ActiveRiderCoupled<'a, G, C> {
 
     /// The road.
     pub fn ground(&self) -> &G {
-        &self.model.ground
+        &self.model.ground.inner
     }
 
     /// The bike's static pitch on level ground \[rad\], the rider's "level".
@@ -544,6 +589,36 @@ impl<G: Ground, C: Controller> System<N_ACTIVE_COUPLED> for ActiveRiderCoupled<'
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The remembered look-up is the look-up, bit for bit, whatever the order of wheels and
+    /// chainages (repeats, alternations, a wheel index beyond the two).
+    #[test]
+    fn remembered_terrain_is_the_terrain() {
+        let inner =
+            crate::forward::FnGround(|x: f64| (0.3 * (x * 1.7).cos(), -0.51 * (x * 1.7).sin()));
+        let g = LastUnderWheel {
+            inner,
+            last: Default::default(),
+        };
+        for (k, x) in [
+            (0, 1.0),
+            (0, 1.0),
+            (1, 1.0),
+            (0, 2.5),
+            (1, 1.0),
+            (1, -3.0),
+            (2, 4.0),
+            (0, 2.5),
+        ] {
+            let a = g.under_wheel(k, x);
+            let b = inner.under_wheel(k, x);
+            assert_eq!(
+                (a.0.to_bits(), a.1.to_bits()),
+                (b.0.to_bits(), b.1.to_bits())
+            );
+            assert_eq!(g.height(x).to_bits(), inner.height(x).to_bits());
+        }
+    }
     use crate::forward::{Coast, Flat};
     use crate::kinematics::Body;
     use crate::params::BikeConfig;
