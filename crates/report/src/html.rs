@@ -126,8 +126,45 @@ fn finite(v: f64) -> Value {
     if !v.is_finite() {
         return Value::Null;
     }
-    let r: f64 = format!("{v:.5e}").parse().unwrap_or(v);
-    json!(r)
+    json!(round_6_digits(v))
+}
+
+/// $10^k$ for $k \le 22$: every one exact in `f64`.
+const POW10_EXACT: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// `format!("{v:.5e}").parse()`, bit for bit, without the text (the report page rounds
+/// every point it draws; the formatter was an eighth of a five-file telemetry run, issue 16):
+/// $|v|$ scaled by an exact power of ten to $[10^5, 10^6)$ (one rounding, relative error
+/// $\le 2^{-53}$, so $< 2 \cdot 10^{-10}$ absolute), rounded to the integer $m$ (correct
+/// unless the fraction lies within $10^{-9}$ of one half), and $m \cdot 10^{-k}$ formed by
+/// one multiplication or division by the exact power: the correctly rounded value of the
+/// decimal, which is what `parse` returns. Ties, zeros, exponents beyond $10^{\pm 22}$ and
+/// scalings that miss the range take the formatter.
+fn round_6_digits(v: f64) -> f64 {
+    let slow = |v: f64| -> f64 { format!("{v:.5e}").parse().unwrap_or(v) };
+    let a = v.abs();
+    if !(a.is_finite() && a > 0.0) {
+        return slow(v);
+    }
+    let k = 5 - a.log10().floor() as i32;
+    let Some(&p) = POW10_EXACT.get(k.unsigned_abs() as usize) else {
+        return slow(v);
+    };
+    let scaled = if k >= 0 { a * p } else { a / p };
+    if !(99_999.5..999_999.5).contains(&scaled) {
+        return slow(v);
+    }
+    let t = scaled.trunc();
+    let frac = scaled - t; // exact: scaled < 2^53
+    if (frac - 0.5).abs() < 1e-9 {
+        return slow(v);
+    }
+    let m = if frac > 0.5 { t + 1.0 } else { t };
+    let r = if k >= 0 { m / p } else { m * p };
+    r.copysign(v)
 }
 
 /// Decades a log axis of a chart spans at most: uPlot draws nothing on a log axis of ~24
@@ -781,6 +818,35 @@ const SCRIPT: &str = r##"
 mod tests {
     use super::*;
     use crate::{Series, Table};
+
+    /// The fast rounding of the page's values equals the formatter and parser bit for bit:
+    /// random values over 80 decades and both signs, decimal ties, powers of ten and their
+    /// neighbours, values just below a power of ten that round up to it, zeros, subnormals.
+    #[test]
+    fn round_6_digits_equals_format_and_parse() {
+        let slow = |v: f64| -> f64 { format!("{v:.5e}").parse().unwrap() };
+        let mut values = vec![
+            0.0, -0.0, 100000.5, 1.000005, 999999.5, 9.999995, 9.9999949, 0.1, 0.3, 1.5e-300,
+            5e-324, 1.7e308, 123456.5, -2.5e-7,
+        ];
+        for e in -30..=30 {
+            let p = 10f64.powi(e);
+            values.extend([p, p.next_up(), p.next_down(), 0.99999951 * p, -p]);
+        }
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let mantissa = 1.0 + (x >> 11) as f64 / (1u64 << 53) as f64;
+            let exp = ((x & 0xff) as i32 % 80) - 40;
+            let sign = if x & 0x100 == 0 { 1.0 } else { -1.0 };
+            values.push(sign * mantissa * 10f64.powi(exp));
+        }
+        for v in values {
+            assert_eq!(round_6_digits(v).to_bits(), slow(v).to_bits(), "{v:e}");
+        }
+    }
 
     /// A sweep's point `name/label=value` links back two folders up; `%` of the folder
     /// names' escapes survives the browser's decoding in the index's links.

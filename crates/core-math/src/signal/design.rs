@@ -24,7 +24,7 @@
 //! through its three grid points.
 
 use super::Complex;
-use super::fir::{Fir, response_at};
+use super::fir::{Fir, responses_at};
 use crate::error::{Error, Result, check_finite, check_positive};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
@@ -492,11 +492,15 @@ pub fn lowpass_report(fir: &Fir, spec: &LowpassSpec) -> Result<LowpassReport> {
     let n = fir.len();
     let wp = TAU * spec.pass_edge_hz / fs;
     let ws = TAU * spec.stop_edge_hz / fs;
-    let pass: Vec<f64> = band_grid(0.0, wp, n)
-        .map(|w| (20.0 * response_at(fir.taps(), w).norm().log10()).abs())
+    let grid: Vec<f64> = band_grid(0.0, wp, n).collect();
+    let pass: Vec<f64> = responses_at(fir.taps(), &grid)
+        .iter()
+        .map(|h| (20.0 * h.norm().log10()).abs())
         .collect();
-    let stop: Vec<f64> = band_grid(ws, PI, n)
-        .map(|w| response_at(fir.taps(), w).norm())
+    let grid: Vec<f64> = band_grid(ws, PI, n).collect();
+    let stop: Vec<f64> = responses_at(fir.taps(), &grid)
+        .iter()
+        .map(|h| h.norm())
         .collect();
     let ripple = refined_max(&pass);
     let atten = -20.0 * refined_max(&stop).log10();
@@ -517,15 +521,19 @@ pub fn differentiator_report(fir: &Fir, spec: &DifferentiatorSpec) -> Result<Dif
     let wp = TAU * spec.pass_edge_hz / fs;
     let ws = TAU * spec.stop_edge_hz / fs;
     // The passband grid starts one step above 0, where the relative error is 0/0.
-    let pass: Vec<f64> = band_grid(0.0, wp, n)
-        .skip(1)
-        .map(|w| {
+    let grid: Vec<f64> = band_grid(0.0, wp, n).skip(1).collect();
+    let pass: Vec<f64> = grid
+        .iter()
+        .zip(responses_at(fir.taps(), &grid))
+        .map(|(&w, h)| {
             let ideal = Complex::new(0.0, w * fs) * Complex::from_polar(1.0, -w * d);
-            (response_at(fir.taps(), w) - ideal).norm() / (w * fs)
+            (h - ideal).norm() / (w * fs)
         })
         .collect();
-    let stop: Vec<f64> = band_grid(ws, PI, n)
-        .map(|w| response_at(fir.taps(), w).norm() / (wp * fs))
+    let grid: Vec<f64> = band_grid(ws, PI, n).collect();
+    let stop: Vec<f64> = responses_at(fir.taps(), &grid)
+        .iter()
+        .map(|h| h.norm() / (wp * fs))
         .collect();
     let err = refined_max(&pass);
     let atten = -20.0 * refined_max(&stop).log10();

@@ -284,6 +284,33 @@ pub(crate) fn response_at(taps: &[f64], omega: f64) -> Complex<f64> {
     acc
 }
 
+/// [`response_at`] at each of `omegas`, bit for bit: the same recurrence, four frequencies
+/// at a time so that their independent phasor chains overlap in the pipeline (the filter
+/// designs check ~2000 frequencies per attempt; one chain at a time is latency-bound: issue
+/// 16, the differentiator design was a quarter of a five-file telemetry run).
+pub(crate) fn responses_at(taps: &[f64], omegas: &[f64]) -> Vec<Complex<f64>> {
+    const LANES: usize = 4;
+    let mut out = Vec::with_capacity(omegas.len());
+    let mut groups = omegas.chunks_exact(LANES);
+    for w in groups.by_ref() {
+        let step: [Complex<f64>; LANES] = std::array::from_fn(|j| Complex::from_polar(1.0, -w[j]));
+        let mut acc = [Complex::new(0.0, 0.0); LANES];
+        for (block, chunk) in taps.chunks(256).enumerate() {
+            let mut p: [Complex<f64>; LANES] =
+                std::array::from_fn(|j| Complex::from_polar(1.0, -w[j] * (block * 256) as f64));
+            for &h in chunk {
+                for j in 0..LANES {
+                    acc[j] += p[j] * h;
+                    p[j] *= step[j];
+                }
+            }
+        }
+        out.extend_from_slice(&acc);
+    }
+    out.extend(groups.remainder().iter().map(|&w| response_at(taps, w)));
+    out
+}
+
 /// A streaming FIR filter: one sample in, one sample out, no allocation per sample.
 ///
 /// The history lives in a doubled ring buffer (each sample written twice, `N` apart) so that
@@ -425,6 +452,22 @@ mod tests {
                 .map(|(k, &h)| Complex::from_polar(h, -w * k as f64))
                 .sum();
             assert!((response_at(&taps, w) - direct).norm() < 1e-11, "w = {w}");
+        }
+    }
+
+    #[test]
+    fn responses_at_equals_response_at_bit_for_bit() {
+        let taps: Vec<f64> = (0..600)
+            .map(|i| ((i * 7919) % 113) as f64 / 113.0 - 0.5)
+            .collect();
+        // 4 k + 3 frequencies: full groups and a remainder
+        let omegas: Vec<f64> = (0..23).map(|i| 0.137 * i as f64).collect();
+        let many = responses_at(&taps, &omegas);
+        assert_eq!(many.len(), omegas.len());
+        for (&w, h) in omegas.iter().zip(&many) {
+            let one = response_at(&taps, w);
+            assert_eq!(one.re.to_bits(), h.re.to_bits(), "w = {w}");
+            assert_eq!(one.im.to_bits(), h.im.to_bits(), "w = {w}");
         }
     }
 }

@@ -58,6 +58,8 @@
 //! * **Aligned FIR filtering** ([`Fir::filter_aligned`]): a causal linear-phase FIR of odd
 //!   length delays every frequency by $D = (N-1)/2$ samples exactly; the aligned output is
 //!   $y[n + D]$, computed with $D$ padding samples at each end, so it lines up with the input.
+//!   [`FftFir`] gives the same output with odd padding by overlap-save FFT convolution (to
+//!   rounding, $O(\log B)$ per sample instead of $O(N)$: long filters on long logs).
 //!
 //! # Delays
 //!
@@ -91,12 +93,14 @@
 //! ```
 
 pub mod design;
+mod fft_fir;
 mod fir;
 mod iir;
 mod integrator;
 mod pad;
 
 pub use design::{DifferentiatorSpec, LowpassSpec};
+pub use fft_fir::FftFir;
 pub use fir::{Fir, FirStream, Symmetry};
 pub use iir::{AnalogBiquad, AnalogFirstOrder, Biquad, Sos, SosStream};
 pub use integrator::LeakyIntegrator;

@@ -6,7 +6,8 @@
 //!
 //! - **velocity** $v = \dot x$ by a band-limited linear-phase FIR differentiator (Kaiser
 //!   design, `core_math::signal::design::kaiser_differentiator`, delay-aligned with odd
-//!   padding; thesis 3.3 preprocessing) or, as Sufni, by a Savitzky-Golay derivative
+//!   padding, applied by FFT convolution, `core_math::signal::FftFir`: the direct aligned
+//!   convolution to rounding; thesis 3.3 preprocessing) or, as Sufni, by a Savitzky-Golay derivative
 //!   (window 51, cubic: [`super::strokes::savitzky_golay_velocity`]), key `velocity`;
 //! - **strokes and phases** ([`super::strokes`]): compressions, rebounds, idlings; the bike's
 //!   airtimes and idle samples; the statistics use the samples [`SampleMask`] selects
@@ -39,7 +40,7 @@
 
 use std::collections::BTreeMap;
 
-use core_math::signal::Padding;
+use core_math::signal::FftFir;
 use core_math::signal::design::{DifferentiatorSpec, kaiser_differentiator};
 use serde::{Deserialize, Serialize};
 
@@ -518,10 +519,11 @@ pub fn tuner_report(
                 delay_samples: diff.fir.delay_samples(),
                 band_hz: [cfg.velocity_band_hz.0, cfg.velocity_band_hz.1],
             };
-            (
-                Box::new(move |x: &[f64]| Ok(diff.fir.filter_aligned(x, Padding::Odd)?)),
-                info,
-            )
+            // by FFT convolution: the direct form's result to rounding, ~13 instead of 245
+            // multiply-adds per sample at 1 kHz (issue 21, "Speed")
+            let plan = FftFir::new(&diff.fir)
+                .map_err(|e| ctx(format!("velocity differentiator at {fs} Hz"))(e.into()))?;
+            (Box::new(move |x: &[f64]| Ok(plan.filter_aligned(x)?)), info)
         }
         VelocityMethod::SavitzkyGolay => (
             Box::new(move |x: &[f64]| savitzky_golay_velocity(x, fs, 51, 3)),
