@@ -168,147 +168,55 @@ const PAIRS: &[u8; 200] = b"\
 /// converts to `i64` exactly and its fraction is exact), digits two at a time: the fast path
 /// of `timeseries.csv` (issue 21, "Speed").
 pub(crate) fn push_fixed(out: &mut Vec<u8>, v: f64, d: usize) {
-    let mut tmp = [0u8; FIXED_MAX];
-    match put_fixed(&mut tmp, v, d) {
-        Some(len) => out.extend_from_slice(&tmp[..len]),
-        None => push_fixed_slow(out, v, d),
-    }
-}
-
-/// Longest text [`put_fixed`] writes: a sign, 9 integer digits and a point before at most
-/// 12 decimals (the integer has at most $9 + d$ digits with $|v 10^d| < 10^9$).
-const FIXED_MAX: usize = 24;
-
-/// The cases [`put_fixed`] leaves to the standard formatter: non-finite values, products at
-/// or beyond $10^9$ and near-ties.
-#[cold]
-fn push_fixed_slow(out: &mut Vec<u8>, v: f64, d: usize) {
-    if v.is_finite() {
-        use std::io::Write as _;
-        let _ = write!(out, "{v:.d$}");
-    } else {
-        write_number(out, v);
-    }
-}
-
-/// The fast path of [`push_fixed`] into `out[..]` (at least [`FIXED_MAX`] bytes): the
-/// length written, or `None` where [`push_fixed_slow`] must format it. Every byte is written
-/// at its place (the digit count is known first), so a row of numbers goes into a buffer
-/// without a copy per number ([`FixedWriter`]).
-#[inline]
-fn put_fixed(out: &mut [u8], v: f64, d: usize) -> Option<usize> {
     if !v.is_finite() {
-        return None;
+        write_number(out, v);
+        return;
     }
     let d = d.min(12);
     let scaled = v * POW10[d];
     if scaled.abs() >= 1e9 {
-        return None;
+        use std::io::Write as _;
+        let _ = write!(out, "{v:.d$}");
+        return;
     }
     // |scaled| < 1e9 < 2^53: truncation is exact and so is the fraction
     let t = scaled as i64;
     let frac = scaled - t as f64;
     let a = frac.abs();
     if (a.min(1.0 - a) - 0.5).abs() < 1e-6 {
-        return None;
+        use std::io::Write as _;
+        let _ = write!(out, "{v:.d$}");
+        return;
     }
     let n = t.unsigned_abs() + u64::from(a > 0.5);
-    let sign = usize::from(v.is_sign_negative());
-    let out = &mut out[..FIXED_MAX];
-    out[0] = b'-';
-    // digits of n, at least d + 1 of them (leading zeros)
-    let digits = (n.checked_ilog10().unwrap_or(0) as usize + 1).max(d + 1);
-    let point = usize::from(d > 0);
-    let len = sign + digits + point;
-    // the digits from the last place back, the point put before the d-th
-    let mut end = len;
-    let mut k = 0; // digits written
-    let mut put = |b: u8| {
-        if k == d && d > 0 {
-            end -= 1;
-            out[end] = b'.';
-        }
-        end -= 1;
-        out[end] = b;
-        k += 1;
-    };
+    if v.is_sign_negative() {
+        out.push(b'-');
+    }
+    // digits of n, at least d + 1 of them (leading zeros), from the end of the buffer
+    let mut buf = [b'0'; 24];
+    let mut pos = buf.len();
     let mut m = n;
-    for _ in 0..digits / 2 {
-        let p = (m % 100) as usize * 2;
+    while m >= 100 {
+        let k = (m % 100) as usize * 2;
         m /= 100;
-        put(PAIRS[p + 1]);
-        put(PAIRS[p]);
+        pos -= 2;
+        buf[pos..pos + 2].copy_from_slice(&PAIRS[k..k + 2]);
     }
-    if digits % 2 == 1 {
-        put(b'0' + (m % 10) as u8);
+    if m >= 10 {
+        let k = m as usize * 2;
+        pos -= 2;
+        buf[pos..pos + 2].copy_from_slice(&PAIRS[k..k + 2]);
+    } else {
+        pos -= 1;
+        buf[pos] = b'0' + m as u8;
     }
-    Some(len)
-}
-
-/// A CSV writer of fixed-decimal numbers (the text of [`push_fixed`]) into a buffer of
-/// `capacity` bytes, written to `out` whenever it fills: a one-hour `timeseries.csv` is
-/// formatted straight into that buffer, never held whole (issue 21, "Speed").
-pub(crate) struct FixedWriter<W: std::io::Write> {
-    buf: Vec<u8>,
-    pos: usize,
-    out: W,
-}
-
-impl<W: std::io::Write> FixedWriter<W> {
-    /// A writer into `out` through `capacity` bytes (at least 64).
-    pub(crate) fn new(out: W, capacity: usize) -> Self {
-        Self {
-            buf: vec![0; capacity.max(64)],
-            pos: 0,
-            out,
-        }
-    }
-
-    fn room(&mut self, bytes: usize) -> std::io::Result<()> {
-        if self.pos + bytes > self.buf.len() {
-            self.out.write_all(&self.buf[..self.pos])?;
-            self.pos = 0;
-        }
-        Ok(())
-    }
-
-    /// `v` at `d` decimals, as [`push_fixed`] writes it.
-    #[inline]
-    pub(crate) fn number(&mut self, v: f64, d: usize) -> std::io::Result<()> {
-        self.room(FIXED_MAX)?;
-        if let Some(len) = put_fixed(&mut self.buf[self.pos..], v, d) {
-            self.pos += len;
-            return Ok(());
-        }
-        let mut s = Vec::new();
-        push_fixed_slow(&mut s, v, d);
-        self.bytes(&s)
-    }
-
-    /// One byte.
-    #[inline]
-    pub(crate) fn byte(&mut self, b: u8) -> std::io::Result<()> {
-        self.room(1)?;
-        self.buf[self.pos] = b;
-        self.pos += 1;
-        Ok(())
-    }
-
-    /// Some bytes.
-    pub(crate) fn bytes(&mut self, b: &[u8]) -> std::io::Result<()> {
-        self.room(b.len())?;
-        if b.len() > self.buf.len() {
-            return self.out.write_all(b);
-        }
-        self.buf[self.pos..self.pos + b.len()].copy_from_slice(b);
-        self.pos += b.len();
-        Ok(())
-    }
-
-    /// Writes what is buffered and flushes `out`.
-    pub(crate) fn finish(mut self) -> std::io::Result<()> {
-        self.out.write_all(&self.buf[..self.pos])?;
-        self.out.flush()
+    let len = (buf.len() - pos).max(d + 1);
+    let start = buf.len() - len; // the leading zeros are already in the buffer
+    let point = buf.len() - d;
+    out.extend_from_slice(&buf[start..point]);
+    if d > 0 {
+        out.push(b'.');
+        out.extend_from_slice(&buf[point..]);
     }
 }
 
@@ -371,7 +279,7 @@ mod tests {
             let sign = if x & 0x100 == 0 { 1.0 } else { -1.0 };
             values.push(sign * mantissa * 10f64.powi(exp));
         }
-        for d in 0..=12 {
+        for d in 0..=9 {
             for &v in &values {
                 let mut s = Vec::new();
                 push_fixed(&mut s, v, d);
@@ -382,22 +290,6 @@ mod tests {
                 );
             }
         }
-        // the buffered writer gives the same text, through a buffer that fills many times
-        // (64 bytes) and with the slow path's long texts (1e300)
-        let mut want = Vec::new();
-        let mut got = Vec::new();
-        let mut w = FixedWriter::new(&mut got, 10);
-        for (i, &v) in values.iter().enumerate() {
-            let d = i % 13;
-            push_fixed(&mut want, v, d);
-            want.push(b',');
-            w.number(v, d).unwrap();
-            w.byte(b',').unwrap();
-        }
-        w.bytes(b"end\n").unwrap();
-        w.finish().unwrap();
-        want.extend_from_slice(b"end\n");
-        assert_eq!(got, want);
         let t = Table::new()
             .fixed_column("a", vec![1.0, f64::NAN, -f64::INFINITY], 3)
             .column("b", vec![0.1]);

@@ -428,7 +428,7 @@ pub fn artifacts(
 /// `<name>_travel_mm` at 3 decimals and `<name>_velocity_m_s` at 5 (1 um and 10 um/s: far
 /// below the resolution of a 12-bit angle sensor's travel), `idle` and `airtime` (0 or 1).
 /// The text is that of a [`Table`] of [`Table::fixed_column`]s (a shorter column leaves its
-/// cells empty), formatted straight into a 1 MiB buffer written to `out` as it fills, so that a one-hour
+/// cells empty), written row by row through a 1 MiB buffer into `out`, so that a one-hour
 /// 1 kHz log (3.6 M rows, 157 MB) is never held in memory, as columns nor as text (issue 21,
 /// "Speed"). The caller opens and owns the file.
 pub fn write_timeseries_csv<W: std::io::Write>(
@@ -436,7 +436,7 @@ pub fn write_timeseries_csv<W: std::io::Write>(
     ends: &[EndTravel<'_>],
     sample_rate_hz: f64,
     start_s: f64,
-    out: W,
+    mut out: W,
 ) -> std::io::Result<()> {
     let fs = sample_rate_hz;
     let mut header = String::from("time_s");
@@ -461,33 +461,40 @@ pub fn write_timeseries_csv<W: std::io::Write>(
         .max()
         .unwrap_or(0);
     let td = time_decimals(fs);
-    let mut w = crate::table::FixedWriter::new(out, 1 << 20);
-    w.bytes(header.as_bytes())?;
+    const FLUSH: usize = 1 << 20;
+    let mut buf: Vec<u8> = Vec::with_capacity(FLUSH + 4096);
+    buf.extend_from_slice(header.as_bytes());
+    let flag = |buf: &mut Vec<u8>, f: Option<&bool>| {
+        if let Some(&f) = f {
+            buf.push(if f { b'1' } else { b'0' });
+        }
+    };
     for i in 0..rows {
         if i < n {
-            w.number(start_s + i as f64 / fs, td)?;
+            crate::table::push_fixed(&mut buf, start_s + i as f64 / fs, td);
         }
         for (travel, velocity) in &columns {
-            w.byte(b',')?;
+            buf.push(b',');
             if let Some(x) = travel.get(i) {
-                w.number(1e3 * x, 3)?;
+                crate::table::push_fixed(&mut buf, 1e3 * x, 3);
             }
-            w.byte(b',')?;
+            buf.push(b',');
             if let Some(v) = velocity.get(i) {
-                w.number(*v, 5)?;
+                crate::table::push_fixed(&mut buf, *v, 5);
             }
         }
-        w.byte(b',')?;
-        if let Some(&f) = idle.get(i) {
-            w.byte(if f { b'1' } else { b'0' })?;
+        buf.push(b',');
+        flag(&mut buf, idle.get(i));
+        buf.push(b',');
+        flag(&mut buf, air.get(i));
+        buf.push(b'\n');
+        if buf.len() >= FLUSH {
+            out.write_all(&buf)?;
+            buf.clear();
         }
-        w.byte(b',')?;
-        if let Some(&f) = air.get(i) {
-            w.byte(if f { b'1' } else { b'0' })?;
-        }
-        w.byte(b'\n')?;
     }
-    w.finish()
+    out.write_all(&buf)?;
+    out.flush()
 }
 
 /// Decimals that write every sample time of a log at `fs` \[Hz\] exactly: the fewest $d \le
