@@ -9,10 +9,16 @@
 //! variable's correlation with $J_1$ and $J_2$ per scenario) and `cross_evaluation.csv`
 //! (each scenario's best designs evaluated in the others). For the all-scenarios run
 //! ([`give_up_artifacts`], in its `combined/` folder): `give_up.csv` and `give_up.svg`, what
-//! each scenario gives up for the combined pick.
+//! each scenario gives up for the combined pick. For the richer-space study
+//! ([`suspension_design::richer`]): per scenario [`space_scenario_artifacts`]
+//! (`population.csv`, `front.csv`: the ten gains and the extra variables, `J1`, `J2`), across
+//! the scenarios [`space_cross_artifacts`] (`transfers.csv`: each scenario's best designs run
+//! in the others; `front_transfers.csv`: each whole front run in the others).
 
 use bike_planar::scenario::{Objectives, VARIABLE_NAMES};
+use optim_nsga2::Individual;
 use suspension_design::analysis::TransferOutcome;
+use suspension_design::richer::{FrontTransfer, SpaceFront, SpaceTransfer};
 use suspension_design::{CrossScenario, ScenarioAnalysis};
 
 use crate::{Artifacts, Figure, FrontView, Plot, Series, Table, View};
@@ -273,6 +279,81 @@ pub fn give_up_artifacts(losses: &[suspension_design::combined::GiveUp]) -> Arti
         .figure("give_up.svg", plot)
 }
 
+/// The files of one scenario of the richer-space study (in the scenario's folder):
+/// `population.csv` (the final population) and `front.csv` (the feasible first front sorted
+/// by $J_1$), each with one column per variable of `front.variables` (the ten gains, then
+/// the extra variables) and `J1`, `J2`.
+pub fn space_scenario_artifacts<S>(population: &[Individual<S>], front: &SpaceFront) -> Artifacts {
+    let names = &front.variables;
+    Artifacts::new()
+        .table(
+            "population.csv",
+            crate::fronts::population_table(population, names, &["J1", "J2"]),
+        )
+        .table(
+            "front.csv",
+            crate::fronts::population_table(&front.front, names, &["J1", "J2"]),
+        )
+}
+
+/// The files across the scenarios of the richer-space study (in the study's folder):
+/// `transfers.csv` (`design_from`, `evaluated_in`, `J1`, `J2`, and `infeasible`: why the
+/// design failed there, empty when it did not; `J1`, `J2` are NaN then) and
+/// `front_transfers.csv` (`front_of`, `evaluated_in`, `designs`, `infeasible`, `mean_J1`,
+/// `mean_J2`, `worst_J1`, `worst_J2`, `worse_than_reference`; see [`FrontTransfer`]).
+pub fn space_cross_artifacts(transfers: &[SpaceTransfer], whole: &[FrontTransfer]) -> Artifacts {
+    let (mut j1, mut j2, mut why) = (Vec::new(), Vec::new(), Vec::new());
+    for t in transfers {
+        match &t.outcome {
+            TransferOutcome::Feasible { j1: a, j2: b } => {
+                j1.push(*a);
+                j2.push(*b);
+                why.push(String::new());
+            }
+            TransferOutcome::Infeasible { infeasible } => {
+                j1.push(f64::NAN);
+                j2.push(f64::NAN);
+                why.push(infeasible.clone());
+            }
+        }
+    }
+    let table = Table::new()
+        .text_column(
+            "design_from",
+            transfers.iter().map(|t| t.design_from.clone()).collect(),
+        )
+        .text_column(
+            "evaluated_in",
+            transfers.iter().map(|t| t.evaluated_in.clone()).collect(),
+        )
+        .column("J1", j1)
+        .column("J2", j2)
+        .text_column("infeasible", why);
+    let col = |f: fn(&FrontTransfer) -> f64| whole.iter().map(f).collect::<Vec<f64>>();
+    let fronts_table = Table::new()
+        .text_column(
+            "front_of",
+            whole.iter().map(|t| t.front_of.clone()).collect(),
+        )
+        .text_column(
+            "evaluated_in",
+            whole.iter().map(|t| t.evaluated_in.clone()).collect(),
+        )
+        .column("designs", col(|t| t.designs as f64))
+        .column("infeasible", col(|t| t.infeasible as f64))
+        .column("mean_J1", col(|t| t.mean_j1))
+        .column("mean_J2", col(|t| t.mean_j2))
+        .column("worst_J1", col(|t| t.worst_j1))
+        .column("worst_J2", col(|t| t.worst_j2))
+        .column(
+            "worse_than_reference",
+            col(|t| t.worse_than_reference as f64),
+        );
+    Artifacts::new()
+        .table("transfers.csv", table)
+        .table("front_transfers.csv", fronts_table)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -306,5 +387,53 @@ mod tests {
         let svg = &files[1].1;
         assert!(svg.contains("2 = whoops-0.2"));
         assert!(svg.contains("J2 (road holding)"));
+    }
+
+    /// The richer-space cross tables: one row per transfer, an infeasible one with NaN
+    /// objectives and its reason, and one row per whole-front transfer with the counts.
+    #[test]
+    fn space_cross_tables() {
+        let t = |from: &str, outcome| SpaceTransfer {
+            design_from: from.into(),
+            evaluated_in: "whoops-0.2".into(),
+            outcome,
+        };
+        let transfers = [
+            t(
+                "braking.best_j1",
+                TransferOutcome::Feasible { j1: 1.25, j2: 0.5 },
+            ),
+            t(
+                "braking.best_j2",
+                TransferOutcome::Infeasible {
+                    infeasible: "flip".into(),
+                },
+            ),
+        ];
+        let whole = [FrontTransfer {
+            front_of: "braking".into(),
+            evaluated_in: "whoops-0.2".into(),
+            designs: 4,
+            infeasible: 1,
+            mean_j1: 0.75,
+            mean_j2: 1.5,
+            worst_j1: 1.0,
+            worst_j2: 2.0,
+            worse_than_reference: 2,
+        }];
+        let files = space_cross_artifacts(&transfers, &whole).render().unwrap();
+        let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["transfers.csv", "front_transfers.csv"]);
+        assert_eq!(
+            files[0].1,
+            "design_from,evaluated_in,J1,J2,infeasible\n\
+             braking.best_j1,whoops-0.2,1.25,0.5,\n\
+             braking.best_j2,whoops-0.2,NaN,NaN,flip\n"
+        );
+        assert_eq!(
+            files[1].1,
+            "front_of,evaluated_in,designs,infeasible,mean_J1,mean_J2,worst_J1,worst_J2,\
+             worse_than_reference\nbraking,whoops-0.2,4,1,0.75,1.5,1,2,2\n"
+        );
     }
 }

@@ -15,14 +15,16 @@
 //! Because every realisation is normalised by the reference design's own indices on it,
 //! the reference design $x = 1$ scores exactly 1 on every seed, hence exactly 1 robustly
 //! (test). The realisations of one evaluation run in parallel (rayon), the designs of a
-//! generation too (the optimiser); the result does not depend on the thread count.
+//! generation too (the optimiser); the result does not depend on the thread count (test).
+//! A scenario whose road does not depend on the seed (the whoops, the jump:
+//! [`road_depends_on_seed`]) is one realisation for every seed, run once per design.
 //!
 //! [`fresh_seed_check`] answers "does the front hold on roads it was not optimised on?":
 //! each front design is evaluated on other seeds, and the Spearman rank correlation of its
 //! objectives there with those it was optimised on is reported per objective, with the
 //! share of the front that stays non-dominated.
 
-use bike_planar::scenario::{ManoeuvreConfig, Objectives};
+use bike_planar::scenario::{ManoeuvreConfig, ManoeuvreKind, Objectives};
 use optim_nsga2::{EvaluationError, Problem};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -113,20 +115,59 @@ impl RobustSettings {
     }
 }
 
+/// True when the road of a scenario of kind `kind` depends on `road_seed`: braking and
+/// acceleration run on a seeded ISO 8608 road; the whoops and the jump are fixed
+/// geometry (`bike_planar::scenario::Manoeuvre::new`), the same for every seed.
+pub fn road_depends_on_seed(kind: ManoeuvreKind) -> bool {
+    match kind {
+        ManoeuvreKind::Braking | ManoeuvreKind::Acceleration => true,
+        ManoeuvreKind::Whoops | ManoeuvreKind::Jump => false,
+    }
+}
+
 /// One scenario on several road realisations.
+///
+/// A scenario whose road does not depend on the seed ([`road_depends_on_seed`]: the whoops,
+/// the jump) has one realisation however many seeds are given: its runs on the seeds are
+/// the same run, so it is prepared and evaluated once and its objectives stand for every
+/// seed (bit for bit what running it once per seed gives; the statistic is taken over the
+/// seeds as before).
 #[derive(Debug, Clone)]
 pub struct RobustScenario {
     /// The scenario's name.
     pub name: String,
-    /// One prepared scenario per seed, in the order of the seeds.
+    /// The distinct realisations, prepared: one per seed in the order of the seeds, or
+    /// one for a scenario whose road does not depend on the seed.
     pub realisations: Vec<StudyScenario>,
     /// The seeds.
     pub seeds: Vec<u64>,
 }
 
+impl RobustScenario {
+    /// The realisation of seed number `k` (in the order of [`seeds`](Self::seeds)).
+    fn realisation_of(&self, k: usize) -> usize {
+        if self.realisations.len() == self.seeds.len() {
+            k
+        } else {
+            0
+        }
+    }
+
+    /// Design `x`'s objectives on each seed, in the order of the seeds: each distinct
+    /// realisation evaluated once, in parallel ([`evaluate_realisations`]). `Err` when `x`
+    /// is infeasible on one of them.
+    pub fn evaluate(&self, x: &[f64]) -> std::result::Result<Vec<Objectives>, EvaluationError> {
+        let distinct = evaluate_realisations(&self.realisations, x)?;
+        Ok((0..self.seeds.len())
+            .map(|k| distinct[self.realisation_of(k)])
+            .collect())
+    }
+}
+
 impl DesignStudy {
     /// Scenario `index` on the road seeds `seeds` (each realisation with its own knees, as
-    /// [`prepare`](Self::prepare), and reference indices), prepared in parallel.
+    /// [`prepare`](Self::prepare), and reference indices), prepared in parallel; a road that
+    /// does not depend on the seed once ([`RobustScenario`]).
     pub fn prepare_robust(&self, index: usize, seeds: &[u64]) -> Result<RobustScenario> {
         let Some((name, cfg)) = self.scenarios.get(index) else {
             return Err(Error::parameter(
@@ -134,7 +175,13 @@ impl DesignStudy {
                 "no such scenario",
             ));
         };
-        let realisations = seeds
+        // a seed-independent road is prepared once (its reference run is the same)
+        let distinct = if road_depends_on_seed(cfg.kind) {
+            seeds
+        } else {
+            &seeds[..seeds.len().min(1)]
+        };
+        let realisations = distinct
             .par_iter()
             .map(|&seed| {
                 let c = ManoeuvreConfig {
@@ -203,7 +250,7 @@ impl Problem for RobustProblem<'_> {
         f: &mut [f64],
         g: &mut [f64],
     ) -> std::result::Result<Vec<Objectives>, EvaluationError> {
-        let all = evaluate_realisations(&self.scenario.realisations, x)?;
+        let all = self.scenario.evaluate(x)?;
         let j1: Vec<f64> = all.iter().map(|o| o.j1).collect();
         let j2: Vec<f64> = all.iter().map(|o| o.j2).collect();
         f[0] = self.statistic.of(&j1);
@@ -280,13 +327,11 @@ pub fn fresh_seed_check(
     let values: Vec<Option<[f64; 2]>> = front
         .par_iter()
         .map(|(x, _)| {
-            evaluate_realisations(&fresh.realisations, x)
-                .ok()
-                .map(|all| {
-                    let j1: Vec<f64> = all.iter().map(|o| o.j1).collect();
-                    let j2: Vec<f64> = all.iter().map(|o| o.j2).collect();
-                    [statistic.of(&j1), statistic.of(&j2)]
-                })
+            fresh.evaluate(x).ok().map(|all| {
+                let j1: Vec<f64> = all.iter().map(|o| o.j1).collect();
+                let j2: Vec<f64> = all.iter().map(|o| o.j2).collect();
+                [statistic.of(&j1), statistic.of(&j2)]
+            })
         })
         .collect();
     let kept: Vec<(usize, [f64; 2])> = values
@@ -434,5 +479,90 @@ mod tests {
         let check = fresh_seed_check(&front, &fresh, RoadStatistic::Mean);
         assert_eq!(check.designs + check.infeasible, 2);
         assert_eq!(check.fresh[0], Some([1.0, 1.0]));
+    }
+
+    /// A road that does not depend on the seed (the whoops) is prepared once for all seeds,
+    /// and its objectives on every seed are bit for bit those of a run on any one seed (the
+    /// rule of `road_depends_on_seed`, checked: the whoops' reference indices are the same
+    /// on another seed); a seeded road (braking) keeps one realisation per seed.
+    #[test]
+    fn a_seed_independent_road_is_run_once_for_all_seeds() {
+        let short = |kind| ManoeuvreConfig {
+            settle_time: 0.3,
+            whoops_count: 3,
+            ..ManoeuvreConfig::new(kind)
+        };
+        let s = DesignSettings {
+            scenarios: vec![short(ManoeuvreKind::Braking), short(ManoeuvreKind::Whoops)],
+            ..Default::default()
+        };
+        let study = s.check().unwrap();
+        let seeds = [1, 2, 3, 4];
+        assert_eq!(
+            study.prepare_robust(0, &seeds).unwrap().realisations.len(),
+            4
+        );
+        let w = study.prepare_robust(1, &seeds).unwrap();
+        assert_eq!(w.realisations.len(), 1);
+        let (name, cfg) = &study.scenarios[1];
+        let other = study
+            .prepare_config(
+                name,
+                &ManoeuvreConfig {
+                    road_seed: 77,
+                    ..cfg.clone()
+                },
+            )
+            .unwrap();
+        assert_eq!(other.reference, w.realisations[0].reference);
+        let x = [1.05, 0.95, 1.1, 0.9, 1.0, 1.0, 1.15, 0.85, 1.0, 1.0];
+        let all = w.evaluate(&x).unwrap();
+        let once = evaluate_realisations(std::slice::from_ref(&other), &x).unwrap();
+        assert_eq!(all.len(), 4);
+        assert!(all.iter().all(|o| *o == once[0]), "{all:?} vs {once:?}");
+    }
+
+    /// The determinism: a whole robust optimisation (designs and seeds evaluated in
+    /// parallel) gives the same population, objectives and side outputs bit for bit on 1
+    /// and on 3 threads.
+    #[test]
+    fn a_robust_run_is_the_same_for_any_thread_count() {
+        let s = DesignSettings {
+            scenarios: vec![ManoeuvreConfig {
+                settle_time: 0.3,
+                ..ManoeuvreConfig::new(ManoeuvreKind::Acceleration)
+            }],
+            ..Default::default()
+        };
+        let study = s.check().unwrap();
+        let sc = study.prepare_robust(0, &[5, 6, 7]).unwrap();
+        let problem = RobustProblem {
+            scenario: &sc,
+            statistic: RoadStatistic::Mean,
+            bounds: study.bounds.clone(),
+            max_bottom_outs: None,
+        };
+        let settings = study.nsga2_settings(&optim_nsga2::Nsga2Settings {
+            population_size: 8,
+            max_generations: Some(2),
+            seed: 3,
+            ..Default::default()
+        });
+        let nsga2 = optim_nsga2::Nsga2::new(settings.check().unwrap());
+        let on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| nsga2.run(&problem).unwrap())
+        };
+        let (one, three) = (on(1), on(3));
+        assert_eq!(one.evaluations, three.evaluations);
+        assert_eq!(one.population.len(), three.population.len());
+        for (a, b) in one.population.iter().zip(&three.population) {
+            assert_eq!(a.x, b.x);
+            assert_eq!(a.objectives, b.objectives);
+            assert_eq!(a.side, b.side);
+        }
     }
 }

@@ -150,7 +150,8 @@ impl DesignSettings {
     ///   the reference run of each seed and fresh seed, and with `robust.fresh_seeds` both
     ///   fronts (at most a population each) run on every fresh seed.
     ///
-    /// So the work is scenarios x seeds x evaluations. Keys are `scenarios[i].<key>`,
+    /// So the work is scenarios x seeds x evaluations, a scenario whose road does not
+    /// depend on the seed (the whoops, the jump) counting one seed. Keys are `scenarios[i].<key>`,
     /// `nsga2.<key>`, `combined...` and `robust.<key>` (as in the CLI's tables), the key
     /// that scales an item first.
     pub fn cost(&self, nsga2: &Nsga2Settings) -> core_math::budget::Cost {
@@ -178,8 +179,17 @@ impl DesignSettings {
                     .prefixed("nsga2"),
             );
             if let Some(r) = self.robust.as_ref().filter(|_| !space_on) {
-                let seeds = r.seeds.len() as f64;
-                let fresh = r.fresh_seeds.len() as f64;
+                // a road that does not depend on the seed is one realisation
+                // (`robust::RobustScenario`)
+                let distinct = |n: usize| {
+                    if crate::robust::road_depends_on_seed(sc.kind) {
+                        n
+                    } else {
+                        n.min(1)
+                    }
+                };
+                let seeds = distinct(r.seeds.len()) as f64;
+                let fresh = distinct(r.fresh_seeds.len()) as f64;
                 // each seed's reference run; its road (the track item) held for the
                 // whole run, its trace (the samples item) per worker thread as above
                 let mut roads = sc.cost().prefixed(&format!("scenarios[{i}]"));
@@ -441,13 +451,25 @@ mod tests {
             }),
             ..Default::default()
         };
-        // five seeds: five runs per evaluation on top of the single-seed runs
+        // five seeds: five runs per evaluation on top of the single-seed runs for the
+        // seeded roads (braking, acceleration), one for the whoops (the same road on
+        // every seed, robust::road_depends_on_seed)
+        let seeded: u64 = plain
+            .scenarios
+            .iter()
+            .filter(|c| crate::robust::road_depends_on_seed(c.kind))
+            .map(|c| c.cost().work())
+            .sum();
+        let whoops = one_run - seeded;
+        assert!(seeded > 0 && whoops > 0);
+        let per_eval = 5 * seeded + whoops;
         let five = robust(5, 0).cost(&nsga2).work();
-        assert!(five >= base + 5 * 200 * one_run, "{five} vs {base}");
+        assert!(five >= base + 200 * per_eval, "{five} vs {base}");
+        assert!(five < base + 5 * 200 * one_run, "the whoops counted once");
         let fresh = robust(5, 5).cost(&nsga2).work();
         // both fronts (at most 20 designs each) on 5 fresh seeds
         assert!(
-            fresh >= five + 2 * 20 * 5 * one_run - one_run,
+            fresh >= five + 2 * 20 * per_eval - one_run,
             "{fresh} vs {five}"
         );
         let combined = DesignSettings {

@@ -4,18 +4,17 @@
 //! (checkpointed as the plain study) writing `population.csv` and `front.csv` (the ten gains
 //! and the extra variables, `J1`, `J2`) and `summary.json`; `transfers.csv` in `DIR/<name>/`
 //! holds each scenario's best designs run in the others, `front_transfers.csv` each whole
-//! front run in the others (mean and worst J1, J2 there, designs worse than the reference).
+//! front run in the others (mean and worst J1, J2 there, designs worse than the reference);
+//! the tables are laid out by [`report::design`], this module only writes them.
 
 use optim_nsga2::{Nsga2, Nsga2Settings};
-use report::{Artifacts, Table};
+use report::design::{space_cross_artifacts, space_scenario_artifacts};
 use serde_json::json;
 use suspension_design::DesignStudy;
-use suspension_design::analysis::TransferOutcome;
 use suspension_design::richer::{analyse_space, front_transfers, space_transfers};
 
 use crate::RunContext;
 use crate::error::KindError;
-use report::fronts::population_table;
 
 /// Runs every scenario of `study` on its richer space; returns the experiment summary.
 pub fn run(
@@ -42,16 +41,7 @@ pub fn run(
         .map_err(in_scenario)?;
         let a =
             analyse_space(&scenario, &study.space, &result).map_err(|e| in_scenario(e.into()))?;
-        let files = Artifacts::new()
-            .table(
-                "population.csv",
-                population_table(&result.population, &names, &["J1", "J2"]),
-            )
-            .table(
-                "front.csv",
-                population_table(&a.front, &names, &["J1", "J2"]),
-            );
-        dir.write_artifacts(&files)?;
+        dir.write_artifacts(&space_scenario_artifacts(&result.population, &a))?;
         let summary = serde_json::to_value(&a)?;
         dir.write_json("summary.json", &summary)?;
         per.insert(name, summary);
@@ -59,58 +49,9 @@ pub fn run(
         fronts.push(a);
     }
     let transfers = space_transfers(&scenarios, &fronts, &study.space)?;
-    let (j1, j2, why): (Vec<f64>, Vec<f64>, Vec<String>) = transfers
-        .iter()
-        .map(|t| match &t.outcome {
-            TransferOutcome::Feasible { j1, j2 } => (*j1, *j2, String::new()),
-            TransferOutcome::Infeasible { infeasible } => (f64::NAN, f64::NAN, infeasible.clone()),
-        })
-        .fold((vec![], vec![], vec![]), |mut acc, (a, b, c)| {
-            acc.0.push(a);
-            acc.1.push(b);
-            acc.2.push(c);
-            acc
-        });
-    let table = Table::new()
-        .text_column(
-            "design_from",
-            transfers.iter().map(|t| t.design_from.clone()).collect(),
-        )
-        .text_column(
-            "evaluated_in",
-            transfers.iter().map(|t| t.evaluated_in.clone()).collect(),
-        )
-        .column("J1", j1)
-        .column("J2", j2)
-        .text_column("infeasible", why);
     let whole = front_transfers(&scenarios, &fronts, &study.space)?;
-    let col = |f: fn(&suspension_design::richer::FrontTransfer) -> f64| {
-        whole.iter().map(f).collect::<Vec<f64>>()
-    };
-    let fronts_table = Table::new()
-        .text_column(
-            "front_of",
-            whole.iter().map(|t| t.front_of.clone()).collect(),
-        )
-        .text_column(
-            "evaluated_in",
-            whole.iter().map(|t| t.evaluated_in.clone()).collect(),
-        )
-        .column("designs", col(|t| t.designs as f64))
-        .column("infeasible", col(|t| t.infeasible as f64))
-        .column("mean_J1", col(|t| t.mean_j1))
-        .column("mean_J2", col(|t| t.mean_j2))
-        .column("worst_J1", col(|t| t.worst_j1))
-        .column("worst_J2", col(|t| t.worst_j2))
-        .column(
-            "worse_than_reference",
-            col(|t| t.worse_than_reference as f64),
-        );
-    ctx.dir.write_artifacts(
-        &Artifacts::new()
-            .table("transfers.csv", table)
-            .table("front_transfers.csv", fronts_table),
-    )?;
+    ctx.dir
+        .write_artifacts(&space_cross_artifacts(&transfers, &whole))?;
     Ok(json!({
         "problem": "suspension",
         "seed": settings.seed,
