@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Whole-process benchmarks of the `suspension` CLI (issue 16): times the real binary on
-#   - estimate on a generated 55 s lap and a 30-minute lap (virtual-experiment kind, 1600 Hz,
+#   - estimate on a generated 55 s lap and a 30-minute lap, batch and `mode = "stream"`
+#     (virtual-experiment kind, 1600 Hz,
 #     written into a temporary folder first; their generation is timed too),
 #   - NSGA-II on ZDT1 at 25,000 evaluations,
 #   - telemetry on one and on five Sufni SST files (../shared/data/sufni_sst; skipped when
@@ -63,8 +64,8 @@ length_m = $len
 seed = 3
 TOML
 }
-estimate() { # name log
-    printf '[[experiment]]\nname = "%s"\nkind = "estimate"\n\n[experiment.estimate]\nfile = "%s"\n' "$1" "$2"
+estimate() { # name log [mode]
+    printf '[[experiment]]\nname = "%s"\nkind = "estimate"\n\n[experiment.estimate]\nfile = "%s"\nmode = "%s"\n' "$1" "$2" "${3:-batch}"
 }
 sst() { # name file [extra keys of [experiment.telemetry]]
     cat <<TOML
@@ -92,6 +93,8 @@ lap lap-55s 55 > "$tmp/gen-55s.toml"
 lap lap-30min 1800 > "$tmp/gen-30min.toml"
 estimate estimate-55s "$tmp/gen/lap-55s/virtual.mcap" > "$tmp/estimate-55s.toml"
 estimate estimate-30min "$tmp/gen/lap-30min/virtual.mcap" > "$tmp/estimate-30min.toml"
+estimate estimate-55s-stream "$tmp/gen/lap-55s/virtual.mcap" stream > "$tmp/estimate-55s-stream.toml"
+estimate estimate-30min-stream "$tmp/gen/lap-30min/virtual.mcap" stream > "$tmp/estimate-30min-stream.toml"
 printf '[[experiment]]\nname = "zdt1"\nkind = "optimise"\n\n[experiment.optimise]\nproblem = "zdt1"\n\n[experiment.optimise.nsga2]\nseed = 0\nmax_evaluations = 25000\n' > "$tmp/zdt1.toml"
 printf '[[experiment]]\nname = "road-100km"\nkind = "road"\n\n[experiment.road]\nclass = "D"\nlength_m = 100000.0\nspacing_m = 0.05\nseed = 1\n' > "$tmp/road.toml"
 sst sst-1 "$shared/00642.SST" > "$tmp/sst-1.toml"
@@ -128,10 +131,12 @@ echo "| case                   |  runs |   wall s |    CPU s | peak MiB |"
 echo "| ---------------------- | ----- | -------- | -------- | -------- |"
 run "generate 55 s lap" "$tmp/gen-55s.toml" "$tmp/gen" 1
 run "estimate 55 s lap" "$tmp/estimate-55s.toml" "$tmp/out"
+run "estimate 55 s, stream" "$tmp/estimate-55s-stream.toml" "$tmp/out"
 size55=$(stat -c %s "$tmp/out/estimate-55s/estimate.mcap")
 if [ "$long" = 1 ]; then
     run "generate 30 min lap" "$tmp/gen-30min.toml" "$tmp/gen" 1
     run "estimate 30 min lap" "$tmp/estimate-30min.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
+    run "estimate 30 min, stream" "$tmp/estimate-30min-stream.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
     size30=$(stat -c %s "$tmp/out/estimate-30min/estimate.mcap")
 fi
 run "ZDT1 25,000 evaluations" "$tmp/zdt1.toml" "$tmp/out"
