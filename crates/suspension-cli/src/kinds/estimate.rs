@@ -278,16 +278,40 @@ fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::Kind
             Some(m) => m.clone(),
             None => ChannelMap::default_for(log, sensor.name(), sensor.unit()),
         };
-        let x = m.read(log, sensor.unit()).map_err(|e| match e {
-            telemetry::Error::MissingChannel { name, available } => format!(
-                "sensor {sym} ({:?} set): channel `{name}` is not in the log (channels: {available}); map it in [experiment.estimate.channels]",
-                s.preprocess.set
-            ),
-            e => format!("sensor {sym}: {e}"),
-        })?;
+        let x = m
+            .read(log, sensor.unit())
+            .map_err(|e| map_error(s, sym, e))?;
         d.set(sensor, x)?;
     }
     Ok(d)
+}
+
+/// The message of a channel map that does not fit the log (shared by both modes).
+fn map_error(s: &Settings, sym: &str, e: telemetry::Error) -> String {
+    match e {
+        telemetry::Error::MissingChannel { name, available } => format!(
+            "sensor {sym} ({:?} set): channel `{name}` is not in the log (channels: {available}); map it in [experiment.estimate.channels]",
+            s.preprocess.set
+        ),
+        e => format!("sensor {sym}: {e}"),
+    }
+}
+
+/// `summary.json`'s `input_checks`: the repaired non-finite samples per sensor, then the
+/// findings (shared by both modes).
+fn input_checks_json(
+    repaired: &[(SensorId, usize)],
+    findings: &[estimator::InputFinding],
+) -> Vec<serde_json::Value> {
+    repaired
+        .iter()
+        .map(|(sensor, n)| {
+            json!({
+                "channel": sensor.name(), "finding": "non_finite", "samples": n, "repaired": true,
+            })
+        })
+        .chain(findings.iter().map(|f| json!(f)))
+        .collect()
 }
 
 /// The log of `s` read, its rate checked against `expected_rate_hz`, its sensors mapped
@@ -320,23 +344,16 @@ pub(crate) fn load_inputs(
     let mut data = sensor_data(s, &log)?;
     // issue 15: plausibility of the inputs (estimator::preprocess), in summary.json
     let checks = &s.preprocess.input_checks;
-    let mut input_checks: Vec<serde_json::Value> = Vec::new();
-    if checks.enabled {
-        for (sensor, n) in data
-            .repair_gaps(checks.max_spike_samples)
+    let repaired = if checks.enabled {
+        data.repair_gaps(checks.max_spike_samples)
             .map_err(|e| format!("{}: input checks: {e}", path.display()))?
-        {
-            input_checks.push(json!({
-                "channel": sensor.name(), "finding": "non_finite", "samples": n, "repaired": true,
-            }));
-        }
-    }
-    for f in data
+    } else {
+        Vec::new()
+    };
+    let findings = data
         .check_plausibility(checks)
-        .map_err(|e| format!("{}: input checks: {e}", path.display()))?
-    {
-        input_checks.push(json!(f));
-    }
+        .map_err(|e| format!("{}: input checks: {e}", path.display()))?;
+    let input_checks = input_checks_json(&repaired, &findings);
     Ok((log, path, data, input_checks))
 }
 
@@ -474,6 +491,26 @@ enum Rows {
 }
 
 impl Rows {
+    /// A log read whole, and its channels without samples.
+    fn whole(log: Log) -> Result<(Self, Log), telemetry::Error> {
+        let header = Log::new(
+            log.sample_rate_hz(),
+            log.start_time_ns(),
+            log.channels()
+                .iter()
+                .map(|c| Channel::new(c.name.clone(), c.unit.clone(), Vec::new()))
+                .collect(),
+        )?;
+        Ok((
+            Rows::Whole {
+                log,
+                names: Vec::new(),
+                next: 0,
+            },
+            header,
+        ))
+    }
+
     fn select(&mut self, names: &[&str]) -> Result<(), telemetry::Error> {
         match self {
             Rows::Mcap(r) => r.select(names),
@@ -518,25 +555,7 @@ fn run_stream(
     use estimator::stream::{LapStream, StreamSettings};
     let path = ctx.input(&s.file);
     let (mut rows, header) = match (s.format, &s.csv) {
-        (Format::Csv, Some(csv)) => {
-            let log = telemetry::csv_log::read_csv_file(&path, csv)?;
-            let header = Log::new(
-                log.sample_rate_hz(),
-                log.start_time_ns(),
-                log.channels()
-                    .iter()
-                    .map(|c| Channel::new(c.name.clone(), c.unit.clone(), Vec::new()))
-                    .collect(),
-            )?;
-            (
-                Rows::Whole {
-                    log,
-                    names: Vec::new(),
-                    next: 0,
-                },
-                header,
-            )
-        }
+        (Format::Csv, Some(csv)) => Rows::whole(telemetry::csv_log::read_csv_file(&path, csv)?)?,
         (Format::Csv, None) => {
             return Err("format = \"csv\" needs [experiment.estimate.csv]".into());
         }
@@ -552,23 +571,7 @@ fn run_stream(
                         "note: {}: read whole, not as a stream ({why})",
                         path.display()
                     );
-                    let log = telemetry::mcap_log::read_mcap_file(&path)?;
-                    let header = Log::new(
-                        log.sample_rate_hz(),
-                        log.start_time_ns(),
-                        log.channels()
-                            .iter()
-                            .map(|c| Channel::new(c.name.clone(), c.unit.clone(), Vec::new()))
-                            .collect(),
-                    )?;
-                    (
-                        Rows::Whole {
-                            log,
-                            names: Vec::new(),
-                            next: 0,
-                        },
-                        header,
-                    )
+                    Rows::whole(telemetry::mcap_log::read_mcap_file(&path)?)?
                 }
             }
         }
@@ -594,13 +597,8 @@ fn run_stream(
             Some(m) => m.clone(),
             None => ChannelMap::default_for(&header, sensor.name(), sensor.unit()),
         };
-        m.read(&header, sensor.unit()).map_err(|e| match e {
-            telemetry::Error::MissingChannel { name, available } => format!(
-                "sensor {sym} ({:?} set): channel `{name}` is not in the log (channels: {available}); map it in [experiment.estimate.channels]",
-                s.preprocess.set
-            ),
-            e => format!("sensor {sym}: {e}"),
-        })?;
+        m.read(&header, sensor.unit())
+            .map_err(|e| map_error(s, sym, e))?;
         let f = m
             .factor(sensor.unit())
             .map_err(|e| format!("sensor {sym}: {e}"))?;
@@ -714,16 +712,7 @@ fn run_stream(
             .write_artifacts(&report::estimate::truth_artifacts(&out.stored, t))?;
     }
 
-    let mut input_checks: Vec<serde_json::Value> = out
-        .repaired
-        .iter()
-        .map(|(sensor, n)| {
-            json!({
-                "channel": sensor.name(), "finding": "non_finite", "samples": n, "repaired": true,
-            })
-        })
-        .collect();
-    input_checks.extend(out.findings.iter().map(|f| json!(f)));
+    let input_checks = input_checks_json(&out.repaired, &out.findings);
     let mut summary_json = json!(out.summary);
     summary_json["file"] = json!(path.display().to_string());
     summary_json["records"] = json!(out.samples);
