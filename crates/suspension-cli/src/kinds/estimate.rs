@@ -286,6 +286,17 @@ fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::Kind
     Ok(d)
 }
 
+/// The log's rate against `expected_rate_hz` (shared by both modes).
+fn check_rate(s: &Settings, path: &std::path::Path, fs: f64) -> Result<(), String> {
+    match s.expected_rate_hz {
+        Some(r) if (fs - r).abs() > 1e-9 * r => Err(format!(
+            "{}: sample rate {fs} Hz, expected_rate_hz = {r}",
+            path.display()
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// The message of a channel map that does not fit the log (shared by both modes).
 fn map_error(s: &Settings, sym: &str, e: telemetry::Error) -> String {
     match e {
@@ -332,15 +343,7 @@ pub(crate) fn load_inputs(
         (Format::Mcap, _) => telemetry::mcap_log::read_mcap_file(&path)?,
     };
     let fs = log.sample_rate_hz();
-    if let Some(r) = s.expected_rate_hz
-        && (fs - r).abs() > 1e-9 * r
-    {
-        return Err(format!(
-            "{}: sample rate {fs} Hz, expected_rate_hz = {r}",
-            path.display()
-        )
-        .into());
-    }
+    check_rate(s, &path, fs)?;
     let mut data = sensor_data(s, &log)?;
     // issue 15: plausibility of the inputs (estimator::preprocess), in summary.json
     let checks = &s.preprocess.input_checks;
@@ -577,15 +580,7 @@ fn run_stream(
         }
     };
     let fs = header.sample_rate_hz();
-    if let Some(r) = s.expected_rate_hz
-        && (fs - r).abs() > 1e-9 * r
-    {
-        return Err(format!(
-            "{}: sample rate {fs} Hz, expected_rate_hz = {r}",
-            path.display()
-        )
-        .into());
-    }
+    check_rate(s, &path, fs)?;
     // the sensors of the set: their channels and factors to SI (the batch's maps)
     let mut sensors: Vec<(SensorId, String, f64)> = Vec::new();
     for sensor in SensorId::ALL {
