@@ -108,6 +108,55 @@ fn rider_b_forces(
     b.forces_at(x_dd, sin_cos_mu, c.footpeg, c.handlebar, airborne)
 }
 
+/// The rider forces of a lap, sample by sample (the batch's and the lap stream's).
+#[derive(Debug, Clone)]
+pub(crate) enum PerSample {
+    /// No rider forces.
+    None,
+    /// Rider B (eq. 4.3.11).
+    B(rider::RiderB),
+    /// The static load.
+    Static(rider::RiderB),
+    /// Rider A, integrated along the whole lap beforehand.
+    A(Vec<RiderForces>),
+}
+
+impl PerSample {
+    /// The riders evaluated per sample; rider A (integrated beforehand) is refused.
+    pub(crate) fn evaluated(model: &RiderModel) -> Result<Self> {
+        Ok(match model {
+            RiderModel::None => PerSample::None,
+            RiderModel::B(c) => PerSample::B(c.check()?),
+            RiderModel::Static(c) => PerSample::Static(c.check()?),
+            RiderModel::A(_) => {
+                return Err(Error::Input(
+                    "rider A integrates along the whole lap: it needs the batch estimate, not the stream"
+                        .into(),
+                ));
+            }
+        })
+    }
+
+    /// The forces at sample `i` (forward acceleration `x_dd`, the pitch's sine and cosine,
+    /// both wheels detached or not).
+    #[inline]
+    pub(crate) fn forces(
+        &self,
+        bike: &Bike,
+        i: usize,
+        x_dd: f64,
+        sin_cos_mu: (f64, f64),
+        airborne: bool,
+    ) -> RiderForces {
+        match self {
+            PerSample::None => RiderForces::default(),
+            PerSample::B(b) => rider_b_forces(bike, b, x_dd, sin_cos_mu, airborne),
+            PerSample::Static(b) => b.forces_from(0.0, airborne),
+            PerSample::A(f) => f.get(i).copied().unwrap_or_default(),
+        }
+    }
+}
+
 /// Estimates the tyre forces along `kin` (module docs). Errors: invalid settings, a
 /// non-finite sample (named with its index), a rider A run that fails to start.
 pub fn estimate_lap(
@@ -153,16 +202,7 @@ pub fn estimate_lap_with(
     };
     // Rider forces per sample: rider A integrates along the whole lap first (it needs the
     // wheel contacts of every sample); the others are evaluated in the loop.
-    enum PerSample {
-        None,
-        B(rider::RiderB),
-        Static(rider::RiderB),
-        A(Vec<RiderForces>),
-    }
     let riders = match rider_model {
-        RiderModel::None => PerSample::None,
-        RiderModel::B(c) => PerSample::B(c.check()?),
-        RiderModel::Static(c) => PerSample::Static(c.check()?),
         RiderModel::A(c) => {
             let aux: Vec<_> = kin
                 .motion
@@ -171,6 +211,7 @@ pub fn estimate_lap_with(
                 .collect();
             PerSample::A(rider_a_forces(bike, c, kin, &aux)?)
         }
+        other => PerSample::evaluated(other)?,
     };
     let mut out = LapEstimate {
         sample_rate_hz: kin.sample_rate_hz,
@@ -192,12 +233,7 @@ pub fn estimate_lap_with(
         let n_qc = quarter_car_trig(bike, &trig, &s);
         let aux = thr.aux_weights_with(&s, || n_qc);
         let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
-        let rider = match &riders {
-            PerSample::None => RiderForces::default(),
-            PerSample::B(b) => rider_b_forces(bike, b, m.qdd[0], trig.mu, airborne),
-            PerSample::Static(b) => b.forces_from(0.0, airborne),
-            PerSample::A(f) => f[i],
-        };
+        let rider = riders.forces(bike, i, m.qdd[0], trig.mu, airborne);
         s.rider = rider;
         let fs = s.suspension;
         let e = est

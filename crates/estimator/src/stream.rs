@@ -63,7 +63,7 @@ use metrics::means::PowerMean;
 use rider::RiderForces;
 
 use crate::pipeline::{
-    FlyingTime, LapEstimate, LapOptions, LapSummary, NamedSeries, PerWheel, Rms8Normal,
+    FlyingTime, LapEstimate, LapOptions, LapSummary, NamedSeries, PerSample, PerWheel, Rms8Normal,
 };
 use crate::preprocess::{
     InputChecks, InputFinding, Preprocessor, Streamer, hampel_flag, range_key,
@@ -499,7 +499,7 @@ pub struct LapStream<'a> {
     warmup: usize,
     est: Estimator<'a>,
     model: ForwardModel<'a, Flat, NoRider, Coast>,
-    rider: RiderPerSample,
+    rider: PerSample,
     rider_mass: f64,
     settings: StreamSettings,
     fs: f64,
@@ -517,12 +517,6 @@ pub struct LapStream<'a> {
     stored_inputs: Vec<[f64; 13]>,
     stored_truth: Vec<[f64; 5]>,
     series: Vec<NamedSeries>,
-}
-
-enum RiderPerSample {
-    None,
-    B(rider::RiderB),
-    Static(rider::RiderB),
 }
 
 struct Accumulators {
@@ -576,17 +570,7 @@ impl<'a> LapStream<'a> {
                 reason: "must be >= 1",
             });
         }
-        let rider = match rider_model {
-            RiderModel::None => RiderPerSample::None,
-            RiderModel::B(c) => RiderPerSample::B(c.check()?),
-            RiderModel::Static(c) => RiderPerSample::Static(c.check()?),
-            RiderModel::A(_) => {
-                return Err(Error::Input(
-                    "rider A integrates along the whole lap: it needs the batch estimate, not the stream"
-                        .into(),
-                ));
-            }
-        };
+        let rider = PerSample::evaluated(rider_model)?;
         let fs = pre.lowpass().sample_rate_hz();
         let streamer = pre.linear_phase_streamer();
         let latency = streamer.latency_samples();
@@ -713,14 +697,7 @@ impl<'a> LapStream<'a> {
         let n_qc = quarter_car_trig(bike, &trig, &s);
         let aux = self.est.config().thresholds.aux_weights_with(&s, || n_qc);
         let airborne = aux.w_f > 0.5 && aux.w_r > 0.5;
-        s.rider = match &self.rider {
-            RiderPerSample::None => RiderForces::default(),
-            RiderPerSample::B(b) => {
-                let c = bike.config();
-                b.forces_at(m.qdd[0], trig.mu, c.footpeg, c.handlebar, airborne)
-            }
-            RiderPerSample::Static(b) => b.forces_from(0.0, airborne),
-        };
+        s.rider = self.rider.forces(bike, i, m.qdd[0], trig.mu, airborne);
         let e = self
             .est
             .estimate_trig(&s, aux, &trig)

@@ -269,21 +269,29 @@ impl Settings {
 /// The sensors of the set from the log, converted to SI by their channel maps.
 fn sensor_data(s: &Settings, log: &Log) -> Result<SensorData, crate::error::KindError> {
     let mut d = SensorData::new(log.sample_rate_hz(), log.len());
-    for sensor in SensorId::ALL {
-        if !s.preprocess.set.contains(sensor) {
-            continue;
-        }
-        let sym = sensor.symbol();
-        let m = match s.channels.get(sym) {
-            Some(m) => m.clone(),
-            None => ChannelMap::default_for(log, sensor.name(), sensor.unit()),
-        };
+    for (sensor, m) in sensor_maps(s, log) {
         let x = m
             .read(log, sensor.unit())
-            .map_err(|e| map_error(s, sym, e))?;
+            .map_err(|e| map_error(s, sensor.symbol(), e))?;
         d.set(sensor, x)?;
     }
     Ok(d)
+}
+
+/// The channel map of every sensor of the set: the config's, or the virtual sensors'
+/// channel names in SI units ([`ChannelMap::default_for`]; both modes).
+fn sensor_maps(s: &Settings, log: &Log) -> Vec<(SensorId, ChannelMap)> {
+    SensorId::ALL
+        .into_iter()
+        .filter(|sensor| s.preprocess.set.contains(*sensor))
+        .map(|sensor| {
+            let m = match s.channels.get(sensor.symbol()) {
+                Some(m) => m.clone(),
+                None => ChannelMap::default_for(log, sensor.name(), sensor.unit()),
+            };
+            (sensor, m)
+        })
+        .collect()
 }
 
 /// The log's rate against `expected_rate_hz` (shared by both modes).
@@ -295,6 +303,76 @@ fn check_rate(s: &Settings, path: &std::path::Path, fs: f64) -> Result<(), Strin
         )),
         _ => Ok(()),
     }
+}
+
+/// `estimate.mcap`: the estimate's series at `rate_hz`, the source named, this run's
+/// provenance, the configured encoding and precision (both modes).
+fn write_estimate_mcap(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+    path: &std::path::Path,
+    rate_hz: f64,
+    start_time_ns: u64,
+    series: Vec<estimator::NamedSeries>,
+) -> Result<(), crate::error::KindError> {
+    let channels = series
+        .into_iter()
+        .map(|c| Channel::new(c.name, c.unit, c.samples))
+        .collect();
+    let mut log = Log::new(rate_hz, start_time_ns, channels)?;
+    log.metadata
+        .insert("source".into(), path.display().to_string());
+    let mcap = ctx.mcap_options(McapOptions {
+        encoding: s.mcap_encoding,
+        precision: s.mcap_precision,
+        ..McapOptions::default()
+    });
+    ctx.dir.write_mcap("estimate.mcap", &log, &mcap)?;
+    Ok(())
+}
+
+/// `estimate.csv`, `forces.svg` and `residuals.svg` of `lap` at every `decimate`-th of its
+/// samples (both modes).
+fn write_lap_files(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+    bike: &estimator::Bike,
+    lap: &LapEstimate,
+    decimate: usize,
+) -> Result<(), crate::error::KindError> {
+    let (w, l_r) = (bike.config().wheelbase, bike.config().swingarm_length);
+    let thr = s.summary.detachment_threshold_n;
+    ctx.dir
+        .write_artifacts(&report::estimate::artifacts(lap, decimate, thr, w, l_r))?;
+    Ok(())
+}
+
+/// `summary.json` of an estimate: the lap summary (`estimator::LapSummary`'s keys) and what
+/// the run read and used (both modes).
+#[allow(clippy::too_many_arguments)]
+fn lap_summary_json(
+    s: &Settings,
+    summary: &estimator::LapSummary,
+    path: &std::path::Path,
+    records: usize,
+    fs: f64,
+    every: usize,
+    input_checks: Vec<serde_json::Value>,
+    pre: &Preprocessor,
+) -> serde_json::Value {
+    let mut j = json!(summary);
+    j["file"] = json!(path.display().to_string());
+    j["records"] = json!(records);
+    j["sample_rate_hz"] = json_number(fs);
+    j["mcap_rate_hz"] = json_number(fs / every as f64);
+    j["input_checks"] = json!(input_checks);
+    j["sensor_set"] = json!(format!("{:?}", s.preprocess.set).to_lowercase());
+    j["preprocessing"] = json!({
+        "lowpass_taps": pre.lowpass().len(),
+        "differentiator_taps": pre.differentiator().len(),
+        "streaming_latency_s": json_number(pre.streamer().latency_s()),
+    });
+    j
 }
 
 /// The message of a channel map that does not fit the log (shared by both modes).
@@ -412,42 +490,20 @@ pub fn run(
         .mcap_rate_hz
         .factor(fs, s.preprocess.content_decimation(fs))
         .map_err(|e| format!("mcap_rate_hz: {e}"))?;
-    let channels = lap
-        .series_every(every)
-        .into_iter()
-        .map(|c| Channel::new(c.name, c.unit, c.samples))
-        .collect();
-    let mut out = Log::new(fs / every as f64, start_time_ns, channels)?;
-    out.metadata
-        .insert("source".into(), path.display().to_string());
-    std::fs::create_dir_all(ctx.dir.path())
-        .map_err(|e| format!("{}: {e}", ctx.dir.path().display()))?;
-    let mcap = ctx.mcap_options(McapOptions {
-        encoding: s.mcap_encoding,
-        precision: s.mcap_precision,
-        ..McapOptions::default()
-    });
-    ctx.dir.write_mcap("estimate.mcap", &out, &mcap)?;
+    write_estimate_mcap(
+        s,
+        ctx,
+        &path,
+        fs / every as f64,
+        start_time_ns,
+        lap.series_every(every),
+    )?;
 
-    let (w, l_r) = (bike.config().wheelbase, bike.config().swingarm_length);
-    let thr = s.summary.detachment_threshold_n;
-    let files = report::estimate::artifacts(&lap, s.decimate, thr, w, l_r);
-    ctx.dir.write_artifacts(&files)?;
+    write_lap_files(s, ctx, &bike, &lap, s.decimate)?;
     ctx.dir.write_artifacts(&views)?;
 
     // the lap summary (`estimator::LapSummary`'s keys) and what this run read and used
-    let mut summary_json = json!(summary);
-    summary_json["file"] = json!(path.display().to_string());
-    summary_json["records"] = json!(n);
-    summary_json["sample_rate_hz"] = json_number(fs);
-    summary_json["mcap_rate_hz"] = json_number(fs / every as f64);
-    summary_json["input_checks"] = json!(input_checks);
-    summary_json["sensor_set"] = json!(format!("{:?}", s.preprocess.set).to_lowercase());
-    summary_json["preprocessing"] = json!({
-        "lowpass_taps": pre.lowpass().len(),
-        "differentiator_taps": pre.differentiator().len(),
-        "streaming_latency_s": json_number(pre.streamer().latency_s()),
-    });
+    let mut summary_json = lap_summary_json(s, &summary, &path, n, fs, every, input_checks, &pre);
     // A virtual-experiment log carries the true tyre forces (`truth/N_f` ...): compare.
     if let Some(t) = truth_comparison(truth.as_deref(), &lap, pre.lowpass(), ctx)? {
         summary_json["truth_comparison"] = t;
@@ -583,15 +639,8 @@ fn run_stream(
     check_rate(s, &path, fs)?;
     // the sensors of the set: their channels and factors to SI (the batch's maps)
     let mut sensors: Vec<(SensorId, String, f64)> = Vec::new();
-    for sensor in SensorId::ALL {
-        if !s.preprocess.set.contains(sensor) {
-            continue;
-        }
+    for (sensor, m) in sensor_maps(s, &header) {
         let sym = sensor.symbol();
-        let m = match s.channels.get(sym) {
-            Some(m) => m.clone(),
-            None => ChannelMap::default_for(&header, sensor.name(), sensor.unit()),
-        };
         m.read(&header, sensor.unit())
             .map_err(|e| map_error(s, sym, e))?;
         let f = m
@@ -656,29 +705,16 @@ fn run_stream(
         .map_err(|e| format!("{}: {e}", path.display()))?;
 
     // estimate.mcap at the content rate
-    let channels = out
-        .series
-        .into_iter()
-        .map(|c| Channel::new(c.name, c.unit, c.samples))
-        .collect();
-    let mut mcap_log = Log::new(fs / every as f64, header.start_time_ns(), channels)?;
-    mcap_log
-        .metadata
-        .insert("source".into(), path.display().to_string());
-    std::fs::create_dir_all(ctx.dir.path())
-        .map_err(|e| format!("{}: {e}", ctx.dir.path().display()))?;
-    let mcap = ctx.mcap_options(McapOptions {
-        encoding: s.mcap_encoding,
-        precision: s.mcap_precision,
-        ..McapOptions::default()
-    });
-    ctx.dir.write_mcap("estimate.mcap", &mcap_log, &mcap)?;
-    drop(mcap_log);
+    write_estimate_mcap(
+        s,
+        ctx,
+        &path,
+        fs / every as f64,
+        header.start_time_ns(),
+        out.series,
+    )?;
 
-    let (w, l_r) = (bike.config().wheelbase, bike.config().swingarm_length);
-    let thr = s.summary.detachment_threshold_n;
-    let files = report::estimate::artifacts(&out.stored, 1, thr, w, l_r);
-    ctx.dir.write_artifacts(&files)?;
+    write_lap_files(s, ctx, &bike, &out.stored, 1)?;
     // the input views: the checked sensors of the set in SI units, at the stored rate
     let inputs: Vec<(SensorId, Vec<f64>)> = sensors
         .iter()
@@ -708,19 +744,17 @@ fn run_stream(
     }
 
     let input_checks = input_checks_json(&out.repaired, &out.findings);
-    let mut summary_json = json!(out.summary);
-    summary_json["file"] = json!(path.display().to_string());
-    summary_json["records"] = json!(out.samples);
-    summary_json["sample_rate_hz"] = json_number(fs);
-    summary_json["mcap_rate_hz"] = json_number(fs / every as f64);
-    summary_json["input_checks"] = json!(input_checks);
-    summary_json["sensor_set"] = json!(format!("{:?}", s.preprocess.set).to_lowercase());
+    let mut summary_json = lap_summary_json(
+        s,
+        &out.summary,
+        &path,
+        out.samples,
+        fs,
+        every,
+        input_checks,
+        &pre,
+    );
     summary_json["mode"] = json!("stream");
-    summary_json["preprocessing"] = json!({
-        "lowpass_taps": pre.lowpass().len(),
-        "differentiator_taps": pre.differentiator().len(),
-        "streaming_latency_s": json_number(pre.streamer().latency_s()),
-    });
     if let Some(t) = out.truth {
         summary_json["truth_comparison"] = json!(t);
     }
