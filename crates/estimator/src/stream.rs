@@ -733,12 +733,18 @@ impl<'a> LapStream<'a> {
             }
             None => None,
         };
-        let simple = simple_methods_from(bike, n_qc, m.qdd[0], self.rider_mass);
         let se = self.settings.series_every;
-        if se > 0 && i.is_multiple_of(se) {
+        let in_series = se > 0 && i.is_multiple_of(se);
+        let stored = i.is_multiple_of(self.settings.store_every);
+        if !(in_series || stored) {
+            return Ok(());
+        }
+        // the simple methods only at the samples kept
+        let simple = simple_methods_from(bike, n_qc, m.qdd[0], self.rider_mass);
+        if in_series {
             crate::pipeline::push_series(&mut self.series, &e, &simple);
         }
-        if i.is_multiple_of(self.settings.store_every) {
+        if stored {
             if let Some(t) = truth {
                 self.stored_truth.push(t);
             }
