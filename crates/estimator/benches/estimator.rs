@@ -62,6 +62,40 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
+    // the input checks of issue 15 (range, dead stretches, Hampel spike test), batch and
+    // streamed, over the 13 channels of the lap
+    let checks = estimator::InputChecks::default();
+    g.bench_function("input_checks/batch", |b| {
+        b.iter(|| {
+            let mut d = data.clone();
+            black_box(d.check_plausibility(&checks).unwrap())
+        })
+    });
+    let rows: Vec<[f64; 13]> = (0..data.len())
+        .map(|i| {
+            let mut r = [0.0; 13];
+            for s in SensorId::ALL {
+                r[s as usize] = data.get(s).unwrap()[i];
+            }
+            r
+        })
+        .collect();
+    g.bench_function("input_checks/stream", |b| {
+        b.iter(|| {
+            let mut st =
+                estimator::stream::InputStream::new(SensorSet::Redundant, &checks, 1600.0).unwrap();
+            let mut out = [0.0; 13];
+            let mut acc = 0.0;
+            for r in &rows {
+                st.push(r).unwrap();
+                while st.pop(&mut out) {
+                    acc += out[0];
+                }
+            }
+            st.finish().unwrap();
+            black_box(acc)
+        })
+    });
     g.finish();
     let pre = Preprocessor::new(&PreprocessConfig::default(), &bike).unwrap();
     let raw: Vec<[f64; 13]> = (0..1600)

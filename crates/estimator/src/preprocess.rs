@@ -510,33 +510,46 @@ pub(crate) fn hampel_outliers(x: &[f64], window: usize, mads: f64) -> Vec<bool> 
 }
 
 /// Replaces one value equal to `old` in the sorted `win` by `new`, keeping it sorted: the
-/// values between the two places move by one (one short shift instead of a removal and an
-/// insertion, each moving half the window). `old` must be in `win`; the values are finite
+/// values between the two places move by one (one short move instead of a removal and an
+/// insertion, each moving half the window). `old` must be in `win` (if it is
+/// not, nothing panics, but the order is then undefined); the values are finite
 /// (the range check comes first), so `<` orders them as `total_cmp` does, except that
 /// -0.0 and 0.0 may swap places - the same numbers, so the same median, MAD and flags.
 #[inline]
 pub(crate) fn slide_sorted(win: &mut [f64], old: f64, new: f64) {
     let n = win.len();
-    // the place of `old`: the count of smaller values (a branch-free pass over a short
-    // window is faster than a binary search's dependent loads)
-    let mut j = win
-        .iter()
-        .fold(0usize, |c, v| c + usize::from(*v < old))
-        .min(n.saturating_sub(1));
-    if new > old {
-        while j + 1 < n && win[j + 1] < new {
-            win[j] = win[j + 1];
-            j += 1;
-        }
+    if n == 0 {
+        return;
+    }
+    // r: the place of (the first copy of) `old`, the count of smaller values; c: the count
+    // of values below `new` (branch-free passes over a short window: faster than a binary
+    // search's dependent loads)
+    let (mut r, mut c) = (0usize, 0usize);
+    for v in win.iter() {
+        r += usize::from(*v < old);
+        c += usize::from(*v < new);
+    }
+    let r = r.min(n - 1);
+    // p: the place of `new` once `old` has left. new > old: `old` (and every copy of it)
+    // is among the c smaller values, so p = c - 1 >= r and win[r + 1..=p] moves down by
+    // one; new <= old: p = c <= r and win[p..r] moves up by one
+    // (clamped to the side of r it is on, so the ranges below are valid whatever the
+    // caller passes)
+    let right = new > old;
+    let p = if right {
+        c.saturating_sub(1).max(r).min(n - 1)
     } else {
-        while j > 0 && win[j - 1] > new {
-            win[j] = win[j - 1];
-            j -= 1;
-        }
+        c.min(r)
+    };
+    // one move of the values between the two places: a short memmove (measured faster
+    // than a loop, whose data-dependent exit mispredicts, and than selects over the whole
+    // window)
+    if right {
+        win.copy_within(r + 1..p + 1, r);
+    } else {
+        win.copy_within(p..r, p + 1);
     }
-    if let Some(w) = win.get_mut(j) {
-        *w = new;
-    }
+    win[p] = new;
 }
 
 /// The Hampel test of `x` against its `win`dow (sorted, odd length): `|x - m| > mads *
@@ -546,6 +559,22 @@ pub(crate) fn slide_sorted(win: &mut [f64], old: f64, new: f64) {
 pub(crate) fn hampel_flag(win: &[f64], x: f64, mads: f64) -> bool {
     let half = win.len() / 2;
     let med = win[half];
+    let dev = (x - med).abs();
+    // An exact screen first: with s = (half - 1) / 2, every term of the minimum below is at
+    // least L = min(med - win[s], win[s + 1 + half] - med) (for a <= s the lower end's
+    // deviation med - win[a] >= med - win[s]; for a > s the upper end's win[a + half] - med
+    // >= win[s + 1 + half] - med; float subtraction is monotone in each operand), so
+    // MAD >= L, and since the products below are rounded monotonically and `mads` > 0,
+    // dev <= mads (1.4826 L) implies dev <= mads (1.4826 MAD): not flagged, as the full
+    // test would say. At the default 12 MADs almost every sample ends here.
+    if half >= 1 && half + 1 + (half - 1) / 2 < win.len() {
+        let s = (half - 1) / 2;
+        let (lo, hi) = (med - win[s], win[s + 1 + half] - med);
+        let bound = if lo < hi { lo } else { hi };
+        if dev <= mads * (1.4826 * bound) {
+            return false;
+        }
+    }
     // The MAD is the smallest radius holding half + 1 of the window's values around the
     // median; in the sorted window those are a contiguous run win[a..=a + half] (which
     // holds win[half]), so MAD = min over a of the larger end deviation - the same
@@ -562,7 +591,7 @@ pub(crate) fn hampel_flag(win: &[f64], x: f64, mads: f64) -> bool {
     }
     let sigma = 1.4826 * mad;
     // a flat window (sigma 0) has no spike scale: a step there is no spike
-    sigma > 0.0 && (x - med).abs() > mads * sigma
+    sigma > 0.0 && dev > mads * sigma
 }
 
 pub(crate) fn range_key(s: SensorId) -> &'static str {
@@ -1906,6 +1935,31 @@ mod tests {
                     err[k],
                     scale[k]
                 );
+            }
+        }
+    }
+
+    /// One slide of the sorted window against sorting the window with `old` replaced by
+    /// `new`: windows of 1 to 17 values with many ties, `new` below, equal to and above
+    /// `old`, at every place of `old`: the same values in the same order, bit for bit.
+    #[test]
+    fn slide_sorted_equals_resorting() {
+        let mut rng = core_math::rng::RandomStream::new(11, 0);
+        for n in 1..=17usize {
+            for trial in 0..400 {
+                // values on a coarse grid: ties are common
+                let mut win: Vec<f64> = (0..n)
+                    .map(|_| (rng.uniform() * 6.0).floor() - 2.0)
+                    .collect();
+                win.sort_by(f64::total_cmp);
+                let old = win[trial % n];
+                let new = (rng.uniform() * 6.0).floor() - 2.0 + [0.0, 0.5][trial % 2];
+                let mut want = win.clone();
+                let at = want.iter().position(|v| *v == old).unwrap();
+                want[at] = new;
+                want.sort_by(f64::total_cmp);
+                slide_sorted(&mut win, old, new);
+                assert_eq!(win, want, "n {n}, old {old}, new {new}");
             }
         }
     }
