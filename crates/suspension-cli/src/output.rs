@@ -10,6 +10,21 @@ use report::{Artifacts, Table};
 
 use crate::error::CliError;
 
+/// Writes one line to standard output. `false` when it cannot be written: a pipe whose
+/// reader has gone (`suspension validate ... | head`) ends the listing quietly, where
+/// `println!` panicked; any other error is said on stderr once. The caller stops printing.
+pub fn print_line(args: std::fmt::Arguments<'_>) -> bool {
+    let mut out = std::io::stdout().lock();
+    match out.write_fmt(args).and_then(|()| out.write_all(b"\n")) {
+        Ok(()) => true,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => false,
+        Err(e) => {
+            eprintln!("error: cannot write to standard output: {e}");
+            false
+        }
+    }
+}
+
 /// Writes `bytes` to `path` atomically with the workspace's one atomic writer,
 /// [`telemetry::atomic::write_atomic`] (a sibling temporary file is written, synced and
 /// renamed over `path`). Creates the parent directory if needed.

@@ -237,14 +237,14 @@ pub fn slurm(configs: &[PathBuf], a: &SlurmArgs, count: usize, extra: &[String])
             return fail(e.to_string());
         }
     }
-    println!(
+    crate::output::print_line(format_args!(
         "wrote {} ({} shards of {count} experiments) and {}",
         pa.display(),
         a.shards,
         pc.display()
-    );
+    ));
     if !a.submit {
-        println!(
+        crate::output::print_line(format_args!(
             "submit with: suspension slurm ... --submit, or\n  id=$(sbatch --parsable {}{}) && sbatch --dependency=afterany:$id {}",
             array
                 .as_ref()
@@ -252,7 +252,7 @@ pub fn slurm(configs: &[PathBuf], a: &SlurmArgs, count: usize, extra: &[String])
                 .unwrap_or_default(),
             pa.display(),
             pc.display()
-        );
+        ));
         return ExitCode::SUCCESS;
     }
     let mut args = Vec::new();
@@ -279,12 +279,12 @@ pub fn slurm(configs: &[PathBuf], a: &SlurmArgs, count: usize, extra: &[String])
             return ExitCode::from(1);
         }
     };
-    println!(
+    crate::output::print_line(format_args!(
         "submitted array job {id} (shards {}) and collect job {cid} after it",
         array.as_deref().unwrap_or(&format!("1-{}", a.shards))
-    );
+    ));
     // machine-readable last line for scripts: `jobs <array> <collect>`
-    println!("jobs {id} {cid}");
+    crate::output::print_line(format_args!("jobs {id} {cid}"));
     ExitCode::SUCCESS
 }
 

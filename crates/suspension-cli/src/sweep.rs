@@ -683,6 +683,7 @@ pub fn cell(v: &toml::Value) -> String {
 /// experiment with its count and resource estimate (the largest single experiment, which
 /// bounds a worker's memory, and the total work), and the total.
 pub fn print_validation(exps: &[Loaded]) {
+    use crate::output::print_line;
     let mut i = 0;
     let mut total_work = 0f64;
     while i < exps.len() {
@@ -690,14 +691,16 @@ pub fn print_validation(exps: &[Loaded]) {
         let cost = l.config.cost();
         total_work += cost.work() as f64;
         if l.swept.is_empty() {
-            println!(
+            if !print_line(format_args!(
                 "ok: {} ({}) in {} (estimated {}, {:.1e} operations)",
                 l.config.name,
                 l.config.kind.as_str(),
                 l.source.path.display(),
                 core_math::budget::format_bytes(cost.bytes()),
                 cost.work() as f64
-            );
+            )) {
+                return;
+            }
             i += 1;
             continue;
         }
@@ -717,7 +720,7 @@ pub fn print_validation(exps: &[Loaded]) {
             j += 1;
         }
         let base = l.config.name.split('/').next().unwrap_or_default();
-        println!(
+        if !print_line(format_args!(
             "ok: {base} ({}) in {}: sweep of {} experiments (estimated {} for the largest, \
              {:.1e} operations in all)",
             l.config.kind.as_str(),
@@ -725,16 +728,18 @@ pub fn print_validation(exps: &[Loaded]) {
             j - i,
             core_math::budget::format_bytes(peak),
             work
-        );
+        )) {
+            return;
+        }
         i = j;
     }
-    println!(
+    print_line(format_args!(
         "{} experiment{}, {:.1e} operations in all (~{:.0} core-seconds at 1e9 per second)",
         exps.len(),
         if exps.len() == 1 { "" } else { "s" },
         total_work,
         total_work / 1e9
-    );
+    ));
 }
 
 #[cfg(test)]

@@ -209,6 +209,26 @@ fn quickstart_is_valid() {
     }
 }
 
+/// `suspension validate configs/*.toml | head -1`: standard output is a pipe whose reader
+/// has gone. The listing ends quietly with success, where `println!` panicked (exit 101,
+/// "failed printing to stdout"). The read end is closed before the child starts, so its
+/// first write fails for sure.
+#[test]
+fn validate_into_a_closed_pipe_ends_quietly() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = bin()
+        .arg("validate")
+        .arg(root.join("quickstart.toml"))
+        .stdout(writer)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
 /// A CSV log of a sinusoidal travel x = 0.05 + 0.04 sin(2 pi t) at 1000 Hz: the velocity
 /// v = 0.04 (2 pi) cos(2 pi t) has quantiles F(v) = 1 - acos(v / V)/pi, so the knee
 /// velocities (0.25 and 0.75 quantiles, thesis 5.2.2) are -+ V/sqrt(2) = -+0.17772 m/s.
