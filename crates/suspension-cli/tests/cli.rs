@@ -2817,6 +2817,16 @@ fn estimate_stream_mode_gives_the_batch_files() {
         assert!((x - y).abs() <= 1, "{end}: detachments {x} vs {y}");
     }
     assert!(s["truth_comparison"]["N_f"]["raw"]["rms_error_over_rms_truth"].is_number());
+    // the latency of what ran: the block FIRs' (the direct linear-phase streamer's 0.196 s
+    // plus the hops of the lowpass and differentiator blocks, 1758 + 1710 samples at
+    // 1600 Hz: 2.36 s); the online streamer's stays beside it, and the batch has none
+    let lat = s["preprocessing"]["stream_latency_s"].as_f64().unwrap();
+    assert!((lat - 2.36375).abs() < 1e-9, "stream latency {lat} s");
+    assert_eq!(
+        s["preprocessing"]["streaming_latency_s"],
+        b["preprocessing"]["streaming_latency_s"]
+    );
+    assert!(b["preprocessing"].get("stream_latency_s").is_none());
     let files = |dir: &str| -> Vec<String> {
         let mut v: Vec<String> = std::fs::read_dir(d.join("out").join(dir))
             .unwrap()

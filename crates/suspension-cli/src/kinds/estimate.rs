@@ -756,6 +756,10 @@ fn run_stream(
         &pre,
     );
     summary_json["mode"] = json!("stream");
+    // what ran: the lap stream's block FIRs (`streaming_latency_s` stays the configured
+    // online streamer's, as in batch mode)
+    summary_json["preprocessing"]["stream_latency_s"] =
+        json_number(out.latency_samples as f64 / fs);
     if let Some(t) = out.truth {
         summary_json["truth_comparison"] = json!(t);
     }
