@@ -3,7 +3,9 @@
 //! [`crate::pipeline::estimate_lap`] holds the whole lap: the thesis' per-lap mean
 //! corrections (3.3.1, step 4) need every sample before the first output, so its memory
 //! grows with the log (about 500 B per sample at its peak: 1.5 GB for 30 minutes at
-//! 1600 Hz). [`LapStream`] takes one raw sample at a time and keeps only running state:
+//! 1600 Hz). [`LapStream`] takes one raw sample at a time and keeps only running state
+//! (the estimate kind's default `mode = "auto"` takes it for logs whose batch peak would
+//! exceed 256 MiB: [`auto_streams`]):
 //!
 //! 1. the input checks of [`crate::SensorData::repair_gaps`] and
 //!    [`crate::SensorData::check_plausibility`] as a stream ([`InputStream`]): the same
@@ -79,6 +81,31 @@ use bike_planar::sensors::SensorId;
 /// default Butterworth lowpass (4th order, 20 Hz) settles to 1e-6 of a step within 0.25 s;
 /// 1 s also covers the linear-phase FIRs' 0.2 s and slower custom filters.
 pub const WARMUP_S: f64 = 1.0;
+
+/// Peak memory of the batch estimate ([`crate::estimate_lap`] and the files written from
+/// it) per sample of the log \[bytes\]: valgrind massif on the 55 s, 1600 Hz lap puts the
+/// peak at about 500 B per sample (`docs/validation.md`, "End-to-end speed"; 1.39 GB
+/// measured for 30 minutes, 2.88 M samples).
+pub const BATCH_PEAK_BYTES_PER_SAMPLE: u64 = 500;
+
+/// The largest batch peak the automatic choice allows \[bytes\]: 256 MiB, so that a log of
+/// any length stays within issue 16's 300 MB (the stream holds about 170 MB for 30
+/// minutes at 1600 Hz): up to 536,870 samples, 5.6 minutes at 1600 Hz.
+pub const AUTO_BATCH_PEAK_BYTES: u64 = 256 << 20;
+
+/// Whether a log of `samples` is better estimated as a [`LapStream`] than whole (the
+/// estimate kind's `mode = "auto"`): when the batch's estimated peak,
+/// [`BATCH_PEAK_BYTES_PER_SAMPLE`] per sample, exceeds [`AUTO_BATCH_PEAK_BYTES`] or the
+/// experiment's `memory_limit` \[bytes\]. Never with rider A, which integrates along the
+/// whole lap. On long logs the two agree with the truth equally well (30-minute lap: N_f
+/// 1.78 % streamed, 1.79 % batch; `docs/validation/estimator.md`).
+pub fn auto_streams(samples: usize, memory_limit: u64, rider: &RiderModel) -> bool {
+    if matches!(rider, RiderModel::A(_)) {
+        return false;
+    }
+    let peak = (samples as u64).saturating_mul(BATCH_PEAK_BYTES_PER_SAMPLE);
+    peak > AUTO_BATCH_PEAK_BYTES.min(memory_limit)
+}
 
 /// Settings of a [`LapStream`] besides the preprocessing and the solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -889,6 +916,24 @@ impl TruthStream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The automatic choice: batch up to a 256 MiB peak (536,870 samples at 500 B), the
+    /// stream beyond it or beyond a smaller memory limit, never with rider A.
+    #[test]
+    fn auto_streams_beyond_the_batch_peak_or_the_limit() {
+        let four_gib = 4u64 << 30;
+        let b = RiderModel::default();
+        assert!(!auto_streams(88_001, four_gib, &b)); // the 55 s lap
+        assert!(!auto_streams(536_870, four_gib, &b)); // 268,435,000 B <= 256 MiB
+        assert!(auto_streams(536_871, four_gib, &b));
+        assert!(auto_streams(2_880_001, four_gib, &b)); // 30 minutes
+        assert!(auto_streams(88_001, 40_000_000, &b)); // 44 MB > a 40 MB limit
+        assert!(!auto_streams(
+            usize::MAX,
+            four_gib,
+            &RiderModel::A(Default::default())
+        ));
+    }
     use crate::{SensorData, SensorSet};
 
     /// A deterministic test signal per sensor: a sine, with non-finite gaps of 1-2

@@ -2843,6 +2843,35 @@ fn estimate_stream_mode_gives_the_batch_files() {
     assert!(!resolved.contains("\nmode = "), "{resolved}");
     let resolved = std::fs::read_to_string(d.join("out/stream/config.resolved.toml")).unwrap();
     assert!(resolved.contains("mode = \"stream\""), "{resolved}");
+    // mode = "auto" (the default, as `batch` above: no `mode` key in its summary) streams
+    // when the batch's peak (500 B per sample) would exceed the experiment's memory limit:
+    // then its summary is the stream's, key for key and value for value
+    assert!(b.get("mode").is_none(), "the default ran the batch");
+    let records = b["records"].as_u64().unwrap();
+    let gib = (records * 250) as f64 / (1u64 << 30) as f64;
+    let auto = write(
+        &d,
+        "auto.toml",
+        &format!(
+            "[[experiment]]\nname = \"auto\"\nkind = \"estimate\"\nmax_memory_gib = {gib:e}\n\
+             [experiment.estimate]\nfile = {:?}\n[experiment.estimate.preprocess]\n\
+             mean_correction = false\n",
+            file.display().to_string()
+        ),
+    );
+    let note = run(&auto, &d.join("out"), false);
+    assert!(
+        note.contains("estimated as a stream (mode = \"auto\""),
+        "{note}"
+    );
+    let mut a = read_json(&d.join("out/auto/summary.json"));
+    let mut s2 = s.clone();
+    for v in [&mut a, &mut s2] {
+        let o = v.as_object_mut().unwrap();
+        o.remove("name");
+        o.remove("provenance");
+    }
+    assert_eq!(a, s2);
     // rider A needs the whole lap
     let err = invalid(&cfg("a", "mode = \"stream\"\nrider = { model = \"a\" }\n"));
     assert!(

@@ -92,11 +92,13 @@ pub struct Settings {
     /// `config.resolved.toml` at its default.
     #[serde(skip_serializing_if = "McapRate::is_auto")]
     pub mcap_rate_hz: McapRate,
-    /// `batch` (default: the thesis' preprocessing with per-lap means, the whole lap in
-    /// memory) or `stream` (`estimator::stream::LapStream`: the log read and estimated
-    /// one sample at a time in constant memory, causal filters and running means). Left
-    /// out of `config.resolved.toml` at its default.
-    #[serde(skip_serializing_if = "Mode::is_batch")]
+    /// `auto` (default: `batch` unless the batch's peak memory would exceed 256 MiB or the
+    /// experiment's memory limit, `estimator::stream::auto_streams`), `batch` (the thesis'
+    /// preprocessing with per-lap means, the whole lap in memory) or `stream`
+    /// (`estimator::stream::LapStream`: the log read and estimated one sample at a time in
+    /// constant memory, causal filters and running means). Left out of
+    /// `config.resolved.toml` at its default.
+    #[serde(skip_serializing_if = "Mode::is_auto")]
     pub mode: Mode,
 }
 
@@ -104,16 +106,18 @@ pub struct Settings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Mode {
-    /// The whole lap at once (`estimator::estimate_lap`).
+    /// `Batch` or `Stream` by the log's length (`estimator::stream::auto_streams`).
     #[default]
+    Auto,
+    /// The whole lap at once (`estimator::estimate_lap`).
     Batch,
     /// One sample at a time (`estimator::stream::LapStream`).
     Stream,
 }
 
 impl Mode {
-    fn is_batch(&self) -> bool {
-        *self == Mode::Batch
+    fn is_auto(&self) -> bool {
+        *self == Mode::Auto
     }
 }
 
@@ -194,7 +198,7 @@ impl Default for Settings {
             mcap_encoding: McapEncoding::Protobuf,
             mcap_precision: McapPrecision::Single,
             mcap_rate_hz: McapRate::default(),
-            mode: Mode::Batch,
+            mode: Mode::Auto,
         }
     }
 }
@@ -443,7 +447,12 @@ pub fn run(
     s: &Settings,
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
-    if s.mode == Mode::Stream {
+    let streams = match s.mode {
+        Mode::Stream => true,
+        Mode::Batch => false,
+        Mode::Auto => auto_streams(s, ctx)?,
+    };
+    if streams {
         return run_stream(s, ctx);
     }
     let (log, path, data, input_checks) = load_inputs(s, ctx)?;
@@ -602,6 +611,37 @@ impl Rows {
             }
         }
     }
+}
+
+/// `mode = "auto"`: whether this log is estimated as a stream, by
+/// `estimator::stream::auto_streams` on the sample count an MCAP log declares and the
+/// experiment's memory limit (said on stderr when it streams). A CSV log, or an MCAP that
+/// cannot be streamed or declares no count, is estimated whole.
+fn auto_streams(s: &Settings, ctx: &RunContext<'_>) -> Result<bool, crate::error::KindError> {
+    if s.format != Format::Mcap {
+        return Ok(false);
+    }
+    let path = ctx.input(&s.file);
+    let rows = telemetry::mcap_log::open_mcap_rows(&path)?;
+    let Some(n) = rows
+        .declared_samples()
+        .filter(|_| rows.streamable().is_ok())
+    else {
+        return Ok(false);
+    };
+    let limit = ctx.limits.memory;
+    if !estimator::stream::auto_streams(n, limit, &s.rider) {
+        return Ok(false);
+    }
+    eprintln!(
+        "note: {}: {n} samples, estimated as a stream (mode = \"auto\": the whole lap would need about {} at its peak, over {}; mode = \"batch\" to hold it whole)",
+        path.display(),
+        core_math::budget::format_bytes(
+            (n as u64).saturating_mul(estimator::stream::BATCH_PEAK_BYTES_PER_SAMPLE)
+        ),
+        core_math::budget::format_bytes(estimator::stream::AUTO_BATCH_PEAK_BYTES.min(limit)),
+    );
+    Ok(true)
 }
 
 /// `mode = "stream"`: the log estimated one sample at a time (`estimator::stream`), the
