@@ -9,6 +9,7 @@
 //! | --- | --- | --- | --- |
 //! | [`mcap_log`] | MCAP: one topic per channel group, one message per sample holding the group's channels: protobuf (default) with the `FileDescriptorSet` in the schema, or JSON with `jsonschema` schemas, both native to Foxglove; zstd chunks, metadata record | yes | yes (atomic) |
 //! | [`csv_log`] | CSV with a header row; a column map (channel <- column, unit, scale) and a time column or a given rate | yes | yes (atomic) |
+//! | [`parquet`] | Apache Parquet: flat tables of required `DOUBLE`, `FLOAT`, `INT64`, `BOOLEAN` columns, `PLAIN`, uncompressed, bounded row groups, units and metadata in the footer (our own minimal writer) | - | yes (atomic) |
 //! | [`sst`] | Sufni SST v3 binary (fork and shock AS5600 counts) | yes | (bytes, for tests) |
 //! | [`units`] | unit factors to SI and the channel map (channel, unit, scale) of a quantity | - | - |
 //! | [`sufni`] | Sufni counts to fork, shock and wheel travel: calibration methods and leverage-ratio table | - | - |
@@ -42,6 +43,7 @@ pub mod error;
 pub mod log;
 pub mod mcap_log;
 mod mcap_write;
+pub mod parquet;
 mod protobuf;
 pub mod sst;
 pub mod sufni;

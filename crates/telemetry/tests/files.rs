@@ -238,3 +238,226 @@ fn foxglove_python_reader_decodes_every_message() {
         }
     }
 }
+
+/// `target/venv-pyarrow/bin/python` (made by `scripts/install-pyarrow.sh`, which `.ci/run`
+/// calls) or `$PYARROW_PYTHON`, when it imports `pyarrow.parquet`; otherwise the test is
+/// skipped, saying so - except under `CI=true`, where it fails.
+fn python_with_pyarrow() -> Option<PathBuf> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let candidates = [
+        std::env::var_os("PYARROW_PYTHON").map(PathBuf::from),
+        Some(root.join("target/venv-pyarrow/bin/python")),
+    ];
+    for python in candidates.into_iter().flatten() {
+        let ok = std::process::Command::new(&python)
+            .args(["-c", "import pyarrow.parquet"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if ok {
+            return Some(python);
+        }
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!(
+            "pyarrow not found (scripts/install-pyarrow.sh), and CI=true: our Parquet \
+             writer must be read back by an independent reader"
+        );
+    }
+    eprintln!("skipped: no python with pyarrow (scripts/install-pyarrow.sh)");
+    None
+}
+
+fn hex(bytes: impl IntoIterator<Item = u8>) -> String {
+    bytes.into_iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Issue 21 item 4: our own Parquet writer (`telemetry::parquet`) read back by pyarrow
+/// 26.0.1 (`scripts/parquet_check.py`), an independent implementation: a table of 2503 rows
+/// (not a multiple of 8, so the last boolean byte is partial) in row groups of 1000 and
+/// pages of 333 rows (pages not on byte boundaries of the booleans) with every column
+/// type the writer has - a time grid, doubles with NaN (two payloads), infinities,
+/// negative zero, subnormals and the extremes, floats scaled from doubles and given as
+/// `f32` (NaN payload, negative zero), `i64` extremes, booleans - read row group by row
+/// group and whole: the schema (names, physical and Arrow types, not nullable), the row
+/// counts, `created_by`, the key/value metadata (units and the caller's pairs, non-ASCII
+/// too), and every value bit for bit. Then an empty table (0 rows, no row groups).
+#[test]
+fn pyarrow_reads_our_parquet_bit_for_bit() {
+    use telemetry::parquet::{Column, ColumnData, ParquetOptions, write_parquet_file_unsynced};
+    let Some(python) = python_with_pyarrow() else {
+        return;
+    };
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scripts/parquet_check.py");
+    let n = 2503usize;
+    let specials = [
+        f64::NAN,
+        f64::from_bits(0x7ff8_0000_dead_beef),
+        f64::from_bits(0xfff0_0000_0000_0001), // a negative signalling NaN
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        -0.0,
+        0.0,
+        f64::MIN_POSITIVE / 4.0, // subnormal
+        f64::MAX,
+        f64::MIN,
+        1e-300,
+    ];
+    let d: Vec<f64> = (0..n)
+        .map(|i| {
+            specials
+                .get(i % 97)
+                .copied()
+                .unwrap_or((i as f64 * 0.37).sin() * 1e3)
+        })
+        .collect();
+    let travel_m: Vec<f64> = (0..n).map(|i| 0.2 * (i as f64 * 0.01).sin()).collect();
+    let f32s: Vec<f32> = (0..n)
+        .map(|i| match i % 50 {
+            0 => f32::from_bits(0x7fc0_1234),
+            1 => -0.0,
+            2 => f32::NEG_INFINITY,
+            _ => (i as f32).sqrt(),
+        })
+        .collect();
+    let ints: Vec<i64> = (0..n)
+        .map(|i| match i % 4 {
+            0 => i64::MIN,
+            1 => i64::MAX,
+            2 => -1,
+            _ => i as i64 * 1_000_003,
+        })
+        .collect();
+    let flags: Vec<bool> = (0..n).map(|i| (i * 7 + i / 13) % 3 == 0).collect();
+    let (start, rate) = (12.5, 1000.0);
+    let columns = [
+        Column::new(
+            "time_s",
+            "s",
+            ColumnData::DoubleGrid {
+                start,
+                rate_hz: rate,
+                len: n,
+            },
+        ),
+        Column::new("d", "m", ColumnData::Double(&d)),
+        Column::new(
+            "travel_mm",
+            "mm",
+            ColumnData::Float {
+                values: &travel_m,
+                scale: 1e3,
+            },
+        ),
+        Column::new(
+            "nan_f64_as_f32",
+            "m",
+            ColumnData::Float {
+                values: &d,
+                scale: 1.0,
+            },
+        ),
+        Column::new("f", "µm", ColumnData::Float32(&f32s)),
+        Column::new("i", "1", ColumnData::Int64(&ints)),
+        Column::new("idle", "1", ColumnData::Boolean(&flags)),
+    ];
+    let options = ParquetOptions {
+        row_group_rows: 1000,
+        page_rows: 333,
+        ..ParquetOptions::default()
+    };
+    let meta = [
+        ("start_time_unix_ns", "1703329200123456789"),
+        ("source", "tests/µ.SST"),
+    ];
+    let path = scratch("table.parquet");
+    write_parquet_file_unsynced(&path, &columns, &meta, &options).unwrap();
+    let run = |path: &std::path::Path| {
+        let out = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let r = run(&path);
+    assert_eq!(r["num_rows"], n);
+    assert_eq!(r["num_row_groups"], 3);
+    assert_eq!(r["row_group_rows"], serde_json::json!([1000, 1000, 503]));
+    assert_eq!(r["created_by"], options.created_by.as_str());
+    let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(r["order"], serde_json::json!(names));
+    let md = r["metadata"].as_object().unwrap();
+    assert_eq!(md.len(), columns.len() + meta.len(), "{md:?}");
+    for c in &columns {
+        assert_eq!(md[&format!("{}.unit", c.name)], c.unit.as_str());
+    }
+    for (k, v) in meta {
+        assert_eq!(md[k], v);
+    }
+    let types = [
+        ("time_s", "DOUBLE", "double"),
+        ("d", "DOUBLE", "double"),
+        ("travel_mm", "FLOAT", "float"),
+        ("nan_f64_as_f32", "FLOAT", "float"),
+        ("f", "FLOAT", "float"),
+        ("i", "INT64", "int64"),
+        ("idle", "BOOLEAN", "bool"),
+    ];
+    for (name, physical, arrow) in types {
+        let c = &r["columns"][name];
+        assert_eq!(c["physical_type"], physical, "{name}");
+        assert_eq!(c["arrow_type"], arrow, "{name}");
+        assert_eq!(c["nullable"], false, "{name}");
+        assert_eq!(c["null_count"], 0, "{name}");
+        assert_eq!(c["same_as_whole_read"], true, "{name}");
+    }
+    let want_time = hex((0..n).flat_map(|i| (start + i as f64 / rate).to_le_bytes()));
+    assert_eq!(r["columns"]["time_s"]["hex"], want_time.as_str());
+    assert_eq!(
+        r["columns"]["d"]["hex"],
+        hex(d.iter().flat_map(|x| x.to_le_bytes())).as_str()
+    );
+    assert_eq!(
+        r["columns"]["travel_mm"]["hex"],
+        hex(travel_m.iter().flat_map(|x| ((1e3 * x) as f32).to_le_bytes())).as_str()
+    );
+    assert_eq!(
+        r["columns"]["nan_f64_as_f32"]["hex"],
+        hex(d.iter().flat_map(|&x| (x as f32).to_le_bytes())).as_str()
+    );
+    assert_eq!(
+        r["columns"]["f"]["hex"],
+        hex(f32s.iter().flat_map(|x| x.to_le_bytes())).as_str()
+    );
+    assert_eq!(
+        r["columns"]["i"]["hex"],
+        hex(ints.iter().flat_map(|x| x.to_le_bytes())).as_str()
+    );
+    assert_eq!(r["columns"]["idle"]["values"], serde_json::json!(flags));
+
+    // an empty table: a valid file of no row groups
+    let none: [f64; 0] = [];
+    let no_flags: [bool; 0] = [];
+    let path = scratch("empty.parquet");
+    write_parquet_file_unsynced(
+        &path,
+        &[
+            Column::new("x", "m", ColumnData::Double(&none)),
+            Column::new("b", "1", ColumnData::Boolean(&no_flags)),
+        ],
+        &[],
+        &ParquetOptions::default(),
+    )
+    .unwrap();
+    let r = run(&path);
+    assert_eq!(r["num_rows"], 0);
+    assert_eq!(r["num_row_groups"], 0);
+    assert_eq!(r["columns"]["x"]["physical_type"], "DOUBLE");
+    assert_eq!(r["columns"]["x"]["hex"], "");
+    assert_eq!(r["columns"]["b"]["values"], serde_json::json!([]));
+}
