@@ -6,9 +6,11 @@
 #   - NSGA-II on ZDT1 at 25,000 evaluations,
 #   - telemetry on one and on five Sufni SST files (../shared/data/sufni_sst; skipped when
 #     absent), and on the one-hour 1 kHz log of issue 21's speed target
-#     (scripts/make-hour-sst.py: the five files concatenated) with its default outputs,
-#     with tables and figures only, without `timeseries.csv` (`timeseries = false`: the
-#     200 Hz MCAP, tables and figures), and with the full-rate MCAP (`mcap_rate_hz = "full"`),
+#     (scripts/make-hour-sst.py: the five files concatenated) with its default outputs
+#     (the full-rate series as `timeseries.parquet`), with the series as `timeseries.csv`
+#     instead (`timeseries_format = "csv"`), with tables and figures only, without the
+#     series (`timeseries = false`: the 200 Hz MCAP, tables and figures), and with the
+#     full-rate MCAP (`mcap_rate_hz = "full"`),
 #     CPU time being the target's measure (docs/validation/telemetry.md, "Speed"),
 #   - a 100 km road at 0.05 m spacing,
 # RUNS times each (default 5), and prints per case the median wall time, CPU time (user +
@@ -105,6 +107,7 @@ sst sst-hour "$tmp/hour.SST" > "$tmp/sst-hour.toml"
 sst sst-hour-tables "$tmp/hour.SST" $'timeseries = false\nmcap = false' > "$tmp/sst-hour-tables.toml"
 sst sst-hour-full "$tmp/hour.SST" 'mcap_rate_hz = "full"' > "$tmp/sst-hour-full.toml"
 sst sst-hour-nocsv "$tmp/hour.SST" 'timeseries = false' > "$tmp/sst-hour-nocsv.toml"
+sst sst-hour-csv "$tmp/hour.SST" 'timeseries_format = "csv"' > "$tmp/sst-hour-csv.toml"
 
 # run NAME CONFIG OUT [RUNS]: median wall, CPU, peak RSS of RUNS fresh runs
 run() {
@@ -148,7 +151,8 @@ if [ -d "$shared" ]; then
     python3 scripts/make-hour-sst.py "$tmp/hour.SST" "$shared" > /dev/null
     run "telemetry, 1 h log" "$tmp/sst-hour.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
     run "  tables/figures only" "$tmp/sst-hour-tables.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
-    run "  no timeseries.csv" "$tmp/sst-hour-nocsv.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
+    run "  series as CSV" "$tmp/sst-hour-csv.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
+    run "  no series file" "$tmp/sst-hour-nocsv.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
     run "  MCAP at full rate" "$tmp/sst-hour-full.toml" "$tmp/out" "$(( runs < 3 ? runs : 3 ))"
     rm -f "$tmp/hour.SST"
 else

@@ -444,15 +444,9 @@ pub fn write_timeseries_csv<W: std::io::Write>(
     let fs = sample_rate_hz;
     let mut header = String::from("time_s");
     let mut columns: Vec<(&[f64], &[f64])> = Vec::new();
-    for end in ends {
-        let Some(r) = report.suspensions.get(end.name) else {
-            continue;
-        };
-        if r.travel_histogram.is_none() || r.velocity_histogram.is_none() {
-            continue;
-        }
-        header.push_str(&format!(",{0}_travel_mm,{0}_velocity_m_s", end.name));
-        columns.push((end.travel, &r.velocity));
+    for (name, travel, velocity) in timeseries_ends(report, ends) {
+        header.push_str(&format!(",{name}_travel_mm,{name}_velocity_m_s"));
+        columns.push((travel, velocity));
     }
     header.push_str(",idle,airtime\n");
     let (idle, air) = (&report.flags.idle, &report.flags.airtime);
@@ -496,6 +490,27 @@ pub fn write_timeseries_csv<W: std::io::Write>(
         csv.byte(b'\n')?;
     }
     csv.finish()
+}
+
+/// The ends of the full-rate series (`timeseries.csv`, and the telemetry kind's
+/// `timeseries.parquet` with the same columns): those of `ends` that `report` analysed
+/// (with travel and velocity histograms), in the order of `ends`, each as (name, travel
+/// \[m\], velocity \[m/s\]). The series' columns are then `time_s`, per end
+/// `<name>_travel_mm` and `<name>_velocity_m_s`, then `idle` and `airtime`.
+pub fn timeseries_ends<'a>(
+    report: &'a TunerReport,
+    ends: &[EndTravel<'a>],
+) -> Vec<(&'a str, &'a [f64], &'a [f64])> {
+    ends.iter()
+        .filter_map(|end| {
+            let r = report.suspensions.get(end.name)?;
+            (r.travel_histogram.is_some() && r.velocity_histogram.is_some()).then_some((
+                end.name,
+                end.travel,
+                r.velocity.as_slice(),
+            ))
+        })
+        .collect()
 }
 
 /// The sample times of `timeseries.csv` as integers of $10^{-d}$ s: sample $i$ at

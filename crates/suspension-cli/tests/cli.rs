@@ -328,7 +328,11 @@ fn telemetry_range_files_convert_and_bad_input() {
         sp["resolution_hz"].as_f64().unwrap(),
     );
     assert!((peak - 1.0).abs() <= res, "{sp}");
-    assert!(d.join("out/range/timeseries.csv").is_file());
+    // the full-rate series as Parquet by default (issue 21 item 4; pyarrow reads the
+    // writer's files in telemetry's tests), CSV with `timeseries_format = "csv"` below
+    let pq = std::fs::read(d.join("out/range/timeseries.parquet")).unwrap();
+    assert!(pq.starts_with(b"PAR1") && pq.ends_with(b"PAR1"));
+    assert!(!d.join("out/range/timeseries.csv").exists());
     assert!(d.join("out/range/telemetry.mcap").is_file());
     // telemetry.mcap at the content rate by default (issue 21, "Speed"): every 5th sample
     // of the 1 kHz log (5 x the 40 Hz stop edge), the travel as single precision floats;
@@ -345,7 +349,7 @@ fn telemetry_range_files_convert_and_bad_input() {
     let c = cfg(
         "full",
         &format!(
-            "file = \"log.csv\"\n{}\nrange_s = [2.0, 8.0]\nmcap_rate_hz = \"full\"",
+            "file = \"log.csv\"\n{}\nrange_s = [2.0, 8.0]\nmcap_rate_hz = \"full\"\ntimeseries_format = \"csv\"",
             sus("front", 0.1)
         ),
     );

@@ -208,8 +208,11 @@ impl Default for ParquetOptions {
         Self {
             row_group_rows: 1 << 20,
             page_rows: 1 << 16,
-            created_by: concat!("offroad-suspension telemetry version ", env!("CARGO_PKG_VERSION"))
-                .to_string(),
+            created_by: concat!(
+                "offroad-suspension telemetry version ",
+                env!("CARGO_PKG_VERSION")
+            )
+            .to_string(),
         }
     }
 }
@@ -542,7 +545,10 @@ fn file_metadata(
         let group_rows = chunks.first().map_or(0, |m| m.rows);
         c.i64(2, to_i64(size, "total_byte_size")?);
         c.i64(3, to_i64(group_rows, "num_rows")?);
-        c.i64(5, to_i64(chunks.first().map_or(0, |m| m.offset), "file_offset")?);
+        c.i64(
+            5,
+            to_i64(chunks.first().map_or(0, |m| m.offset), "file_offset")?,
+        );
         c.i64(6, to_i64(size, "total_compressed_size")?);
         if let Ok(ordinal) = i16::try_from(g) {
             c.i16(7, ordinal);
@@ -770,10 +776,7 @@ mod tests {
         let mut next = 0u32;
         while next < 1000 {
             let needle = f64::from(next).to_le_bytes();
-            let found = out[at..]
-                .windows(8)
-                .position(|w| w == needle)
-                .unwrap();
+            let found = out[at..].windows(8).position(|w| w == needle).unwrap();
             at += found + 8;
             next += 1;
         }

@@ -424,7 +424,10 @@ fn pyarrow_reads_our_parquet_bit_for_bit() {
     );
     assert_eq!(
         r["columns"]["travel_mm"]["hex"],
-        hex(travel_m.iter().flat_map(|x| ((1e3 * x) as f32).to_le_bytes())).as_str()
+        hex(travel_m
+            .iter()
+            .flat_map(|x| ((1e3 * x) as f32).to_le_bytes()))
+        .as_str()
     );
     assert_eq!(
         r["columns"]["nan_f64_as_f32"]["hex"],

@@ -9,7 +9,8 @@
 //! This file only maps files to settings and back: it reads the log, picks the channels
 //! (rear wheel travel from the leverage table by default, the fork along its axis or
 //! projected on the vertical), cuts `range_s`, and writes the tables and plots
-//! ([`report::tuning`]), the full-rate `timeseries.csv` (streamed to its file) and
+//! ([`report::tuning`]), the full-rate series (`timeseries.parquet` by our own Parquet
+//! writer, `telemetry::parquet`, or `timeseries.csv`, streamed to its file) and
 //! `telemetry.mcap` (travel, velocity and the idle/airtime flags with the log's absolute
 //! timestamps, at the content rate `mcap_rate_hz`). For speed (issue 21: a one-hour
 //! 1 kHz log in about a second of CPU) an SST log is read with only the two travel channels
@@ -82,6 +83,25 @@ pub enum FrontTravel {
     Wheel,
 }
 
+/// File format of the full-rate series (`timeseries_format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeseriesFormat {
+    /// `timeseries.parquet` (default): `time_s` as `DOUBLE`, travel \[mm\] and velocity
+    /// \[m/s\] as `FLOAT`, `idle` and `airtime` as `BOOLEAN` (`telemetry::parquet`; units,
+    /// the log's start time and the source in the footer's key/value metadata).
+    #[default]
+    Parquet,
+    /// `timeseries.csv`: the same columns as text at fixed decimals.
+    Csv,
+}
+
+impl TimeseriesFormat {
+    fn is_parquet(&self) -> bool {
+        *self == TimeseriesFormat::Parquet
+    }
+}
+
 /// One log of a comparison.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -120,8 +140,13 @@ pub struct Settings {
     /// Analyse only `[from, to]` \[s\] from the start of the log.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub range_s: Option<[f64; 2]>,
-    /// Write `timeseries.csv` (every sample; default true).
+    /// Write the full-rate series (every sample; default true), as `timeseries_format`
+    /// says.
     pub timeseries: bool,
+    /// `parquet` (default: `timeseries.parquet`) or `csv` (`timeseries.csv`). Left out of
+    /// `config.resolved.toml` at its default.
+    #[serde(skip_serializing_if = "TimeseriesFormat::is_parquet")]
+    pub timeseries_format: TimeseriesFormat,
     /// Write `telemetry.mcap` (for Foxglove; default true).
     pub mcap: bool,
     /// Sample rate of `telemetry.mcap`: `auto` (default: every k-th sample,
@@ -151,6 +176,7 @@ impl Default for Settings {
             front_travel: FrontTravel::Fork,
             range_s: None,
             timeseries: true,
+            timeseries_format: TimeseriesFormat::Parquet,
             mcap: true,
             mcap_rate_hz: McapRate::default(),
             analysis: TunerReportConfig::default(),
@@ -458,11 +484,28 @@ fn run_one(
         files = files.figure("leverage.svg", report::tuning::leverage_plot(w, r));
     }
     dir.write_artifacts(&files)?;
-    if s.timeseries {
-        // streamed: 157 MB of text for a one-hour 1 kHz log, never in memory (issue 21)
-        dir.write_with("timeseries.csv", |w| {
-            report::tuning::write_timeseries_csv(&report, &ends, fs, start_s, w)
-        })?;
+    match (s.timeseries, s.timeseries_format) {
+        (false, _) => {}
+        (true, TimeseriesFormat::Parquet) => {
+            // written from the series in memory, no copy: 87 MB for a one-hour 1 kHz log
+            let source = path.display().to_string();
+            let meta = timeseries_metadata(log, &source, ctx);
+            let meta: Vec<(&str, &str)> =
+                meta.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+            let columns = timeseries_columns(&report, &ends, fs, start_s);
+            let options = telemetry::parquet::ParquetOptions::default();
+            dir.write_with("timeseries.parquet", |w| {
+                telemetry::parquet::write_parquet(&columns, &meta, &options, w)
+                    .map(|_| ())
+                    .map_err(std::io::Error::other)
+            })?;
+        }
+        (true, TimeseriesFormat::Csv) => {
+            // streamed: 157 MB of text for a one-hour 1 kHz log, never in memory (issue 21)
+            dir.write_with("timeseries.csv", |w| {
+                report::tuning::write_timeseries_csv(&report, &ends, fs, start_s, w)
+            })?;
+        }
     }
     let (records, duration_s) = (log.len(), log.duration_s());
     let every = if s.mcap {
@@ -555,6 +598,81 @@ fn travel_spectrum(
         sp.segments,
         cfg.spectrum_max_hz,
     )))
+}
+
+/// The columns of `timeseries.parquet`, those of `timeseries.csv`
+/// ([`report::tuning::timeseries_ends`]): `time_s` \[s\] from the log's start
+/// (`DOUBLE`, $t_0 + i/f_s$ as the CSV computes it: a one-hour log needs more than f32's
+/// 24 bits), per end `<name>_travel_mm` \[mm\] and `<name>_velocity_m_s` \[m/s\] as
+/// `FLOAT` (rounded to nearest: at most 7.6e-6 mm below 256 mm and 4.8e-7 m/s below 8 m/s,
+/// against the CSV's 5e-4 mm and 5e-6 m/s), `idle` and `airtime` as `BOOLEAN`.
+fn timeseries_columns<'a>(
+    report: &'a TunerReport,
+    ends: &[report::tuning::EndTravel<'a>],
+    fs: f64,
+    start_s: f64,
+) -> Vec<telemetry::parquet::Column<'a>> {
+    use telemetry::parquet::{Column, ColumnData};
+    let n = ends.first().map_or(0, |e| e.travel.len());
+    let mut columns = vec![Column::new(
+        "time_s",
+        "s",
+        ColumnData::DoubleGrid {
+            start: start_s,
+            rate_hz: fs,
+            len: n,
+        },
+    )];
+    for (name, travel, velocity) in report::tuning::timeseries_ends(report, ends) {
+        columns.push(Column::new(
+            format!("{name}_travel_mm"),
+            "mm",
+            ColumnData::Float {
+                values: travel,
+                scale: 1e3,
+            },
+        ));
+        columns.push(Column::new(
+            format!("{name}_velocity_m_s"),
+            "m/s",
+            ColumnData::Float {
+                values: velocity,
+                scale: 1.0,
+            },
+        ));
+    }
+    columns.push(Column::new(
+        "idle",
+        "1",
+        ColumnData::Boolean(&report.flags.idle),
+    ));
+    columns.push(Column::new(
+        "airtime",
+        "1",
+        ColumnData::Boolean(&report.flags.airtime),
+    ));
+    columns
+}
+
+/// The footer metadata of `timeseries.parquet`: `start_time_unix_ns` (the log's absolute
+/// start: row $i$ was sampled at that plus `time_s` seconds), `sample_rate_hz`, `source`
+/// (the log file) and the run's provenance as `provenance.<key>` (as in every MCAP).
+fn timeseries_metadata(log: &Log, source: &str, ctx: &RunContext<'_>) -> Vec<(String, String)> {
+    let mut meta = vec![
+        (
+            "start_time_unix_ns".to_string(),
+            log.start_time_ns().to_string(),
+        ),
+        (
+            "sample_rate_hz".to_string(),
+            format!("{:?}", log.sample_rate_hz()),
+        ),
+        ("source".to_string(), source.to_string()),
+    ];
+    for (k, v) in ctx.provenance().to_metadata() {
+        meta.push((format!("provenance.{k}"), v));
+    }
+    meta
 }
 
 /// The log of `telemetry.mcap`: one topic `/suspension` (one message per stored sample: a third of the
