@@ -178,22 +178,26 @@ pub fn envelope_uniform(
     let mut from = 0;
     while from < len {
         let to = (from + size).min(len);
-        let mut lo: Option<(usize, f64)> = None;
-        let mut hi: Option<(usize, f64)> = None;
+        // the first smallest and the first largest finite value of the bucket, in plain
+        // scalars (an `Option` pair was kept on the stack: a store-to-load chain per
+        // sample, 8 % of the one-hour telemetry run; issue 21, "Speed"): every finite value
+        // is below +inf and above -inf, so the first finite value sets both, as before
+        let (mut lo_i, mut lo_v) = (usize::MAX, f64::INFINITY);
+        let (mut hi_i, mut hi_v) = (usize::MAX, f64::NEG_INFINITY);
         for i in from..to {
             let v = y(i);
             if !v.is_finite() {
                 continue;
             }
-            if lo.is_none_or(|l| v < l.1) {
-                lo = Some((i, v));
+            if v < lo_v {
+                (lo_i, lo_v) = (i, v);
             }
-            if hi.is_none_or(|h| v > h.1) {
-                hi = Some((i, v));
+            if v > hi_v {
+                (hi_i, hi_v) = (i, v);
             }
         }
-        if let (Some(l), Some(h)) = (lo, hi) {
-            let (l, h) = ((t(l.0), l.1), (t(h.0), h.1));
+        if lo_i != usize::MAX && hi_i != usize::MAX {
+            let (l, h) = ((t(lo_i), lo_v), (t(hi_i), hi_v));
             out.extend(if l.0 <= h.0 { [l, h] } else { [h, l] });
         }
         from = to;
@@ -858,10 +862,15 @@ mod tests {
     /// decimation, the output stays within its budget and in x order.
     #[test]
     fn envelope_uniform_is_the_envelope_of_its_points() {
-        // a signal with repeats (ties pick the first), NaN, and a bucket of NaN only
+        // a signal with repeats (ties pick the first), NaN, a bucket of NaN only,
+        // infinities (left out like NaN) and zeros of both signs (equal: the first kept)
         let y: Vec<f64> = (0..10_007)
             .map(|i| match i {
                 500..=520 => f64::NAN,
+                530 | 7001 => f64::INFINITY,
+                531 | 7003 => f64::NEG_INFINITY,
+                2000..=2100 if i % 2 == 0 => -0.0,
+                2000..=2100 => 0.0,
                 _ => ((i * 7919) % 613) as f64 / 61.0 - 5.0,
             })
             .collect();
