@@ -721,17 +721,31 @@ fn end_report(
     let nv = ((hi - lo) / step).round().max(1.0) as usize;
     let vbins = Bins::uniform(lo, hi, nv)?;
     let mut vh = crate::histogram::Histogram::new(vbins.clone());
-    let mut by_band = vec![vec![0.0; nv]; cfg.travel_bands];
     let band_width = full / cfg.travel_bands as f64;
     let selected = x.iter().zip(&mask).filter(|p| *p.1).map(|p| *p.0);
+    // counted as integers, then each cell's share summed as before - `1/n` added once per
+    // sample, in a cell's own order: bit for bit the running float sums, without their
+    // store-to-load chain per sample (issue 21, "Speed")
+    let mut band_counts = vec![0u64; cfg.travel_bands * nv];
     for (xi, &vi) in selected.zip(&vs) {
         vh.push(vi);
         // `q as usize` is `q.floor().max(0.0) as usize` for every q (truncation and floor
         // agree at q >= 0; below, and for NaN, both give 0), without a libm call
         let b = ((xi / band_width) as usize).min(cfg.travel_bands - 1);
         let k = (((vi - lo) / step) as usize).min(nv - 1);
-        by_band[b][k] += 1.0 / nf;
+        if let Some(c) = band_counts.get_mut(b * nv + k) {
+            *c += 1;
+        }
     }
+    let one = 1.0 / nf;
+    let by_band: Vec<Vec<f64>> = band_counts
+        .chunks(nv)
+        .map(|band| {
+            band.iter()
+                .map(|&c| (0..c).fold(0.0, |s: f64, _| s + one))
+                .collect()
+        })
+        .collect();
     let share = |h: &crate::histogram::Histogram, b: &Bins| ShareHistogram {
         edges: b.edges().to_vec(),
         centres: b.centres(),
