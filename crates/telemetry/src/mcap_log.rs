@@ -182,6 +182,9 @@ pub enum McapPrecision {
 pub struct McapOptions {
     /// Chunk compression (default zstd).
     pub compression: McapCompression,
+    /// The zstd level of [`McapCompression::Zstd`] (default 1; negative levels are zstd's
+    /// fast ones, `--fast=N` of its CLI: faster, larger; any level reads back the same).
+    pub zstd_level: i32,
     /// Target uncompressed chunk size \[bytes\] (default 1 MiB).
     pub chunk_size: u64,
     /// Topic of the ungrouped channels (default `/log`).
@@ -201,6 +204,7 @@ impl Default for McapOptions {
     fn default() -> Self {
         Self {
             compression: McapCompression::Zstd,
+            zstd_level: crate::mcap_write::ZSTD_LEVEL,
             chunk_size: 1024 * 1024,
             topic: "/log".into(),
             encoding: McapEncoding::Protobuf,
@@ -350,6 +354,7 @@ pub fn write_mcap<W: Write + Seek>(log: &Log, writer: W, options: &McapOptions) 
     let mut w = crate::mcap_write::Writer::new(
         writer,
         options.compression,
+        options.zstd_level,
         options.chunk_size,
         concat!("telemetry/", env!("CARGO_PKG_VERSION")),
     )?;

@@ -33,8 +33,8 @@ use crate::mcap_log::McapCompression;
 
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
-/// The zstd level of the chunks (see [`Writer::new`]).
-const ZSTD_LEVEL: i32 = 1;
+/// The default zstd level of the chunks (see [`Writer::new`]).
+pub(crate) const ZSTD_LEVEL: i32 = 1;
 
 mod op {
     pub const HEADER: u8 = 0x01;
@@ -169,6 +169,7 @@ impl<W: Write> Writer<W> {
     pub(crate) fn new(
         out: W,
         compression: McapCompression,
+        zstd_level: i32,
         chunk_size: u64,
         library: &str,
     ) -> Result<Self> {
@@ -178,7 +179,8 @@ impl<W: Write> Writer<W> {
             // compressed no better - a one-hour Sufni log's telemetry.mcap 140.8 MB at 3,
             // 139.9 MB at 1; the 55 s estimate 2.277 vs 2.276 MB - and the whole telemetry
             // run took 3.3-3.9 s CPU at 3 against 2.7 s at 1
-            McapCompression::Zstd => Some(zstd::bulk::Compressor::new(ZSTD_LEVEL).map_err(io)?),
+            // (the default, [`ZSTD_LEVEL`]; `McapOptions::zstd_level`)
+            McapCompression::Zstd => Some(zstd::bulk::Compressor::new(zstd_level).map_err(io)?),
             _ => None,
         };
         let mut w = Self {
@@ -513,7 +515,7 @@ mod tests {
     use super::*;
 
     fn sample(compression: McapCompression, chunk_size: u64) -> Vec<u8> {
-        let mut w = Writer::new(Vec::new(), compression, chunk_size, "test").unwrap();
+        let mut w = Writer::new(Vec::new(), compression, ZSTD_LEVEL, chunk_size, "test").unwrap();
         let s = w.add_schema("t.A", "jsonschema", b"{}").unwrap();
         let meta = BTreeMap::from([("k".to_string(), "v".to_string())]);
         let a = w.add_channel(s, "/a", "json", &meta).unwrap();

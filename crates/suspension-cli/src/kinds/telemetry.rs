@@ -524,6 +524,11 @@ fn run_one(
         // single precision: the 12-bit angle sensors resolve ~0.05 mm, f32 ~1e-8 m at 0.2 m
         let options = ctx.mcap_options(telemetry::mcap_log::McapOptions {
             precision: telemetry::mcap_log::McapPrecision::Single,
+            // zstd's fast level 3 (`--fast=3`), chosen on measurement (one-hour log at
+            // 200 Hz, best of 5 in one process: level 1 0.116 s over no compression and
+            // 31.3 MB, -1 0.109 s 32.3 MB, -3 0.090 s 33.9 MB, -5 0.057 s 41.4 MB, lz4
+            // 0.131 s 39.3 MB; docs/validation/telemetry.md, "Speed", session 12)
+            zstd_level: -3,
             ..Default::default()
         });
         dir.write_mcap("telemetry.mcap", &out, &options)?;
