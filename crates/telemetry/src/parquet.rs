@@ -110,48 +110,41 @@ impl ColumnData<'_> {
         }
     }
 
-    /// Appends rows `from..to` (within `0..len`), `PLAIN` encoded, to `out`.
+    /// Appends rows `from..to` (within `0..len`), `PLAIN` encoded, to `out`: the bytes are
+    /// reserved once and filled in place (a capacity check per value was most of the
+    /// encoding's time).
     fn encode_plain(&self, from: usize, to: usize, out: &mut Vec<u8>) {
-        match *self {
-            ColumnData::Double(v) => {
-                for x in v.get(from..to).unwrap_or(&[]) {
-                    out.extend_from_slice(&x.to_le_bytes());
-                }
+        let at = out.len();
+        out.resize(at + self.plain_size(to.saturating_sub(from)), 0);
+        let dst = out.get_mut(at..).unwrap_or(&mut []);
+        fn fill<const N: usize, T: Copy>(dst: &mut [u8], src: &[T], bytes: impl Fn(T) -> [u8; N]) {
+            for (d, &x) in dst.chunks_exact_mut(N).zip(src) {
+                d.copy_from_slice(&bytes(x));
             }
+        }
+        match *self {
+            ColumnData::Double(v) => fill(dst, v.get(from..to).unwrap_or(&[]), f64::to_le_bytes),
             ColumnData::DoubleGrid { start, rate_hz, .. } => {
-                for i in from..to {
-                    out.extend_from_slice(&(start + i as f64 / rate_hz).to_le_bytes());
+                for (d, i) in dst.chunks_exact_mut(8).zip(from..to) {
+                    d.copy_from_slice(&(start + i as f64 / rate_hz).to_le_bytes());
                 }
             }
             ColumnData::Float { values, scale } => {
                 let v = values.get(from..to).unwrap_or(&[]);
                 if scale == 1.0 {
-                    for &x in v {
-                        out.extend_from_slice(&(x as f32).to_le_bytes());
-                    }
+                    fill(dst, v, |x: f64| (x as f32).to_le_bytes());
                 } else {
-                    for &x in v {
-                        out.extend_from_slice(&((scale * x) as f32).to_le_bytes());
-                    }
+                    fill(dst, v, |x: f64| ((scale * x) as f32).to_le_bytes());
                 }
             }
-            ColumnData::Float32(v) => {
-                for x in v.get(from..to).unwrap_or(&[]) {
-                    out.extend_from_slice(&x.to_le_bytes());
-                }
-            }
-            ColumnData::Int64(v) => {
-                for x in v.get(from..to).unwrap_or(&[]) {
-                    out.extend_from_slice(&x.to_le_bytes());
-                }
-            }
+            ColumnData::Float32(v) => fill(dst, v.get(from..to).unwrap_or(&[]), f32::to_le_bytes),
+            ColumnData::Int64(v) => fill(dst, v.get(from..to).unwrap_or(&[]), i64::to_le_bytes),
             ColumnData::Boolean(v) => {
-                for bits in v.get(from..to).unwrap_or(&[]).chunks(8) {
-                    let byte = bits
+                for (d, bits) in dst.iter_mut().zip(v.get(from..to).unwrap_or(&[]).chunks(8)) {
+                    *d = bits
                         .iter()
                         .enumerate()
                         .fold(0u8, |b, (k, &f)| b | (u8::from(f) << k));
-                    out.push(byte);
                 }
             }
         }
