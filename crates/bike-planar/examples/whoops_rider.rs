@@ -37,6 +37,7 @@ fn main() {
         suspension.clone(),
         bike.config().swingarm_length,
         bike.mass(),
+        bike.config().rear_wheel_inertia,
     ));
     let args: Vec<f64> = std::env::args()
         .skip(1)
@@ -128,9 +129,23 @@ fn main() {
                         s.pitch_range
                     );
                     flights(&sc, &trace, &ride, &cfg, bike.mass());
+                    if std::env::var("WHOOPS_DUMP").is_ok() && rider == RiderChoice::Active {
+                        dump(&ride, sc.window().0, 1.0 / cfg.sample_rate);
+                    }
                 }
                 Ride::Infeasible { why, ride } => {
                     println!("{a} m, {name}: {why} ({dt:.2?})");
+                    if rider == RiderChoice::Active {
+                        // the flights up to the stop (the sample times of the window)
+                        let (t0, step) = (sc.window().0, 1.0 / cfg.sample_rate);
+                        let trace = bike_planar::scenario::Trace {
+                            t: (0..ride.pitch.len())
+                                .map(|i| t0 + i as f64 * step)
+                                .collect(),
+                            ..Default::default()
+                        };
+                        flights(&sc, &trace, &ride, &cfg, bike.mass());
+                    }
                     if std::env::var("WHOOPS_DUMP").is_ok() && rider == RiderChoice::Active {
                         dump(&ride, sc.window().0, 1.0 / cfg.sample_rate);
                     }
@@ -141,7 +156,7 @@ fn main() {
 }
 
 /// The suspension, swingarm length and bike mass of the bound's print.
-static BOUND: std::sync::OnceLock<(SuspensionSet, f64, f64)> = std::sync::OnceLock::new();
+static BOUND: std::sync::OnceLock<(SuspensionSet, f64, f64, f64)> = std::sync::OnceLock::new();
 
 /// The flights of a ride against the bounds (issue 18: why the wheels are off the ground):
 /// per flight the take-off time and phase (0 trough, 0.5 crest), the centre of mass'
@@ -210,7 +225,7 @@ fn flights(
     }
     // the best case of following the falling side past a crest (scenario::crest_follow_phase)
     if let Some(b) = BOUND.get() {
-        let (sus, l_r, m_b) = b;
+        let (sus, l_r, m_b, _) = b;
         let push = 1500.0 / m_b;
         let mut line = String::new();
         for speed in [vmax, vmin] {
@@ -242,6 +257,45 @@ fn flights(
         }
         println!("  best case, a wheel leaves the falling side at phase{line}");
     }
+    // the wheel in the air (session 12): per flight longer than 0.1 s the angular momentum
+    // of bike and rider about their centre of mass (constant in the air), the rear wheel's
+    // spin-up and the momentum it took, I_1 (w_end - w_0), against the engine's bound
+    // (scenario::wheel_momentum_bound; the scenario's drive_power, else 38 kW for reference)
+    let i_w = BOUND.get().map(|b| b.3).unwrap_or(0.7);
+    let power = cfg.drive_power.unwrap_or(38_000.0);
+    for x in f.iter().filter(|x| x.duration > 0.1) {
+        let i0 = trace.t.partition_point(|&t| t < x.takeoff);
+        let i1 = trace
+            .t
+            .partition_point(|&t| t < x.takeoff + x.duration)
+            .min(ride.spin.len() - 1);
+        let (w0, w1) = (ride.spin[i0][1], ride.spin[i1][1]);
+        let (h, int) =
+            bike_planar::scenario::wheel_momentum_bound(power, 1500.0, i_w, w0, x.duration);
+        let peak = ride.pitch[i0..=i1]
+            .iter()
+            .fold(0.0f64, |m, &p| if p.abs() > m.abs() { p } else { m });
+        println!(
+            "  flight at {:.3} s, {:.3} s: L {:+.1} N m s, pitch {:+.3} rad at {:+.2} -> {:+.2} \
+             rad/s, extreme {:+.3}; body fore-aft {:+.3} -> {:+.3} m; rear spin {:.0} -> {:.0} \
+             rad/s, the wheel took {:+.1} N m s; bound at {:.0} kW: {:.1} N m s, {:.1} N m s^2",
+            x.takeoff,
+            x.duration,
+            ride.angular_momentum[i0],
+            ride.pitch[i0],
+            ride.pitch_rate[i0],
+            ride.pitch_rate[i1],
+            peak,
+            ride.rider[i0].posture[0],
+            ride.rider[i1].posture[0],
+            w0,
+            w1,
+            i_w * (w1 - w0),
+            power / 1000.0,
+            h,
+            int
+        );
+    }
     if std::env::var("FLIGHTS").is_ok() {
         for x in &f {
             println!(
@@ -265,10 +319,13 @@ pub fn dump(ride: &bike_planar::scenario::RideTrace, t0: f64, dt: f64) {
     for i in (0..ride.pitch.len()).step_by(5) {
         let r = ride.rider[i];
         println!(
-            "t {:.3} mu {:+.3} ref {:+.3} c {:?} x {:.2?} stroke {:+.2?} F {:+.0?} post {:+.3?} \
-             stop {:+.0?} ctl {:.0?}",
+            "t {:.3} mu {:+.3} mud {:+.2} L {:+.1} spin {:.0?} ref {:+.3} c {:?} x {:.2?} \
+             stroke {:+.2?} F {:+.0?} post {:+.3?} stop {:+.0?} ctl {:.0?}",
             t0 + i as f64 * dt,
             ride.pitch[i],
+            ride.pitch_rate[i],
+            ride.angular_momentum[i],
+            ride.spin[i],
             r.pitch_reference,
             ride.contact[i],
             ride.axle_x[i],

@@ -768,6 +768,9 @@ pub struct RiderSample {
     pub muscle_limb: [f64; 2],
     /// The passive end-stop force (body at the end of its reach) \[N\].
     pub stop: [f64; 2],
+    /// Body centre of mass relative to the chassis centre of mass $r$, ground axes \[m\]
+    /// (zero for rider B, whose mass moves with the chassis centre of mass).
+    pub offset: [f64; 2],
 }
 
 /// The rider's side of a run, per output sample (same grid as [`Trace`]).
@@ -794,6 +797,16 @@ pub struct RideTrace {
     /// (in a flight it falls at $g$ whatever the rider does: the rider's forces are
     /// internal; [`Manoeuvre::flights`]).
     pub com_velocity: Vec<[f64; 2]>,
+    /// Chassis pitch rate $\dot\mu$ \[rad/s\] (nose up positive).
+    pub pitch_rate: Vec<f64>,
+    /// Wheel spin rates relative to fork and swingarm, front and rear \[rad/s\].
+    pub spin: Vec<[f64; 2]>,
+    /// Angular momentum of bike and rider about their common centre of mass (pitch, nose
+    /// up positive) \[N m s\]: the bodies' rotations (the wheels' with their spin), their
+    /// centres of mass' motion about it, the rider's body as a point mass. In a flight it
+    /// is constant whatever the rider does (gravity acts at the centre of mass, the
+    /// rider's forces and the wheel torques are internal; [`Manoeuvre::flights`]).
+    pub angular_momentum: Vec<f64>,
 }
 
 /// A run with the rider's side ([`Manoeuvre::ride`]).
@@ -877,6 +890,57 @@ pub fn crest_to_crest_climb_rate(speed: f64, wavelength: f64, gravity: f64) -> f
 /// Table 3.2.2 bike (111 kg): 0.16 m, from full crouch to full extension.
 pub fn rider_flight_drop(vertical_reach: f64, rider_mass: f64, bike_mass: f64) -> f64 {
     2.0 * vertical_reach * rider_mass / (rider_mass + bike_mass)
+}
+
+/// The largest angular momentum \[N m s\] a drive of at most `max_torque` \[N m\] and
+/// `power` \[W\] can give the rear wheel in a flight of `duration` \[s\] from the spin rate
+/// `spin0` \[rad/s\], and the time integral of it \[N m s^2\] (issue 18, session 12: the
+/// engine's power in the air).
+///
+/// In the air the drive torque only spins the free wheel up, $I_w\dot\omega = T$, and its
+/// reaction $-T$ turns the rest of the bike nose-up: the wheel's gain
+/// $H(t) = I_w(\omega(t) - \omega_0)$ is what the throttle can give the chassis. The largest
+/// torque is $T = \min(T_{max}, P/\omega)$ (`RiderThrottle::with_power_limit`), so below
+/// $\omega_c = P/T_{max}$ the wheel spins up at $T_{max}$ and above it at full power,
+/// $\tfrac12 I_w(\omega^2 - \omega_c^2) = P(t - t_c)$:
+///
+/// $$ H(t) = I_w\Big(\sqrt{\omega_c^2 + 2P(t - t_c)/I_w} - \omega_0\Big), \qquad
+///    \int_0^T H\,dt = H_c(T - t_c) + I_w\Big[\frac{(\omega_c^2 + a\tau)^{3/2} - \omega_c^3}{3a/2}
+///    - \omega_c\tau\Big] + \tfrac12 T_{max}t_c^2, $$
+///
+/// $a = 2P/I_w$, $\tau = T - t_c$, $H_c = T_{max}t_c$ (with $t_c = 0$, $\omega_c = \omega_0$
+/// when $\omega_0 \ge \omega_c$). The integral bounds the pitch change the throttle can make
+/// over the flight on a body of pitch inertia $I$: $\Delta\mu \le \int H\,dt / I$. Rear
+/// wheel of the Table 3.2.2 bike (0.7 kg m^2) at 44.7 rad/s (13.4 m/s), 38 kW, 1500 N m, a
+/// 0.65 s flight: 157 N m s and 63 N m s^2; the torque limit alone: 975 N m s and
+/// 317 N m s^2 (test `wheel_momentum_bound_is_the_spin_up`). `power` infinite: the torque
+/// limit alone.
+pub fn wheel_momentum_bound(
+    power: f64,
+    max_torque: f64,
+    wheel_inertia: f64,
+    spin0: f64,
+    duration: f64,
+) -> (f64, f64) {
+    let (i_w, t_end) = (wheel_inertia, duration.max(0.0));
+    let omega_c = (power / max_torque).max(spin0);
+    // the torque-limited phase up to omega_c
+    let t_c = (i_w * (omega_c - spin0) / max_torque).min(t_end);
+    let h_c = max_torque * t_c;
+    let int_c = 0.5 * max_torque * t_c * t_c;
+    let tau = t_end - t_c;
+    if tau <= 0.0 || !power.is_finite() {
+        let h = max_torque * t_end;
+        return (h, 0.5 * max_torque * t_end * t_end);
+    }
+    let w_c = spin0 + h_c / i_w;
+    let a = 2.0 * power / i_w;
+    let w_end = (w_c * w_c + a * tau).sqrt();
+    let h = i_w * (w_end - spin0);
+    let int = int_c
+        + h_c * tau
+        + i_w * ((w_end * w_end * w_end - w_c * w_c * w_c) / (1.5 * a) - w_c * tau);
+    (h, int)
 }
 
 /// How far past a whoop's crest a wheel can follow the falling side, at best (issue 18,
@@ -1305,6 +1369,7 @@ impl Manoeuvre {
                     }
                     let rs = RiderSample {
                         velocity: [y[N_STATE + 2], y[N_STATE + 3]],
+                        offset: [y[N_STATE], y[N_STATE + 1]],
                         posture: [y[N_STATE] - nominal[0], y[N_STATE + 1] - nominal[1]],
                         force: [y[N_STATE + 4], y[N_STATE + 5]],
                         force_rate: [e.rider_derivative[4], e.rider_derivative[5]],
@@ -1454,13 +1519,79 @@ impl Manoeuvre {
                 p[1] += mass * v[1];
             }
             let m_total = self.bike.mass() + self.cfg.rider_mass;
-            ride.com_velocity.push([p[0] / m_total, p[1] / m_total]);
+            let v_com = [p[0] / m_total, p[1] / m_total];
+            ride.com_velocity.push(v_com);
+            ride.pitch_rate.push(y[5 + MU]);
+            ride.spin.push([y[11], y[10]]);
+            ride.angular_momentum
+                .push(self.angular_momentum(&q, &qd, [y[10], y[11]], &rs, v_com));
             ride.rider.push(rs);
         }
         Ok(match why {
             None => Ride::Completed { trace: tr, ride },
             Some(why) => Ride::Infeasible { why, ride },
         })
+    }
+
+    /// The angular momentum of bike and rider about their common centre of mass (pitch,
+    /// nose up positive, \[N m s\]; [`RideTrace::angular_momentum`]) at coordinates `q`,
+    /// rates `qd`, wheel spins `spin` $[\dot\theta_r, \dot\theta_f]$ relative to swingarm
+    /// and fork, the rider's sample `rs` (its body a point mass at the chassis centre of
+    /// mass plus [`RiderSample::offset`]) and the common centre of mass' velocity `v_com`:
+    ///
+    /// $$ L_G = \sum_b \big(I_b \omega_b + m_b\,(r_b - r_G)\times(v_b - v_G)\big)
+    ///        + m_r (r_r - r_G)\times(v_r - v_G) - I_1\dot\theta_r - I_4\dot\theta_f, $$
+    ///
+    /// $a\times b = a_z b_x - a_x b_z$ (ground axes, $z$ down: about $+y$, nose up), the
+    /// wheels' absolute rate their carrier's minus the spin (a wheel rolling forward turns
+    /// nose-down).
+    fn angular_momentum(
+        &self,
+        q: &Q,
+        qd: &Q,
+        spin: [f64; 2],
+        rs: &RiderSample,
+        v_com: [f64; 2],
+    ) -> f64 {
+        use crate::kinematics::Body;
+        let c = self.bike.config();
+        let m_r = self.cfg.rider_mass;
+        let mut parts = Vec::with_capacity(5);
+        let mut rot = 0.0;
+        let mut chassis = [0.0; 4];
+        for body in Body::ALL {
+            let (mass, inertia) = self.bike.body_inertia(body);
+            let k = self.bike.body(body, q, qd);
+            let v = k.com.jacobian * qd;
+            rot += inertia * k.angular_jacobian.dot(qd);
+            let pv = [k.com.position[0], k.com.position[1], v[0], v[1]];
+            if body == Body::Chassis {
+                chassis = pv;
+            }
+            parts.push((mass, pv));
+        }
+        parts.push((
+            m_r,
+            [
+                chassis[0] + rs.offset[0],
+                chassis[1] + rs.offset[1],
+                chassis[2] + rs.velocity[0],
+                chassis[3] + rs.velocity[1],
+            ],
+        ));
+        let m_total: f64 = parts.iter().map(|p| p.0).sum();
+        let g = parts.iter().fold([0.0; 2], |a, (m, pv)| {
+            [a[0] + m * pv[0] / m_total, a[1] + m * pv[1] / m_total]
+        });
+        let orbital: f64 = parts
+            .iter()
+            .map(|(m, pv)| {
+                let (rx, rz) = (pv[0] - g[0], pv[1] - g[1]);
+                let (vx, vz) = (pv[2] - v_com[0], pv[3] - v_com[1]);
+                m * (rz * vx - rx * vz)
+            })
+            .sum();
+        rot + orbital - c.rear_wheel_inertia * spin[0] - c.front_wheel_inertia * spin[1]
     }
 
     /// The figures of a ride (issue 18): contact time per wheel, where along the bump the
@@ -1968,6 +2099,7 @@ mod tests {
             // 0.8 m/s)
             let g = bike.config().gravity;
             let mut flown = 0;
+            let mut worst_l: f64 = 0.0;
             let mut i = 0;
             let n = ride.contact.len();
             while i < n {
@@ -1984,12 +2116,26 @@ mod tests {
                         trace.t[i],
                         g * dt
                     );
+                    // and its angular momentum about the centre of mass is constant: the
+                    // rider's forces and the wheel torques are internal (session 12). Within
+                    // 0.2 N m s of ~100-300 (rtol 1e-4 on it is 0.01-0.03 per step, the worst
+                    // measured 0.03; the pitch throttle's 1500 N m counted as external for a
+                    // single 2 ms sample would be 3)
+                    let l0 = ride.angular_momentum[i];
+                    for l in &ride.angular_momentum[i..=j] {
+                        worst_l = worst_l.max((l - l0).abs());
+                    }
                     flown += (j > i) as usize;
                     i = j + 1;
                 } else {
                     i += 1;
                 }
             }
+            eprintln!("{tuning:?} {a} m: angular momentum in flight within {worst_l} N m s");
+            assert!(
+                worst_l < 0.2,
+                "{a} m: angular momentum in flight moved {worst_l} N m s"
+            );
             assert!(flown > 0 && sc.flights(&trace, &ride).len() >= flown);
             // the reference exists now: J1 = J2 = 1 for x = 1
             let r = sc.reference().unwrap();
@@ -2056,6 +2202,7 @@ mod tests {
             controls: vec![[0.0; 3]; n],
             rider: vec![RiderSample::default(); n],
             com_velocity: vec![[0.0; 2]; n],
+            ..RideTrace::default()
         };
         let s = sc.summarise(&trace, &ride);
         assert_eq!(s.contact_fraction, [0.5, 0.5, 0.75, 0.25]);
@@ -2073,6 +2220,51 @@ mod tests {
     /// 2 m/s and the front axle flies 1.5 wavelengths in 0.4 s; a second flight runs to the
     /// window's end. The bounds: 3.6 m whoops at 13.4 m/s, $g\lambda/2v$ = 1.318 m/s; the
     /// default rider (0.2 m reach, 75 kg) on the 111 kg Table 3.2.2 bike moves it 0.161 m.
+    /// The power-limited spin-up against a direct integration of
+    /// $I_w\dot\omega = \min(T_{max}, P/\omega)$ (RK4, 2e5 steps: error far below the
+    /// 1e-6 relative asserted), from below and above $\omega_c = P/T_{max}$, and the limits:
+    /// no power limit (the torque alone, exact) and a flight of zero length.
+    #[test]
+    fn wheel_momentum_bound_is_the_spin_up() {
+        let direct = |p: f64, t_max: f64, i_w: f64, w0: f64, t_end: f64| {
+            let f = |w: f64| t_max.min(p / w) / i_w;
+            let n = 200_000;
+            let dt = t_end / n as f64;
+            let (mut w, mut int) = (w0, 0.0);
+            for _ in 0..n {
+                let h0 = i_w * (w - w0);
+                let k1 = f(w);
+                let k2 = f(w + 0.5 * dt * k1);
+                let k3 = f(w + 0.5 * dt * k2);
+                let k4 = f(w + dt * k3);
+                w += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                int += 0.5 * dt * (h0 + i_w * (w - w0));
+            }
+            (i_w * (w - w0), int)
+        };
+        for (p, t_max, i_w, w0, t_end) in [
+            (38_000.0, 1500.0, 0.7, 44.7, 0.65),
+            (38_000.0, 1500.0, 0.7, 10.0, 0.65),
+            (38_000.0, 1500.0, 0.7, 10.0, 0.005),
+            (20_000.0, 900.0, 1.1, 72.0, 0.3),
+        ] {
+            let (h, int) = wheel_momentum_bound(p, t_max, i_w, w0, t_end);
+            let (hd, intd) = direct(p, t_max, i_w, w0, t_end);
+            eprintln!("P {p} w0 {w0} T {t_end}: H {h} ({hd}), int {int} ({intd})");
+            assert!((h / hd - 1.0).abs() < 1e-6, "{h} {hd}");
+            // the trapezoid on the integral: 1e-6 is far above its error at 2e5 steps
+            assert!((int / intd - 1.0).abs() < 1e-6, "{int} {intd}");
+        }
+        assert_eq!(
+            wheel_momentum_bound(f64::INFINITY, 1500.0, 0.7, 44.7, 0.65),
+            (1500.0 * 0.65, 0.5 * 1500.0 * 0.65 * 0.65)
+        );
+        assert_eq!(
+            wheel_momentum_bound(38_000.0, 1500.0, 0.7, 44.7, 0.0),
+            (0.0, 0.0)
+        );
+    }
+
     #[test]
     fn flights_are_found_with_their_take_off() {
         let bike = BikeConfig::default().check().unwrap();
