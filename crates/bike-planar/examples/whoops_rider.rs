@@ -8,7 +8,11 @@
 //!
 //! Run: `cargo run -p bike-planar --example whoops_rider [amplitude...]`;
 //! `RIDER='{"tuning": "whoops", "envelope_length": 1.8}'` replaces the active rider's table (one active
-//! run; `ONLY_ACTIVE=1`: the active rider only).
+//! run; `ONLY_ACTIVE=1`: the active rider only). Per flight longer than 0.1 s (also of a run
+//! that stops) the angular momentum of bike and rider at take-off and what the rear wheel
+//! took in the air against the engine's bound (`scenario::wheel_momentum_bound`, the
+//! scenario's `drive_power` or 38 kW; `SCENARIO='{"drive_power": 38000}'`); `WHOOPS_DUMP=1`:
+//! the active ride every 10 ms.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // an example: a panic is a failed run
 
 use bike_planar::params::BikeConfig;
