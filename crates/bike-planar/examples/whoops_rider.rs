@@ -263,7 +263,8 @@ fn flights(
     }
     // the wheel in the air (session 12): per flight longer than 0.1 s the angular momentum
     // of bike and rider about their centre of mass (constant in the air), the rear wheel's
-    // spin-up and the momentum it took, I_1 (w_end - w_0), against the engine's bound
+    // spin-up and the momentum the drive gave the chassis (the time integral of the drive
+    // torque less the rear brake's) against the engine's bound
     // (scenario::wheel_momentum_bound; the scenario's drive_power, else 38 kW for reference)
     let i_w = BOUND.get().map(|b| b.3).unwrap_or(0.7);
     let power = cfg.drive_power.unwrap_or(38_000.0);
@@ -274,6 +275,12 @@ fn flights(
             .partition_point(|&t| t < x.takeoff + x.duration)
             .min(ride.spin.len() - 1);
         let (w0, w1) = (ride.spin[i0][1], ride.spin[i1][1]);
+        // what the drive gave the chassis: the integral of the drive less the rear brake
+        let step = trace.t.get(1).map_or(0.002, |t1| t1 - trace.t[0]);
+        let torque = |k: usize| ride.controls[k][0] - ride.controls[k][2];
+        let took: f64 = (i0..i1)
+            .map(|k| 0.5 * step * (torque(k) + torque(k + 1)))
+            .sum();
         let (h, int) =
             bike_planar::scenario::wheel_momentum_bound(power, 1500.0, i_w, w0, x.duration);
         let peak = ride.pitch[i0..=i1]
@@ -282,7 +289,7 @@ fn flights(
         println!(
             "  flight at {:.3} s, {:.3} s: L {:+.1} N m s, pitch {:+.3} rad at {:+.2} -> {:+.2} \
              rad/s, extreme {:+.3}; body fore-aft {:+.3} -> {:+.3} m; rear spin {:.0} -> {:.0} \
-             rad/s, the wheel took {:+.1} N m s; bound at {:.0} kW: {:.1} N m s, {:.1} N m s^2",
+             rad/s, the drive gave {:+.1} N m s; bound at {:.0} kW: {:.1} N m s, {:.1} N m s^2",
             x.takeoff,
             x.duration,
             ride.angular_momentum[i0],
@@ -294,7 +301,7 @@ fn flights(
             ride.rider[i1].posture[0],
             w0,
             w1,
-            i_w * (w1 - w0),
+            took,
             power / 1000.0,
             h,
             int

@@ -2020,6 +2020,91 @@ mod tests {
         assert!(sc.reference().is_err());
     }
 
+    /// Issue 18, session 12: within the engine's power (`drive_power` 38 kW) the whoops
+    /// tuning flips on ten 0.3 m whoops (Table 3.2.2 bike), and it is not for want of
+    /// throttle: in every stretch of airborne samples the drive gives the chassis (the time
+    /// integral of the drive torque less the rear brake's) no more than the power allows
+    /// (`wheel_momentum_bound` from the stretch's first spin over its length: the power limit
+    /// is respected; 0.5 % + 0.1 N m s for the trapezoid on the 2 ms samples and for the
+    /// spin relative to the swingarm, which the limit uses, moving with the chassis' pitch
+    /// rate as well), and in the first flight longer than 0.1 s it gives at least 95 % of it
+    /// (the law uses all the power there is). Without the limit the same rider rides, the
+    /// drive giving more than 1.5x the bound in that flight (docs/models/rider-controller.md,
+    /// "Within the engine's power?").
+    #[test]
+    fn power_limited_rider_flips_at_the_wheel_bound() {
+        let bike = BikeConfig::default().check().unwrap();
+        let i_w = bike.config().rear_wheel_inertia;
+        let power = 38_000.0;
+        // the airborne stretches (first, last sample index) and the wheel's gain in each
+        let stretches = |ride: &RideTrace| {
+            let mut out = Vec::new();
+            let mut i = 0;
+            let n = ride.contact.len();
+            while i < n {
+                if ride.contact[i] == [false, false] {
+                    let mut j = i;
+                    while j + 1 < n && ride.contact[j + 1] == [false, false] {
+                        j += 1;
+                    }
+                    out.push((i, j));
+                    i = j + 1;
+                } else {
+                    i += 1;
+                }
+            }
+            out
+        };
+        for limit in [Some(power), None] {
+            let cfg = ManoeuvreConfig {
+                active_rider: Some(rider::active::RiderTuning::Whoops.config()),
+                drive_power: limit,
+                ..whoops(0.3, RiderChoice::Active)
+            };
+            let sc = Manoeuvre::new(&bike, SuspensionSet::reference(&bike), &cfg).unwrap();
+            let dt = 1.0 / cfg.sample_rate;
+            let ride = match (sc.ride(&REFERENCE_DESIGN).unwrap(), limit) {
+                (
+                    Ride::Infeasible {
+                        why: Infeasibility::Flip { t },
+                        ride,
+                    },
+                    Some(_),
+                ) => {
+                    eprintln!("38 kW: flip at {t} s");
+                    ride
+                }
+                (Ride::Completed { ride, .. }, None) => ride,
+                (other, _) => panic!("{limit:?}: {:?}", std::mem::discriminant(&other)),
+            };
+            let mut first = None;
+            for (i, j) in stretches(&ride) {
+                let tau = (j - i) as f64 * dt;
+                let w0 = ride.spin[i][1];
+                // what the drive gave the chassis, the time integral of the drive torque less
+                // the rear brake's (trapezoid on the 2 ms samples)
+                let torque = |k: usize| ride.controls[k][0] - ride.controls[k][2];
+                let took: f64 = (i..j).map(|k| 0.5 * dt * (torque(k) + torque(k + 1))).sum();
+                let (bound, _) = wheel_momentum_bound(power, 1500.0, i_w, w0, tau);
+                if limit.is_some() {
+                    assert!(
+                        took <= bound * 1.005 + 0.1,
+                        "sample {i}: the wheel took {took} N m s, the bound is {bound}"
+                    );
+                }
+                if first.is_none() && tau > 0.1 {
+                    first = Some((took, bound));
+                }
+            }
+            let (took, bound) = first.unwrap();
+            eprintln!("{limit:?}: first flight, the wheel took {took} of a bound {bound} N m s");
+            match limit {
+                Some(_) => assert!(took >= 0.95 * bound, "{took} {bound}"),
+                None => assert!(took > 1.5 * bound, "{took} {bound}"),
+            }
+        }
+    }
+
     /// Issue 18: the active rider rides the thesis' three whoops (ten of 3.6 m, 0.1, 0.2 and
     /// 0.3 m, 13.4 -> 10.2 -> 12.2 m/s) without a flip or a stroke excursion, with no aid, and
     /// its muscles respect their bounds at every sample: |F_x| <= force_x_max, F_z in
