@@ -2030,7 +2030,8 @@ mod tests {
     /// rate as well), and in the first flight longer than 0.1 s it gives at least 95 % of it
     /// (the law uses all the power there is). Without the limit the same rider rides, the
     /// drive giving more than 1.5x the bound in that flight (docs/models/rider-controller.md,
-    /// "Within the engine's power?").
+    /// "Within the engine's power?"). At 0.7x the thesis' speeds both tunings ride the 0.3 m
+    /// whoops within 38 kW on both bikes.
     #[test]
     fn power_limited_rider_flips_at_the_wheel_bound() {
         let bike = BikeConfig::default().check().unwrap();
@@ -2101,6 +2102,41 @@ mod tests {
             match limit {
                 Some(_) => assert!(took >= 0.95 * bound, "{took} {bound}"),
                 None => assert!(took > 1.5 * bound, "{took} {bound}"),
+            }
+        }
+        // within the same 38 kW both tunings ride the 0.3 m whoops on both bikes at 0.7x the
+        // thesis' speeds (9.38 -> 7.14 -> 8.54 m/s; at 0.75-0.9x some flip: model page)
+        let mx450 = crate::presets::mx450().check().unwrap();
+        for (name, b, sus, m_r) in [
+            ("Table 3.2.2", &bike, SuspensionSet::reference(&bike), 75.0),
+            (
+                "450",
+                &mx450,
+                SuspensionSet::mx450(),
+                crate::presets::MX450_RIDER_MASS,
+            ),
+        ] {
+            for tuning in [
+                rider::active::RiderTuning::Base,
+                rider::active::RiderTuning::Whoops,
+            ] {
+                let cfg = ManoeuvreConfig {
+                    active_rider: Some(tuning.config()),
+                    drive_power: Some(power),
+                    whoops_speeds: Some(WHOOPS_SPEEDS.map(|v| 0.7 * v)),
+                    rider_mass: m_r,
+                    ..whoops(0.3, RiderChoice::Active)
+                };
+                let sc = Manoeuvre::new(b, sus.clone(), &cfg).unwrap();
+                match sc.ride(&REFERENCE_DESIGN).unwrap() {
+                    Ride::Completed { trace, ride } => {
+                        let s = sc.summarise(&trace, &ride);
+                        eprintln!("{name} {tuning:?} 0.7x, 38 kW: {:?}", s.contact_fraction);
+                    }
+                    Ride::Infeasible { why, .. } => {
+                        panic!("{name} {tuning:?} at 0.7x the speeds within 38 kW: {why}")
+                    }
+                }
             }
         }
     }
