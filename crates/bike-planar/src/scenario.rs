@@ -914,7 +914,7 @@ pub fn rider_flight_drop(vertical_reach: f64, rider_mass: f64, bike_mass: f64) -
 /// wheel of the Table 3.2.2 bike (0.7 kg m^2) at 44.7 rad/s (13.4 m/s), 38 kW, 1500 N m, a
 /// 0.65 s flight: 157 N m s and 63 N m s^2; the torque limit alone: 975 N m s and
 /// 317 N m s^2 (test `wheel_momentum_bound_is_the_spin_up`). `power` infinite: the torque
-/// limit alone.
+/// limit alone; `power`, `max_torque` or `wheel_inertia` not > 0: (0, 0).
 pub fn wheel_momentum_bound(
     power: f64,
     max_torque: f64,
@@ -923,6 +923,10 @@ pub fn wheel_momentum_bound(
     duration: f64,
 ) -> (f64, f64) {
     let (i_w, t_end) = (wheel_inertia, duration.max(0.0));
+    if !(power > 0.0 && max_torque > 0.0 && i_w > 0.0) {
+        // no drive (or no wheel to spin): nothing to give
+        return (0.0, 0.0);
+    }
     let omega_c = (power / max_torque).max(spin0);
     // the torque-limited phase up to omega_c
     let t_c = (i_w * (omega_c - spin0) / max_torque).min(t_end);
@@ -2382,6 +2386,10 @@ mod tests {
         );
         assert_eq!(
             wheel_momentum_bound(38_000.0, 1500.0, 0.7, 44.7, 0.0),
+            (0.0, 0.0)
+        );
+        assert_eq!(
+            wheel_momentum_bound(0.0, 1500.0, 0.7, 44.7, 0.65),
             (0.0, 0.0)
         );
     }
