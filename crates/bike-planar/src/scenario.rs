@@ -809,6 +809,29 @@ pub struct RideTrace {
     pub angular_momentum: Vec<f64>,
 }
 
+impl RideTrace {
+    /// The flights: runs of samples with both tyres off the ground, as (first, last) sample
+    /// indices, inclusive, in order.
+    pub fn flights(&self) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        let mut start = None;
+        for (k, c) in self.contact.iter().enumerate() {
+            match (*c == [false, false], start) {
+                (true, None) => start = Some(k),
+                (false, Some(i)) => {
+                    out.push((i, k - 1));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(i) = start {
+            out.push((i, self.contact.len() - 1));
+        }
+        out
+    }
+}
+
 /// A run with the rider's side ([`Manoeuvre::ride`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Ride {
@@ -2042,24 +2065,7 @@ mod tests {
         let i_w = bike.config().rear_wheel_inertia;
         let power = 38_000.0;
         // the airborne stretches (first, last sample index) and the wheel's gain in each
-        let stretches = |ride: &RideTrace| {
-            let mut out = Vec::new();
-            let mut i = 0;
-            let n = ride.contact.len();
-            while i < n {
-                if ride.contact[i] == [false, false] {
-                    let mut j = i;
-                    while j + 1 < n && ride.contact[j + 1] == [false, false] {
-                        j += 1;
-                    }
-                    out.push((i, j));
-                    i = j + 1;
-                } else {
-                    i += 1;
-                }
-            }
-            out
-        };
+        let stretches = RideTrace::flights;
         for limit in [Some(power), None] {
             let cfg = ManoeuvreConfig {
                 active_rider: Some(rider::active::RiderTuning::Whoops.config()),
@@ -2225,36 +2231,25 @@ mod tests {
             let g = bike.config().gravity;
             let mut flown = 0;
             let mut worst_l: f64 = 0.0;
-            let mut i = 0;
-            let n = ride.contact.len();
-            while i < n {
-                if ride.contact[i] == [false, false] {
-                    let mut j = i;
-                    while j + 1 < n && ride.contact[j + 1] == [false, false] {
-                        j += 1;
-                    }
-                    let dv = ride.com_velocity[j][1] - ride.com_velocity[i][1];
-                    let dt = trace.t[j] - trace.t[i];
-                    assert!(
-                        (dv - g * dt).abs() < 0.05,
-                        "{a} m, t {}: {dv} vs {}",
-                        trace.t[i],
-                        g * dt
-                    );
-                    // and its angular momentum about the centre of mass is constant: the
-                    // rider's forces and the wheel torques are internal (session 12). Within
-                    // 0.2 N m s of ~100-300 (rtol 1e-4 on it is 0.01-0.03 per step, the worst
-                    // measured 0.03; the pitch throttle's 1500 N m counted as external for a
-                    // single 2 ms sample would be 3)
-                    let l0 = ride.angular_momentum[i];
-                    for l in &ride.angular_momentum[i..=j] {
-                        worst_l = worst_l.max((l - l0).abs());
-                    }
-                    flown += (j > i) as usize;
-                    i = j + 1;
-                } else {
-                    i += 1;
+            for (i, j) in ride.flights() {
+                let dv = ride.com_velocity[j][1] - ride.com_velocity[i][1];
+                let dt = trace.t[j] - trace.t[i];
+                assert!(
+                    (dv - g * dt).abs() < 0.05,
+                    "{a} m, t {}: {dv} vs {}",
+                    trace.t[i],
+                    g * dt
+                );
+                // and its angular momentum about the centre of mass is constant: the
+                // rider's forces and the wheel torques are internal (session 12). Within
+                // 0.2 N m s of ~100-300 (rtol 1e-4 on it is 0.01-0.03 per step, the worst
+                // measured 0.03; the pitch throttle's 1500 N m counted as external for a
+                // single 2 ms sample would be 3)
+                let l0 = ride.angular_momentum[i];
+                for l in &ride.angular_momentum[i..=j] {
+                    worst_l = worst_l.max((l - l0).abs());
                 }
+                flown += (j > i) as usize;
             }
             eprintln!("{tuning:?} {a} m: angular momentum in flight within {worst_l} N m s");
             assert!(
@@ -2330,6 +2325,20 @@ mod tests {
             ..RideTrace::default()
         };
         let s = sc.summarise(&trace, &ride);
+        assert_eq!(ride.flights(), [(2, 2)]);
+        let flights = |c: &[[bool; 2]]| {
+            RideTrace {
+                contact: c.to_vec(),
+                ..RideTrace::default()
+            }
+            .flights()
+        };
+        let (f, t) = (false, true);
+        assert_eq!(
+            flights(&[[f, f], [t, f], [f, f], [f, f], [t, t], [f, f]]),
+            [(0, 0), (2, 3), (5, 5)]
+        );
+        assert!(flights(&[]).is_empty());
         assert_eq!(s.contact_fraction, [0.5, 0.5, 0.75, 0.25]);
         let cf = s.crest_fraction.unwrap();
         assert_eq!(cf, [1.0, 0.0, 0.5]);

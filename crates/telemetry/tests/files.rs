@@ -131,18 +131,24 @@ fn fixture_laps_of_earlier_versions_read_and_convert_to_protobuf() {
     assert_eq!(n, 5);
 }
 
-/// `target/venv-mcap/bin/python` (made by `scripts/install-mcap-python.sh`, which `.ci/run`
-/// calls) or `$MCAP_PYTHON`, when it imports Foxglove's `mcap` reader with protobuf support;
-/// otherwise the test is skipped, saying so - except under `CI=true`, where it fails.
-fn python_with_mcap() -> Option<PathBuf> {
+/// A Python that imports `import`: `$env_var` or `target/<venv>/bin/python` (made by
+/// `scripts/<installer>`, which `.ci/run` calls); otherwise the test is skipped, saying so
+/// - except under `CI=true`, where it fails with `why` (the second reader is required).
+fn python_importing(
+    env_var: &str,
+    venv: &str,
+    import: &str,
+    installer: &str,
+    why: &str,
+) -> Option<PathBuf> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let candidates = [
-        std::env::var_os("MCAP_PYTHON").map(PathBuf::from),
-        Some(root.join("target/venv-mcap/bin/python")),
+        std::env::var_os(env_var).map(PathBuf::from),
+        Some(root.join("target").join(venv).join("bin/python")),
     ];
     for python in candidates.into_iter().flatten() {
         let ok = std::process::Command::new(&python)
-            .args(["-c", "import mcap, mcap_protobuf, google.protobuf"])
+            .args(["-c", &format!("import {import}")])
             .output()
             .is_ok_and(|o| o.status.success());
         if ok {
@@ -150,15 +156,22 @@ fn python_with_mcap() -> Option<PathBuf> {
         }
     }
     if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!(
-            "Foxglove's Python MCAP reader not found (scripts/install-mcap-python.sh), and \
-             CI=true: the protobuf profile must be decoded by a second reader"
-        );
+        panic!("python with {import} not found (scripts/{installer}), and CI=true: {why}");
     }
-    eprintln!(
-        "skipped: no python with mcap + mcap-protobuf-support (scripts/install-mcap-python.sh)"
-    );
+    eprintln!("skipped: no python with {import} (scripts/{installer})");
     None
+}
+
+/// Foxglove's `mcap` reader with protobuf support (`scripts/install-mcap-python.sh`,
+/// `$MCAP_PYTHON`).
+fn python_with_mcap() -> Option<PathBuf> {
+    python_importing(
+        "MCAP_PYTHON",
+        "venv-mcap",
+        "mcap, mcap_protobuf, google.protobuf",
+        "install-mcap-python.sh",
+        "the protobuf profile must be decoded by a second reader",
+    )
 }
 
 /// Issue 16, done when: the protobuf profile opens in Foxglove's data model. Foxglove's own
@@ -239,32 +252,15 @@ fn foxglove_python_reader_decodes_every_message() {
     }
 }
 
-/// `target/venv-pyarrow/bin/python` (made by `scripts/install-pyarrow.sh`, which `.ci/run`
-/// calls) or `$PYARROW_PYTHON`, when it imports `pyarrow.parquet`; otherwise the test is
-/// skipped, saying so - except under `CI=true`, where it fails.
+/// pyarrow (`scripts/install-pyarrow.sh`, `$PYARROW_PYTHON`).
 fn python_with_pyarrow() -> Option<PathBuf> {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let candidates = [
-        std::env::var_os("PYARROW_PYTHON").map(PathBuf::from),
-        Some(root.join("target/venv-pyarrow/bin/python")),
-    ];
-    for python in candidates.into_iter().flatten() {
-        let ok = std::process::Command::new(&python)
-            .args(["-c", "import pyarrow.parquet"])
-            .output()
-            .is_ok_and(|o| o.status.success());
-        if ok {
-            return Some(python);
-        }
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!(
-            "pyarrow not found (scripts/install-pyarrow.sh), and CI=true: our Parquet \
-             writer must be read back by an independent reader"
-        );
-    }
-    eprintln!("skipped: no python with pyarrow (scripts/install-pyarrow.sh)");
-    None
+    python_importing(
+        "PYARROW_PYTHON",
+        "venv-pyarrow",
+        "pyarrow.parquet",
+        "install-pyarrow.sh",
+        "our Parquet writer must be read back by an independent reader",
+    )
 }
 
 fn hex(bytes: impl IntoIterator<Item = u8>) -> String {
