@@ -442,13 +442,16 @@ pub fn write_timeseries_csv<W: std::io::Write>(
     out: W,
 ) -> std::io::Result<()> {
     let fs = sample_rate_hz;
-    let mut header = String::from("time_s");
-    let mut columns: Vec<(&[f64], &[f64])> = Vec::new();
-    for (name, travel, velocity) in timeseries_ends(report, ends) {
-        header.push_str(&format!(",{name}_travel_mm,{name}_velocity_m_s"));
-        columns.push((travel, velocity));
-    }
-    header.push_str(",idle,airtime\n");
+    let mut header = timeseries_columns(report, ends, fs, start_s)
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect::<Vec<_>>()
+        .join(",");
+    header.push('\n');
+    let columns: Vec<(&[f64], &[f64])> = timeseries_ends(report, ends)
+        .into_iter()
+        .map(|(_, travel, velocity)| (travel, velocity))
+        .collect();
     let (idle, air) = (&report.flags.idle, &report.flags.airtime);
     let n = ends.first().map_or(0, |e| e.travel.len());
     let rows = columns
@@ -490,6 +493,92 @@ pub fn write_timeseries_csv<W: std::io::Write>(
         csv.byte(b'\n')?;
     }
     csv.finish()
+}
+
+/// The values of one column of the full-rate series.
+#[derive(Debug, Clone, Copy)]
+pub enum SeriesValues<'a> {
+    /// Sample times `start_s + i / rate_hz`, `i` = 0 .. `len` \[s\].
+    Times {
+        /// Time of the first sample \[s\].
+        start_s: f64,
+        /// Sample rate \[Hz\].
+        rate_hz: f64,
+        /// Number of samples.
+        len: usize,
+    },
+    /// `scale` times each of `values` (1e3: metres to the column's millimetres).
+    Scaled {
+        /// The samples in SI units.
+        values: &'a [f64],
+        /// Factor to the column's unit.
+        scale: f64,
+    },
+    /// A flag per sample.
+    Flags(&'a [bool]),
+}
+
+/// One column of the full-rate series: its name, unit and values.
+#[derive(Debug, Clone)]
+pub struct SeriesColumn<'a> {
+    /// Column name (`time_s`, `<end>_travel_mm`, ...).
+    pub name: String,
+    /// Unit of the stored values (`s`, `mm`, `m/s`, `1` for a flag).
+    pub unit: &'static str,
+    /// The values.
+    pub values: SeriesValues<'a>,
+}
+
+/// The columns of the full-rate series, in file order: `time_s` \[s\] from `start_s` at
+/// `sample_rate_hz`, per end of [`timeseries_ends`] `<name>_travel_mm` \[mm\] and
+/// `<name>_velocity_m_s` \[m/s\], then `idle` and `airtime`. One layout for
+/// `timeseries.csv` ([`write_timeseries_csv`]) and the telemetry kind's
+/// `timeseries.parquet`.
+pub fn timeseries_columns<'a>(
+    report: &'a TunerReport,
+    ends: &[EndTravel<'a>],
+    sample_rate_hz: f64,
+    start_s: f64,
+) -> Vec<SeriesColumn<'a>> {
+    let n = ends.first().map_or(0, |e| e.travel.len());
+    let mut columns = vec![SeriesColumn {
+        name: "time_s".into(),
+        unit: "s",
+        values: SeriesValues::Times {
+            start_s,
+            rate_hz: sample_rate_hz,
+            len: n,
+        },
+    }];
+    for (name, travel, velocity) in timeseries_ends(report, ends) {
+        columns.push(SeriesColumn {
+            name: format!("{name}_travel_mm"),
+            unit: "mm",
+            values: SeriesValues::Scaled {
+                values: travel,
+                scale: 1e3,
+            },
+        });
+        columns.push(SeriesColumn {
+            name: format!("{name}_velocity_m_s"),
+            unit: "m/s",
+            values: SeriesValues::Scaled {
+                values: velocity,
+                scale: 1.0,
+            },
+        });
+    }
+    for (name, flags) in [
+        ("idle", &report.flags.idle),
+        ("airtime", &report.flags.airtime),
+    ] {
+        columns.push(SeriesColumn {
+            name: name.into(),
+            unit: "1",
+            values: SeriesValues::Flags(flags),
+        });
+    }
+    columns
 }
 
 /// The ends of the full-rate series (`timeseries.csv`, and the telemetry kind's

@@ -177,6 +177,14 @@ pub enum McapPrecision {
     Single,
 }
 
+/// The zstd level for long logs of suspension series where writing speed counts more than
+/// the last bytes (the telemetry kind's `telemetry.mcap`): zstd's fast level 3 (`--fast=3`),
+/// chosen on measurement (one-hour 1 kHz log at 200 Hz, best of 5 in one process, time over
+/// no compression and size: level 1 0.116 s, 31.3 MB; -1 0.109 s, 32.3 MB; -3 0.090 s,
+/// 33.9 MB; -5 0.057 s, 41.4 MB; lz4 0.131 s, 39.3 MB; `docs/validation/telemetry.md`,
+/// "Speed", session 12).
+pub const FAST_ZSTD_LEVEL: i32 = -3;
+
 /// How [`write_mcap`] lays out a file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct McapOptions {

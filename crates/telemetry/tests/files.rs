@@ -1,7 +1,7 @@
 //! The path-based entry points: atomic writes, and errors that name the file.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests: a panic is a failed check
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use telemetry::csv_log::{self, CsvConfig};
 use telemetry::mcap_log::{self, McapOptions};
@@ -162,6 +162,22 @@ fn python_importing(
     None
 }
 
+/// `python script path`, which must succeed; its standard output as JSON (what the
+/// second-reader scripts print).
+fn python_json(python: &Path, script: &Path, path: &Path) -> serde_json::Value {
+    let out = std::process::Command::new(python)
+        .arg(script)
+        .arg(path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 /// Foxglove's `mcap` reader with protobuf support (`scripts/install-mcap-python.sh`,
 /// `$MCAP_PYTHON`).
 fn python_with_mcap() -> Option<PathBuf> {
@@ -208,17 +224,7 @@ fn foxglove_python_reader_decodes_every_message() {
             ..McapOptions::default()
         };
         mcap_log::write_mcap_file(&log, &path, &options).unwrap();
-        let out = std::process::Command::new(&python)
-            .arg(&script)
-            .arg(&path)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let r = python_json(&python, &script, &path);
         let topics = 2; // `/log` (s0..s9) and `/truth`
         assert_eq!(r["messages"], (topics * log.len()) as u64, "{name}: {r}");
         assert_eq!(r["statistics"], r["messages"], "{name}");
@@ -367,19 +373,7 @@ fn pyarrow_reads_our_parquet_bit_for_bit() {
     ];
     let path = scratch("table.parquet");
     write_parquet_file_unsynced(&path, &columns, &meta, &options).unwrap();
-    let run = |path: &std::path::Path| {
-        let out = std::process::Command::new(&python)
-            .arg(&script)
-            .arg(path)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
-    };
+    let run = |path: &std::path::Path| python_json(&python, &script, path);
     let r = run(&path);
     assert_eq!(r["num_rows"], n);
     assert_eq!(r["num_row_groups"], 3);

@@ -447,13 +447,14 @@ pub fn run(
     s: &Settings,
     ctx: &RunContext<'_>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
-    let streams = match s.mode {
-        Mode::Stream => true,
-        Mode::Batch => false,
-        Mode::Auto => auto_streams(s, ctx)?,
-    };
-    if streams {
-        return run_stream(s, ctx);
+    match s.mode {
+        Mode::Stream => return run_stream(s, ctx, None),
+        Mode::Batch => {}
+        Mode::Auto => {
+            if let Some(rows) = auto_stream_rows(s, ctx)? {
+                return run_stream(s, ctx, Some(rows));
+            }
+        }
     }
     let (log, path, data, input_checks) = load_inputs(s, ctx)?;
     let fs = log.sample_rate_hz();
@@ -550,7 +551,7 @@ fn truth_comparison(
 /// ([`telemetry::mcap_log::McapRows`]), else (CSV, or an MCAP without the rate metadata) the
 /// whole log read and its rows handed out.
 enum Rows {
-    Mcap(Box<telemetry::mcap_log::McapRows<std::io::BufReader<std::fs::File>>>),
+    Mcap(Box<McapRows>),
     Whole {
         log: Log,
         names: Vec<String>,
@@ -613,13 +614,19 @@ impl Rows {
     }
 }
 
-/// `mode = "auto"`: whether this log is estimated as a stream, by
+/// The opened MCAP rows a [`run_stream`] reads.
+type McapRows = telemetry::mcap_log::McapRows<std::io::BufReader<std::fs::File>>;
+
+/// `mode = "auto"`: the log's rows, opened, when it is to be estimated as a stream, by
 /// `estimator::stream::auto_streams` on the sample count an MCAP log declares and the
-/// experiment's memory limit (said on stderr when it streams). A CSV log, or an MCAP that
-/// cannot be streamed or declares no count, is estimated whole.
-fn auto_streams(s: &Settings, ctx: &RunContext<'_>) -> Result<bool, crate::error::KindError> {
+/// experiment's memory limit (said on stderr when it streams); `None` for the batch. A CSV
+/// log, or an MCAP that cannot be streamed or declares no count, is estimated whole.
+fn auto_stream_rows(
+    s: &Settings,
+    ctx: &RunContext<'_>,
+) -> Result<Option<McapRows>, crate::error::KindError> {
     if s.format != Format::Mcap {
-        return Ok(false);
+        return Ok(None);
     }
     let path = ctx.input(&s.file);
     let rows = telemetry::mcap_log::open_mcap_rows(&path)?;
@@ -627,11 +634,11 @@ fn auto_streams(s: &Settings, ctx: &RunContext<'_>) -> Result<bool, crate::error
         .declared_samples()
         .filter(|_| rows.streamable().is_ok())
     else {
-        return Ok(false);
+        return Ok(None);
     };
     let limit = ctx.limits.memory;
     if !estimator::stream::auto_streams(n, limit, &s.rider) {
-        return Ok(false);
+        return Ok(None);
     }
     eprintln!(
         "note: {}: {n} samples, estimated as a stream (mode = \"auto\": the whole lap would need about {} at its peak, over {}; mode = \"batch\" to hold it whole)",
@@ -641,15 +648,17 @@ fn auto_streams(s: &Settings, ctx: &RunContext<'_>) -> Result<bool, crate::error
         ),
         core_math::budget::format_bytes(estimator::stream::AUTO_BATCH_PEAK_BYTES.min(limit)),
     );
-    Ok(true)
+    Ok(Some(rows))
 }
 
 /// `mode = "stream"`: the log estimated one sample at a time (`estimator::stream`), the
 /// same files as the batch from the stored estimates (module docs of `estimator::stream`;
-/// `docs/config.md`).
+/// `docs/config.md`). `opened`: the MCAP rows `mode = "auto"` has opened and found
+/// streamable (not opened again).
 fn run_stream(
     s: &Settings,
     ctx: &RunContext<'_>,
+    opened: Option<McapRows>,
 ) -> Result<serde_json::Value, crate::error::KindError> {
     use estimator::stream::{LapStream, StreamSettings};
     let path = ctx.input(&s.file);
@@ -659,7 +668,10 @@ fn run_stream(
             return Err("format = \"csv\" needs [experiment.estimate.csv]".into());
         }
         (Format::Mcap, _) => {
-            let r = telemetry::mcap_log::open_mcap_rows(&path)?;
+            let r = match opened {
+                Some(r) => r,
+                None => telemetry::mcap_log::open_mcap_rows(&path)?,
+            };
             match r.streamable() {
                 Ok(()) => {
                     let header = r.header().map_err(|e| e.in_file(&path))?;

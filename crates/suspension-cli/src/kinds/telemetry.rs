@@ -524,11 +524,7 @@ fn run_one(
         // single precision: the 12-bit angle sensors resolve ~0.05 mm, f32 ~1e-8 m at 0.2 m
         let options = ctx.mcap_options(telemetry::mcap_log::McapOptions {
             precision: telemetry::mcap_log::McapPrecision::Single,
-            // zstd's fast level 3 (`--fast=3`), chosen on measurement (one-hour log at
-            // 200 Hz, best of 5 in one process: level 1 0.116 s over no compression and
-            // 31.3 MB, -1 0.109 s 32.3 MB, -3 0.090 s 33.9 MB, -5 0.057 s 41.4 MB, lz4
-            // 0.131 s 39.3 MB; docs/validation/telemetry.md, "Speed", session 12)
-            zstd_level: -3,
+            zstd_level: telemetry::mcap_log::FAST_ZSTD_LEVEL,
             ..Default::default()
         });
         dir.write_mcap("telemetry.mcap", &out, &options)?;
@@ -605,58 +601,38 @@ fn travel_spectrum(
     )))
 }
 
-/// The columns of `timeseries.parquet`, those of `timeseries.csv`
-/// ([`report::tuning::timeseries_ends`]): `time_s` \[s\] from the log's start
-/// (`DOUBLE`, $t_0 + i/f_s$ as the CSV computes it: a one-hour log needs more than f32's
-/// 24 bits), per end `<name>_travel_mm` \[mm\] and `<name>_velocity_m_s` \[m/s\] as
-/// `FLOAT` (rounded to nearest: at most 7.6e-6 mm below 256 mm and 4.8e-7 m/s below 8 m/s,
-/// against the CSV's 5e-4 mm and 5e-6 m/s), `idle` and `airtime` as `BOOLEAN`.
+/// The columns of `timeseries.parquet`: [`report::tuning::timeseries_columns`] (those of
+/// `timeseries.csv`) as Parquet columns: times as `DOUBLE` (a one-hour log needs more than
+/// f32's 24 bits), travel \[mm\] and velocity \[m/s\] as `FLOAT` (rounded to nearest: at
+/// most 7.6e-6 mm below 256 mm and 4.8e-7 m/s below 8 m/s, against the CSV's 5e-4 mm and
+/// 5e-6 m/s), the flags as `BOOLEAN`.
 fn timeseries_columns<'a>(
     report: &'a TunerReport,
     ends: &[report::tuning::EndTravel<'a>],
     fs: f64,
     start_s: f64,
 ) -> Vec<telemetry::parquet::Column<'a>> {
+    use report::tuning::SeriesValues;
     use telemetry::parquet::{Column, ColumnData};
-    let n = ends.first().map_or(0, |e| e.travel.len());
-    let mut columns = vec![Column::new(
-        "time_s",
-        "s",
-        ColumnData::DoubleGrid {
-            start: start_s,
-            rate_hz: fs,
-            len: n,
-        },
-    )];
-    for (name, travel, velocity) in report::tuning::timeseries_ends(report, ends) {
-        columns.push(Column::new(
-            format!("{name}_travel_mm"),
-            "mm",
-            ColumnData::Float {
-                values: travel,
-                scale: 1e3,
-            },
-        ));
-        columns.push(Column::new(
-            format!("{name}_velocity_m_s"),
-            "m/s",
-            ColumnData::Float {
-                values: velocity,
-                scale: 1.0,
-            },
-        ));
-    }
-    columns.push(Column::new(
-        "idle",
-        "1",
-        ColumnData::Boolean(&report.flags.idle),
-    ));
-    columns.push(Column::new(
-        "airtime",
-        "1",
-        ColumnData::Boolean(&report.flags.airtime),
-    ));
-    columns
+    report::tuning::timeseries_columns(report, ends, fs, start_s)
+        .into_iter()
+        .map(|c| {
+            let data = match c.values {
+                SeriesValues::Times {
+                    start_s,
+                    rate_hz,
+                    len,
+                } => ColumnData::DoubleGrid {
+                    start: start_s,
+                    rate_hz,
+                    len,
+                },
+                SeriesValues::Scaled { values, scale } => ColumnData::Float { values, scale },
+                SeriesValues::Flags(f) => ColumnData::Boolean(f),
+            };
+            Column::new(c.name, c.unit, data)
+        })
+        .collect()
 }
 
 /// The footer metadata of `timeseries.parquet`: `start_time_unix_ns` (the log's absolute
