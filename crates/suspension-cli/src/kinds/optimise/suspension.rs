@@ -115,11 +115,11 @@ fn robust(
         let reused = study.robust_repeats_single_seed(i);
         let columns = ["J1", "J2"];
         let (population, front_table, robust_front, evaluations, failed, termination) = if reused {
-            let front: Vec<_> = single_run.pareto_front().into_iter().cloned().collect();
+            let (population, front, pairs) = run_tables(single_run, &columns);
             (
-                population_table(&single_run.population, &VARIABLE_NAMES, &columns),
-                population_table(&front, &VARIABLE_NAMES, &columns),
-                pairs(&front),
+                population,
+                front,
+                pairs,
                 0,
                 0,
                 single_run.termination.to_string(),
@@ -135,11 +135,11 @@ fn robust(
                 max_bottom_outs: study.max_bottom_outs,
             };
             let result = super::solve(&nsga2, &settings, &problem, &dir, ctx).map_err(in_robust)?;
-            let front: Vec<_> = result.pareto_front().into_iter().cloned().collect();
+            let (population, front, pairs) = run_tables(&result, &columns);
             (
-                population_table(&result.population, &VARIABLE_NAMES, &columns),
-                population_table(&front, &VARIABLE_NAMES, &columns),
-                pairs(&front),
+                population,
+                front,
+                pairs,
                 result.evaluations,
                 result.failed_evaluations,
                 result.termination.to_string(),
@@ -177,8 +177,24 @@ fn robust(
     Ok(Some(serde_json::Value::Object(per)))
 }
 
+/// A design of a front and its two objectives, `(x, [J1, J2])`.
+type FrontPair = (Vec<f64>, [f64; 2]);
+
+/// The population and front tables of a run and its front's `(x, [J1, J2])` pairs.
+fn run_tables<S: Clone>(
+    run: &optim_nsga2::Nsga2Result<S>,
+    columns: &[&str],
+) -> (report::Table, report::Table, Vec<FrontPair>) {
+    let front: Vec<_> = run.pareto_front().into_iter().cloned().collect();
+    (
+        population_table(&run.population, &VARIABLE_NAMES, columns),
+        population_table(&front, &VARIABLE_NAMES, columns),
+        pairs(&front),
+    )
+}
+
 /// `(x, [J1, J2])` of each design of a front (what the fresh-seed check takes).
-fn pairs<S>(front: &[optim_nsga2::Individual<S>]) -> Vec<(Vec<f64>, [f64; 2])> {
+fn pairs<S>(front: &[optim_nsga2::Individual<S>]) -> Vec<FrontPair> {
     front
         .iter()
         .map(|i| (i.x.clone(), [i.objectives[0], i.objectives[1]]))
