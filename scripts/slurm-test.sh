@@ -14,8 +14,8 @@
 #      robust summary byte for byte with the same study run unsharded (one experiment, all
 #      four scenarios, one process).
 #
-# The study: 6 quarter-car points (a grid) and 9 small ZDT1 optimisations (a seeds sweep),
-# about 10 s of work. Usage:
+# The study: 6 quarter-car points (a grid) and 9 small ZDT1 optimisations (a seeds sweep,
+# ~0.1 s each, so that a kill lands mid-run), about 15 s of work. Usage:
 #   scripts/slurm-test.sh [--required]
 # Without Slurm installed it skips (exit 0), unless CI=true or --required: then it fails.
 # .ci/run calls it with --required after the tests (`just slurm-test` outside CI).
@@ -141,7 +141,7 @@ kind = "optimise"
 problem = "zdt1"
 [experiment.optimise.nsga2]
 population_size = 40
-max_generations = 60
+max_generations = 600
 [experiment.sweep]
 seeds = [1, 2, 3, 4, 5, 6, 7, 8, 9]
 EOF
@@ -182,27 +182,43 @@ echo "slurm-test: 1. ok: study.csv of 3 array tasks identical to one process ($r
 
 echo "slurm-test: 2. kill array task 2 mid-run, resubmit it alone" >&2
 manifest=$T/study2/shard-2-of-3.json
+# true when an experiment of shard 2 (the manifest lists the whole study; shard k of n
+# holds the experiments i with i mod n = k - 1) has no summary.json
+unfinished_in_shard2() {
+    local n i=0
+    while IFS= read -r n; do
+        if ((i % 3 == 1)) && [[ ! -f $T/study2/$n/summary.json ]]; then return 0; fi
+        i=$((i + 1))
+    done < <(sed -n 's/^      "name": "\(.*\)",$/\1/p' "$manifest")
+    return 1
+}
 # A shard of fast experiments may finish between two polls: then the study is submitted
 # again into a fresh folder, up to five times, until the kill lands mid-run.
 for attempt in 1 2 3 4 5; do
     rm -rf "$T/study2"
     read -r aid cid < <(submit "$T/study2")
     killed=0
-    for _ in $(seq 1500); do
-        # mid-run: the shard has started (manifest `running`) and finished none yet
+    for _ in $(seq 7500); do
+        # mid-run: the shard has started (manifest `running`)
         if [[ -f $manifest ]] && grep -q '"status": "running"' "$manifest"; then
             scancel "${aid}_2"
             killed=1
             break
         fi
-        sleep 0.05
+        # finished between two polls: try again
+        [[ -f $manifest ]] && grep -q '"status": "finished"' "$manifest" && break
+        sleep 0.01
     done
-    ((killed)) || fail "array task ${aid}_2 was never seen running"
+    [[ -f $manifest ]] || fail "array task ${aid}_2 never started (no $manifest)"
     wait_jobs "$aid" "$cid"
-    grep -q '"status": "running"' "$manifest" && break
-    echo "slurm-test: 2. attempt $attempt: task 2 finished before the kill; again" >&2
+    # killed mid-run: the manifest still says running and one of shard 2's experiments
+    # has no results (a kill after its last summary.json but before the manifest's
+    # `finished` leaves nothing to resubmit: that counts as finished, so again)
+    if grep -q '"status": "running"' "$manifest" && unfinished_in_shard2; then break; fi
+    echo "slurm-test: 2. attempt $attempt: task 2 finished its experiments before the kill; again" >&2
 done
-grep -q '"status": "running"' "$manifest" || fail "task 2 finished before it was killed"
+grep -q '"status": "running"' "$manifest" && unfinished_in_shard2 ||
+    fail "task 2 finished its experiments before it was killed, five times"
 [[ $(state "$cid") == FAILED ]] || fail "collect job $cid after the kill: $(state "$cid"), expected FAILED"
 clog=$(ls "$T"/study2/slurm/collect-"$cid".log)
 grep -q 'shard 2/3 .*did not finish' "$clog" || fail "collect did not report shard 2: $(cat "$clog")"

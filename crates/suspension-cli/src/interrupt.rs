@@ -2,7 +2,9 @@
 //! optimisation to stop after its current generation and save its checkpoint; a second
 //! signal, or any signal while nothing checkpoints, terminates at once (exit 130 / 143, as
 //! the default action would; every output file is written atomically, so none is left
-//! half-written).
+//! half-written). After a graceful stop the process starts no further experiment: the
+//! experiment loop asks [`stop_code`] after each one and exits with the signal's code,
+//! leaving a shard's manifest `running` (collect then names what is left to resubmit).
 //!
 //! Built on `signal-hook`'s flags (a handler that only stores to an atomic).
 
@@ -16,6 +18,8 @@ struct Flags {
     requested: Arc<AtomicBool>,
     /// Active checkpointed runs.
     active: AtomicUsize,
+    /// The exit code of the last signal received (130 SIGINT, 143 SIGTERM), 0 if none.
+    code: Arc<AtomicUsize>,
 }
 
 fn flags() -> &'static Flags {
@@ -24,6 +28,7 @@ fn flags() -> &'static Flags {
         idle: Arc::new(AtomicBool::new(true)),
         requested: Arc::new(AtomicBool::new(false)),
         active: AtomicUsize::new(0),
+        code: Arc::new(AtomicUsize::new(0)),
     })
 }
 
@@ -37,11 +42,25 @@ pub fn install() {
         // Order matters: the conditions are read before the flag is set by this signal.
         let ok = flag::register_conditional_shutdown(sig, code, Arc::clone(&f.idle)).is_ok()
             && flag::register_conditional_shutdown(sig, code, Arc::clone(&f.requested)).is_ok()
+            && flag::register_usize(sig, Arc::clone(&f.code), code as usize).is_ok()
             && flag::register(sig, Arc::clone(&f.requested)).is_ok();
         if !ok {
             eprintln!("note: cannot install the signal {sig} handler; a signal kills the run");
         }
     }
+}
+
+/// The exit code (130 for SIGINT, 143 for SIGTERM) when a signal asked the process to
+/// stop; a checkpointed run has then saved its checkpoint and the caller starts nothing more.
+pub fn stop_code() -> Option<u8> {
+    let f = flags();
+    if !f.requested.load(Ordering::SeqCst) {
+        return None;
+    }
+    Some(match f.code.load(Ordering::SeqCst) {
+        0 => 143,
+        c => u8::try_from(c).unwrap_or(143),
+    })
 }
 
 /// Marks a checkpointed run as active while alive.

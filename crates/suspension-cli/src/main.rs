@@ -336,7 +336,7 @@ fn run(
         indicatif::ProgressDrawTarget::stderr_with_hz(10),
     );
     let mut failed = 0usize;
-    for l in &experiments {
+    for (i, l) in experiments.iter().enumerate() {
         let name = &l.config.name;
         let started = Instant::now();
         let ctx = RunContext {
@@ -388,6 +388,21 @@ fn run(
                 failed += 1;
                 eprintln!("error: {e}");
             }
+        }
+        // A signal stopped the run (its checkpoint is saved): start nothing more, and
+        // leave a shard's manifest `running`, so collect names what is left to resubmit.
+        if let Some(code) = interrupt::stop_code() {
+            let left = experiments.len() - i - 1;
+            eprintln!(
+                "interrupted: {left} experiment{} not started{}",
+                if left == 1 { "" } else { "s" },
+                if manifest.is_some() {
+                    "; the shard stays `running` (resubmit it to finish)"
+                } else {
+                    ""
+                }
+            );
+            return ExitCode::from(code);
         }
     }
     let listed: Vec<(String, String)> = experiments

@@ -1959,15 +1959,16 @@ fn long_zdt1(d: &Path) -> PathBuf {
     )
 }
 
-/// Starts `suspension run --fresh --out OUT CFG` with checkpoints every 50 ms and waits
-/// until its checkpoint is past generation 0.
+/// Starts `suspension run --fresh --out OUT CFG EXTRA..` with checkpoints every 50 ms and
+/// waits until the checkpoint of its experiment `z` is past generation 0.
 #[cfg(unix)]
-fn start_and_wait_for_a_checkpoint(cfg: &Path, out: &Path) -> std::process::Child {
+fn start_and_wait_for_a_checkpoint(cfg: &Path, out: &Path, extra: &[&str]) -> std::process::Child {
     let mut child = bin()
         .env("SUSPENSION_CHECKPOINT_INTERVAL_S", "0.05")
         .args(["run", "--fresh", "--out"])
         .arg(out)
         .arg(cfg)
+        .args(extra)
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -1995,7 +1996,7 @@ fn an_interrupted_optimisation_resumes_to_the_same_files() {
     run(&cfg, &full, true);
     for signal in ["KILL", "TERM"] {
         let out = d.join(format!("stopped-{signal}"));
-        let child = start_and_wait_for_a_checkpoint(&cfg, &out);
+        let child = start_and_wait_for_a_checkpoint(&cfg, &out, &[]);
         let status = Command::new("kill")
             .arg(format!("-{signal}"))
             .arg(child.id().to_string())
@@ -2041,6 +2042,54 @@ fn an_interrupted_optimisation_resumes_to_the_same_files() {
     }
 }
 
+/// Issue 20 (found by the Slurm test): after SIGTERM (scancel, a Slurm time limit) the
+/// process starts no further experiment and exits 143; a shard's manifest stays `running`
+/// (it was marked `finished` with the rest run, or failed, after the signal), so collect
+/// names the shard and what to resubmit.
+#[cfg(unix)]
+#[test]
+fn a_stopped_shard_starts_nothing_more_and_stays_running() {
+    let d = scratch("stop-shard");
+    let z = std::fs::read_to_string(long_zdt1(&d)).unwrap();
+    let cfg = write(
+        &d,
+        "two.toml",
+        &format!("{z}\n[[experiment]]\nname = \"after\"\nkind = \"quarter-car\"\n"),
+    );
+    let out = d.join("out");
+    let child = start_and_wait_for_a_checkpoint(&cfg, &out, &["--shard", "1/1"]);
+    let status = Command::new("kill")
+        .arg("-TERM")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(143), "{err}");
+    assert!(
+        err.contains("interrupted: 1 experiment not started"),
+        "{err}"
+    );
+    assert!(!out.join("after").exists(), "{err}");
+    let manifest = std::fs::read_to_string(out.join("shard-1-of-1.json")).unwrap();
+    assert!(manifest.contains("\"status\": \"running\""), "{manifest}");
+    let c = bin()
+        .arg("collect")
+        .arg(&out)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let cerr = String::from_utf8_lossy(&c.stderr);
+    assert!(!c.status.success(), "{cerr}");
+    assert!(
+        cerr.contains("shard 1/1") && cerr.contains("did not finish"),
+        "{cerr}"
+    );
+    assert!(cerr.contains("without results: z, after"), "{cerr}");
+}
+
 /// Issue 15: a second run into the folder of a running one fails at once, naming the
 /// holder, and leaves the first run's files alone.
 #[cfg(unix)]
@@ -2049,7 +2098,7 @@ fn a_concurrent_second_run_is_refused() {
     let d = scratch("concurrent");
     let cfg = long_zdt1(&d);
     let out = d.join("out");
-    let mut first = start_and_wait_for_a_checkpoint(&cfg, &out);
+    let mut first = start_and_wait_for_a_checkpoint(&cfg, &out, &[]);
     let o = bin()
         .arg("run")
         .arg("--out")
