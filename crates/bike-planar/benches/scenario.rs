@@ -8,7 +8,11 @@
 //!   (4.2 s);
 //! - `scenario/whoops-0.2-active`, `scenario/whoops-0.3-active`: the same whoops (0.2 and
 //!   0.3 m) ridden by the active rider (issue 18: at most 2x `whoops-0.2`);
-//! - `scenario/jump-active`: the default table top at 11 m/s, active rider.
+//! - `scenario/jump-active`: the default table top at 11 m/s, active rider;
+//! - `scenario/whoops-0.3-active-450-38kW`: the 0.3 m whoops of the chapter-5 run on the 450
+//!   (`configs/optimise-full-active-450.toml`: the 450 preset, its 80 kg rider with the
+//!   config's whoops tuning, 38 kW at the rear wheel, 0.85 of the thesis' speeds - 5.1 s
+//!   simulated instead of 4.2 s).
 //!
 //! Each case twice: group `scenario` in wall-clock time, group `scenario-cpu` in the
 //! thread's CPU time (`/proc/thread-self/schedstat`, ns; wall-clock time where it cannot be
@@ -51,7 +55,7 @@ fn bench_scenarios(c: &mut Criterion) {
         ("whoops-0.3-active", active(ManoeuvreKind::Whoops, 0.3)),
         ("jump-active", active(ManoeuvreKind::Jump, 0.2)),
     ];
-    let scenarios: Vec<_> = cases
+    let mut scenarios: Vec<_> = cases
         .iter()
         .map(|(name, cfg)| {
             let sc = Manoeuvre::new(&bike, SuspensionSet::reference(&bike), cfg).expect("scenario");
@@ -59,6 +63,28 @@ fn bench_scenarios(c: &mut Criterion) {
             (*name, sc, reference)
         })
         .collect();
+    {
+        use bike_planar::presets;
+        let mx450 = presets::mx450().check().expect("preset is valid");
+        let cfg = ManoeuvreConfig {
+            whoops_amplitude: 0.3,
+            rider: RiderChoice::Active,
+            rider_mass: presets::MX450_RIDER_MASS,
+            active_rider: Some(rider::active::ActiveRiderConfig {
+                throttle_stiffness: 5000.0,
+                throttle_damping: 800.0,
+                ..rider::active::RiderTuning::Whoops.config()
+            }),
+            drive_power: Some(presets::MX450_DRIVE_POWER),
+            whoops_speeds: Some(
+                bike_planar::scenario::WHOOPS_SPEEDS.map(|v| presets::MX450_WHOOPS_SPEED_SCALE * v),
+            ),
+            ..ManoeuvreConfig::new(ManoeuvreKind::Whoops)
+        };
+        let sc = Manoeuvre::new(&mx450, SuspensionSet::mx450(), &cfg).expect("scenario");
+        let reference = sc.reference().expect("reference feasible");
+        scenarios.push(("whoops-0.3-active-450-38kW", sc, reference));
+    }
     let mut g = c.benchmark_group("scenario");
     g.sample_size(20);
     for (name, sc, reference) in &scenarios {

@@ -52,6 +52,18 @@ pub const MX450_WHEEL_TRAVEL: f64 = 0.310;
 pub const MX450_SWINGARM_TRAVEL: f64 = MX450_WHEEL_TRAVEL / 0.58;
 /// Rider mass with gear of the 450 preset \[kg\] (estimate).
 pub const MX450_RIDER_MASS: f64 = 80.0;
+/// Peak drive power at the rear wheel of the 450 preset \[W\]: 38 kW, a KTM 450 SX-F on a
+/// rear-wheel dynamometer (50.79 hp at 9320 rpm, Dirt Rider's 2019 450 MX shootout). The
+/// scenarios' `drive_power` (`scenario::ManoeuvreConfig::drive_power`) for the 450's
+/// chapter-5 runs with the active rider (docs/models/rider-controller.md).
+pub const MX450_DRIVE_POWER: f64 = 38_000.0;
+/// Speed scale of the 450's chapter-5 0.3 m whoops within [`MX450_DRIVE_POWER`]: the
+/// thesis' speeds (13.4 -> 10.2 -> 12.2 m/s, 5.2.1.2) times 0.85, the largest 0.05 step at
+/// which the reference design rides them with the active rider of
+/// `configs/optimise-full-active-450.toml` (0.9 and above flip: the launch off the first
+/// face leaves more nose-down angular momentum than the wheel's spin-up within 38 kW and
+/// the rider's body take out; docs/models/rider-controller.md, "The 450 within its power").
+pub const MX450_WHOOPS_SPEED_SCALE: f64 = 0.85;
 /// Shock spring rate \[N/m\]: 58 N/mm (2018 YZ450F, module table).
 pub const MX450_SHOCK_RATE: f64 = 58_000.0;
 /// Linkage $s(\alpha_r) = c_1\alpha_r + c_2\alpha_r^2$: $c_1 = l_r / 3.0$ (leverage 3.0

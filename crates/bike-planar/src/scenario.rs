@@ -2047,6 +2047,58 @@ mod tests {
         assert!(sc.reference().is_err());
     }
 
+    /// Issue 18, the chapter-5 bike within its engine (session 13): the 450 preset with
+    /// the active rider and `drive_power` = 38 kW rides the thesis' 0.1 and 0.2 m whoops at
+    /// the thesis' speeds (base tuning), and the 0.3 m whoops with the rider of
+    /// `configs/optimise-full-active-450.toml` (whoops tuning, k_T 5000 N m/rad, c_T 800
+    /// N m s/rad) at `MX450_WHOOPS_SPEED_SCALE` (0.85) of the thesis' speeds; at the
+    /// thesis' speeds the same ride flips - kept as a regression of the finding, not a
+    /// target (docs/models/rider-controller.md, "The 450 within its power").
+    #[test]
+    fn the_450_rides_the_chapter5_whoops_within_its_engine() {
+        use crate::presets::{MX450_DRIVE_POWER, MX450_RIDER_MASS, MX450_WHOOPS_SPEED_SCALE};
+        let bike = crate::presets::mx450().check().unwrap();
+        let config_rider = rider::active::ActiveRiderConfig {
+            throttle_stiffness: 5000.0,
+            throttle_damping: 800.0,
+            ..rider::active::RiderTuning::Whoops.config()
+        };
+        let run = |a: f64, scale: f64, r: rider::active::ActiveRiderConfig| {
+            let cfg = ManoeuvreConfig {
+                active_rider: Some(r),
+                drive_power: Some(MX450_DRIVE_POWER),
+                whoops_speeds: Some(WHOOPS_SPEEDS.map(|v| scale * v)),
+                rider_mass: MX450_RIDER_MASS,
+                ..whoops(a, RiderChoice::Active)
+            };
+            let sc = Manoeuvre::new(&bike, SuspensionSet::mx450(), &cfg).unwrap();
+            match sc.ride(&REFERENCE_DESIGN).unwrap() {
+                Ride::Completed { trace, ride } => Ok(sc.summarise(&trace, &ride)),
+                Ride::Infeasible { why, .. } => Err(why),
+            }
+        };
+        let base = rider::active::RiderTuning::Base.config();
+        for a in [0.1, 0.2] {
+            let s = run(a, 1.0, base).unwrap_or_else(|why| panic!("{a} m: {why}"));
+            eprintln!(
+                "450, {a} m, thesis' speeds, 38 kW: contact {:?}",
+                s.contact_fraction
+            );
+        }
+        let s = run(0.3, MX450_WHOOPS_SPEED_SCALE, config_rider)
+            .unwrap_or_else(|why| panic!("0.3 m at {MX450_WHOOPS_SPEED_SCALE}x: {why}"));
+        eprintln!(
+            "450, 0.3 m, {MX450_WHOOPS_SPEED_SCALE}x, 38 kW: contact {:?}, crest side {:?}",
+            s.contact_fraction, s.crest_fraction
+        );
+        match run(0.3, 1.0, config_rider) {
+            Err(Infeasibility::Flip { t }) => {
+                eprintln!("450, 0.3 m, thesis' speeds: flip at {t} s")
+            }
+            other => panic!("0.3 m at the thesis' speeds within 38 kW: {other:?}"),
+        }
+    }
+
     /// Issue 18, session 12: within the engine's power (`drive_power` 38 kW) the whoops
     /// tuning flips on ten 0.3 m whoops (Table 3.2.2 bike), and it is not for want of
     /// throttle: in every stretch of airborne samples the drive gives the chassis (the time
