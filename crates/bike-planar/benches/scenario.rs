@@ -11,8 +11,8 @@
 //! - `scenario/jump-active`: the default table top at 11 m/s, active rider;
 //! - `scenario/whoops-0.3-active-450-38kW`: the 0.3 m whoops of the chapter-5 run on the 450
 //!   (`configs/optimise-full-active-450.toml`: the 450 preset, its 80 kg rider with the
-//!   config's whoops tuning, 38 kW at the rear wheel, 0.85 of the thesis' speeds - 5.1 s
-//!   simulated instead of 4.2 s).
+//!   config's whoops tuning, 38 kW at the rear wheel, 0.85 of the thesis' speeds - 4.83 s
+//!   simulated instead of 4.25 s).
 //!
 //! Each case twice: group `scenario` in wall-clock time, group `scenario-cpu` in the
 //! thread's CPU time (`/proc/thread-self/schedstat`, ns; wall-clock time where it cannot be
