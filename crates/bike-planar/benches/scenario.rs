@@ -10,9 +10,8 @@
 //!   0.3 m) ridden by the active rider (issue 18: at most 2x `whoops-0.2`);
 //! - `scenario/jump-active`: the default table top at 11 m/s, active rider;
 //! - `scenario/whoops-0.3-active-450-38kW`: the 0.3 m whoops of the chapter-5 run on the 450
-//!   (`configs/optimise-full-active-450.toml`: the 450 preset, its 80 kg rider with the
-//!   config's whoops tuning, 38 kW at the rear wheel, 0.85 of the thesis' speeds - 4.83 s
-//!   simulated instead of 4.25 s).
+//!   (`configs/optimise-full-active-450.toml`: the 450 preset, its whoops rider
+//!   `presets::mx450_whoops_rider`, 38 kW at the rear wheel, the thesis' speeds).
 //!
 //! Each case twice: group `scenario` in wall-clock time, group `scenario-cpu` in the
 //! thread's CPU time (`/proc/thread-self/schedstat`, ns; wall-clock time where it cannot be
@@ -70,15 +69,8 @@ fn bench_scenarios(c: &mut Criterion) {
             whoops_amplitude: 0.3,
             rider: RiderChoice::Active,
             rider_mass: presets::MX450_RIDER_MASS,
-            active_rider: Some(rider::active::ActiveRiderConfig {
-                throttle_stiffness: 5000.0,
-                throttle_damping: 800.0,
-                ..rider::active::RiderTuning::Whoops.config()
-            }),
+            active_rider: Some(presets::mx450_whoops_rider()),
             drive_power: Some(presets::MX450_DRIVE_POWER),
-            whoops_speeds: Some(
-                bike_planar::scenario::WHOOPS_SPEEDS.map(|v| presets::MX450_WHOOPS_SPEED_SCALE * v),
-            ),
             ..ManoeuvreConfig::new(ManoeuvreKind::Whoops)
         };
         let sc = Manoeuvre::new(&mx450, SuspensionSet::mx450(), &cfg).expect("scenario");

@@ -57,13 +57,37 @@ pub const MX450_RIDER_MASS: f64 = 80.0;
 /// scenarios' `drive_power` (`scenario::ManoeuvreConfig::drive_power`) for the 450's
 /// chapter-5 runs with the active rider (docs/models/rider-controller.md).
 pub const MX450_DRIVE_POWER: f64 = 38_000.0;
-/// Speed scale of the 450's chapter-5 0.3 m whoops within [`MX450_DRIVE_POWER`]: the
-/// thesis' speeds (13.4 -> 10.2 -> 12.2 m/s, 5.2.1.2) times 0.85, the largest 0.05 step at
-/// which the reference design rides them with the active rider of
-/// `configs/optimise-full-active-450.toml` (0.9 and above flip: the launch off the first
-/// face leaves more nose-down angular momentum than the wheel's spin-up within 38 kW and
-/// the rider's body take out; docs/models/rider-controller.md, "The 450 within its power").
-pub const MX450_WHOOPS_SPEED_SCALE: f64 = 0.85;
+/// The active rider's tuning for the 450's chapter-5 whoops within [`MX450_DRIVE_POWER`]
+/// (issue 18, session 13): ten 0.3 m whoops at the thesis' speeds (13.4 -> 10.2 -> 12.2 m/s,
+/// 5.2.1.2) ridden without a flip within 38 kW, with the human limits of the base law (limb
+/// forces, force box, rates, reach) unchanged. Found by NSGA-II over the law's strategy keys
+/// (`cargo run --release -p suspension-design --example tune_rider_whoops -- 1.0 64 80` with
+/// `ROBUST=1`: the worst of the reference design and four designs at 0.9/1.1 gains, seed 1;
+/// objectives the largest |pitch| and the body's end-stop peak force), then rounded to two
+/// or three digits and checked again (test `the_450_rides_the_chapter5_whoops_within_its_engine`):
+/// the body 0.13 m aft of the base posture (0.9 m above the 450's foot-peg) at its height,
+/// a stiffer and better damped
+/// posture servo (1.25 Hz, 1.85), the body's pitch moment at 5700 N m/rad and 800 N m s/rad,
+/// a soft, damping-led pitch throttle (2400 N m/rad, 2300 N m s/rad) enabled by the front's
+/// contact, a short preview (0.06 s) and envelope (2.6 m), no leg extension in the air.
+/// Why each matters: docs/models/rider-controller.md, "The 450 within its power".
+pub fn mx450_whoops_rider() -> rider::active::ActiveRiderConfig {
+    rider::active::ActiveRiderConfig {
+        mass: MX450_RIDER_MASS,
+        com: Some([-0.31, -0.70]),
+        posture_frequency: 1.25,
+        posture_damping: 1.85,
+        pitch_stiffness: 5700.0,
+        pitch_damping: 800.0,
+        throttle_stiffness: 2400.0,
+        throttle_damping: 2300.0,
+        preview_time: 0.06,
+        envelope_length: 2.6,
+        flight_extension: 0.0,
+        throttle_on_rear_contact: false,
+        ..rider::active::RiderTuning::Base.config()
+    }
+}
 /// Shock spring rate \[N/m\]: 58 N/mm (2018 YZ450F, module table).
 pub const MX450_SHOCK_RATE: f64 = 58_000.0;
 /// Linkage $s(\alpha_r) = c_1\alpha_r + c_2\alpha_r^2$: $c_1 = l_r / 3.0$ (leverage 3.0

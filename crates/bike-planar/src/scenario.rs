@@ -2048,22 +2048,18 @@ mod tests {
     }
 
     /// Issue 18, the chapter-5 bike within its engine (session 13): the 450 preset with
-    /// the active rider and `drive_power` = 38 kW rides the thesis' 0.1 and 0.2 m whoops at
-    /// the thesis' speeds (base tuning), and the 0.3 m whoops with the rider of
-    /// `configs/optimise-full-active-450.toml` (whoops tuning, k_T 5000 N m/rad, c_T 800
-    /// N m s/rad) at `MX450_WHOOPS_SPEED_SCALE` (0.85) of the thesis' speeds; at the
-    /// thesis' speeds the same ride flips - kept as a regression of the finding, not a
-    /// target (docs/models/rider-controller.md, "The 450 within its power").
+    /// `drive_power` = 38 kW and its whoops rider (`presets::mx450_whoops_rider`, found by
+    /// the NSGA-II search of suspension-design's `tune_rider_whoops` example) rides ten 0.1,
+    /// 0.2 and 0.3 m whoops at the thesis' speeds, and the 0.3 m whoops also on the four
+    /// designs the search checked (every gain at 0.9/1.1, front and rear crossed). The
+    /// session-10 rider of the config (whoops tuning, k_T 5000, c_T 800) flips there within
+    /// 38 kW and rides only at 0.85 of the speeds - kept as a regression of that finding
+    /// (docs/models/rider-controller.md, "The 450 within its power").
     #[test]
     fn the_450_rides_the_chapter5_whoops_within_its_engine() {
-        use crate::presets::{MX450_DRIVE_POWER, MX450_RIDER_MASS, MX450_WHOOPS_SPEED_SCALE};
+        use crate::presets::{MX450_DRIVE_POWER, MX450_RIDER_MASS, mx450_whoops_rider};
         let bike = crate::presets::mx450().check().unwrap();
-        let config_rider = rider::active::ActiveRiderConfig {
-            throttle_stiffness: 5000.0,
-            throttle_damping: 800.0,
-            ..rider::active::RiderTuning::Whoops.config()
-        };
-        let run = |a: f64, scale: f64, r: rider::active::ActiveRiderConfig| {
+        let run = |a: f64, scale: f64, r: rider::active::ActiveRiderConfig, x: &[f64; 10]| {
             let cfg = ManoeuvreConfig {
                 active_rider: Some(r),
                 drive_power: Some(MX450_DRIVE_POWER),
@@ -2072,30 +2068,36 @@ mod tests {
                 ..whoops(a, RiderChoice::Active)
             };
             let sc = Manoeuvre::new(&bike, SuspensionSet::mx450(), &cfg).unwrap();
-            match sc.ride(&REFERENCE_DESIGN).unwrap() {
+            match sc.ride(x).unwrap() {
                 Ride::Completed { trace, ride } => Ok(sc.summarise(&trace, &ride)),
                 Ride::Infeasible { why, .. } => Err(why),
             }
         };
-        let base = rider::active::RiderTuning::Base.config();
-        for a in [0.1, 0.2] {
-            let s = run(a, 1.0, base).unwrap_or_else(|why| panic!("{a} m: {why}"));
+        for a in [0.1, 0.2, 0.3] {
+            let s = run(a, 1.0, mx450_whoops_rider(), &REFERENCE_DESIGN)
+                .unwrap_or_else(|why| panic!("{a} m: {why}"));
             eprintln!(
-                "450, {a} m, thesis' speeds, 38 kW: contact {:?}",
-                s.contact_fraction
+                "450, {a} m, thesis' speeds, 38 kW: contact {:?}, crest side {:?}, end stops {:?}",
+                s.contact_fraction, s.crest_fraction, s.end_stop
             );
         }
-        let s = run(0.3, MX450_WHOOPS_SPEED_SCALE, config_rider)
-            .unwrap_or_else(|why| panic!("0.3 m at {MX450_WHOOPS_SPEED_SCALE}x: {why}"));
-        eprintln!(
-            "450, 0.3 m, {MX450_WHOOPS_SPEED_SCALE}x, 38 kW: contact {:?}, crest side {:?}",
-            s.contact_fraction, s.crest_fraction
-        );
-        match run(0.3, 1.0, config_rider) {
-            Err(Infeasibility::Flip { t }) => {
-                eprintln!("450, 0.3 m, thesis' speeds: flip at {t} s")
+        for (f, r) in [(0.9, 0.9), (1.1, 1.1), (0.9, 1.1), (1.1, 0.9)] {
+            let x = [f, r, f, f, f, f, r, r, r, r];
+            if let Err(why) = run(0.3, 1.0, mx450_whoops_rider(), &x) {
+                panic!("0.3 m, design {x:?}: {why}");
             }
-            other => panic!("0.3 m at the thesis' speeds within 38 kW: {other:?}"),
+        }
+        let session10 = rider::active::ActiveRiderConfig {
+            throttle_stiffness: 5000.0,
+            throttle_damping: 800.0,
+            ..rider::active::RiderTuning::Whoops.config()
+        };
+        match run(0.3, 1.0, session10, &REFERENCE_DESIGN) {
+            Err(Infeasibility::Flip { t }) => eprintln!("session-10 rider, 38 kW: flip at {t} s"),
+            other => panic!("the session-10 rider within 38 kW: {other:?}"),
+        }
+        if let Err(why) = run(0.3, 0.85, session10, &REFERENCE_DESIGN) {
+            panic!("the session-10 rider at 0.85x within 38 kW: {why}");
         }
     }
 

@@ -418,6 +418,46 @@ impl DesignStudy {
 mod tests {
     use super::*;
 
+    /// The chapter-5 config on the 450 rides its whoops with the rider the Rust API names
+    /// (`bike_planar::presets::mx450_whoops_rider`, tested there) within the 450's power:
+    /// the TOML's inline table and the preset are the same rider, key for key (issue 18,
+    /// session 13). The scenario sets the rider's mass, peg and bar from the bike.
+    #[test]
+    fn the_450_config_rides_the_presets_whoops_rider() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../configs/optimise-full-active-450.toml"
+        );
+        let text = std::fs::read_to_string(path).unwrap();
+        let doc: toml::Value = toml::from_str(&text).unwrap();
+        let table = doc["experiment"][0]["optimise"]["suspension"].clone();
+        let settings: DesignSettings = table.try_into().unwrap();
+        let whoops: Vec<_> = settings
+            .scenarios
+            .iter()
+            .filter(|s| s.kind == bike_planar::scenario::ManoeuvreKind::Whoops)
+            .collect();
+        assert_eq!(whoops.len(), 1);
+        let w = whoops[0];
+        assert_eq!(w.drive_power, Some(bike_planar::presets::MX450_DRIVE_POWER));
+        assert_eq!(w.whoops_speeds, None, "the thesis' speeds");
+        let r = w.active_rider.unwrap();
+        let p = bike_planar::presets::mx450_whoops_rider();
+        assert_eq!(
+            rider::active::ActiveRiderConfig { mass: p.mass, ..r },
+            p,
+            "the config's whoops rider is presets::mx450_whoops_rider"
+        );
+        for s in &settings.scenarios {
+            assert_eq!(
+                s.drive_power,
+                Some(bike_planar::presets::MX450_DRIVE_POWER),
+                "{:?}",
+                s.kind
+            );
+        }
+    }
+
     fn key(s: &DesignSettings) -> String {
         match s.check().unwrap_err() {
             Error::Parameter { key, .. } => key,
