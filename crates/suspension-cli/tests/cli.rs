@@ -1983,6 +1983,20 @@ fn start_and_wait_for_a_checkpoint(cfg: &Path, out: &Path, extra: &[&str]) -> st
     child
 }
 
+/// Sends `kill -SIGNAL` to the child and waits for it: its output and its stderr as text.
+#[cfg(unix)]
+fn signal_and_wait(child: std::process::Child, signal: &str) -> (std::process::Output, String) {
+    let status = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    (o, err)
+}
+
 /// Issues 15 and 16: a run killed (`kill -9`) or stopped (SIGTERM) in the middle resumes
 /// to the uninterrupted run's files byte for byte - `generations.csv` and
 /// `generations.json` included (they lacked every generation before the interruption).
@@ -1997,14 +2011,7 @@ fn an_interrupted_optimisation_resumes_to_the_same_files() {
     for signal in ["KILL", "TERM"] {
         let out = d.join(format!("stopped-{signal}"));
         let child = start_and_wait_for_a_checkpoint(&cfg, &out, &[]);
-        let status = Command::new("kill")
-            .arg(format!("-{signal}"))
-            .arg(child.id().to_string())
-            .status()
-            .unwrap();
-        assert!(status.success());
-        let o = child.wait_with_output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
+        let (o, err) = signal_and_wait(child, signal);
         assert!(!o.status.success(), "{signal}: {err}");
         if signal == "TERM" {
             assert!(
@@ -2058,14 +2065,7 @@ fn a_stopped_shard_starts_nothing_more_and_stays_running() {
     );
     let out = d.join("out");
     let child = start_and_wait_for_a_checkpoint(&cfg, &out, &["--shard", "1/1"]);
-    let status = Command::new("kill")
-        .arg("-TERM")
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let o = child.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
+    let (o, err) = signal_and_wait(child, "TERM");
     assert_eq!(o.status.code(), Some(143), "{err}");
     assert!(
         err.contains("interrupted: 1 experiment not started"),
