@@ -64,13 +64,13 @@ pub const MX450_DRIVE_POWER: f64 = 38_000.0;
 /// (`cargo run --release -p suspension-design --example tune_rider_whoops -- 1.0 64 80` with
 /// `ROBUST=1`: the worst of the reference design and four designs at 0.9/1.1 gains, seed 1;
 /// objectives the largest |pitch| and the body's end-stop peak force), then rounded to two
-/// or three digits and checked again (test `the_450_rides_the_chapter5_whoops_within_its_engine`):
-/// the body 0.13 m aft of the base posture (0.9 m above the 450's foot-peg) at its height,
-/// a stiffer and better damped
-/// posture servo (1.25 Hz, 1.85), the body's pitch moment at 5700 N m/rad and 800 N m s/rad,
-/// a soft, damping-led pitch throttle (2400 N m/rad, 2300 N m s/rad) enabled by the front's
+/// or three digits and checked again (test
+/// `the_450_rides_the_chapter5_whoops_within_its_engine`): the body 0.13 m aft of the base
+/// posture (0.9 m above the 450's foot-peg) at its height, a stiffer and overdamped posture
+/// servo (1.25 Hz, 1.85), the body's pitch moment at 5700 N m/rad and 800 N m s/rad, a soft,
+/// damping-led pitch throttle (2400 N m/rad, 2300 N m s/rad) enabled by the front's
 /// contact, a short preview (0.06 s) and envelope (2.6 m), no leg extension in the air.
-/// Why each matters: docs/models/rider-controller.md, "The 450 within its power".
+/// The figures: docs/models/rider-controller.md, "The 450 within its power".
 pub fn mx450_whoops_rider() -> rider::active::ActiveRiderConfig {
     rider::active::ActiveRiderConfig {
         mass: MX450_RIDER_MASS,
