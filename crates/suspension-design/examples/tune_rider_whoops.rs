@@ -17,8 +17,9 @@
 //! cargo run --release -p suspension-design --example tune_rider_whoops -- [scale] [pop] [gens]
 //! ```
 //! Defaults: scale 1.0 (the thesis' 13.4 -> 10.2 -> 12.2 m/s), population 24, 4
-//! generations (seconds in a debug build). `presets::mx450_whoops_rider` is the best of
-//! `ROBUST=1 ... -- 1.0 64 80` (5184 evaluations, ~100 s), rounded.
+//! generations (seconds in a debug build); `BIKE=table` searches on the Table 3.2.2 bike
+//! (its reference suspension, 75 kg) instead of the 450. `presets::mx450_whoops_rider` is
+//! the best of `ROBUST=1 ... -- 1.0 64 80` on the 450 (5184 evaluations, ~100 s), rounded.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // examples: a panic is a failed check
 
 use bike_planar::presets;
@@ -70,6 +71,8 @@ fn rider_of(x: &[f64]) -> ActiveRiderConfig {
 
 struct Search {
     bike: bike_planar::params::Bike,
+    suspension: SuspensionSet,
+    rider_mass: f64,
     scale: f64,
     designs: Vec<[f64; 10]>,
 }
@@ -80,13 +83,13 @@ impl Search {
         let cfg = ManoeuvreConfig {
             whoops_amplitude: 0.3,
             rider: RiderChoice::Active,
-            rider_mass: presets::MX450_RIDER_MASS,
+            rider_mass: self.rider_mass,
             active_rider: Some(rider_of(x)),
             drive_power: Some(presets::MX450_DRIVE_POWER),
             whoops_speeds: Some(WHOOPS_SPEEDS.map(|v| self.scale * v)),
             ..ManoeuvreConfig::new(ManoeuvreKind::Whoops)
         };
-        let Ok(sc) = Manoeuvre::new(&self.bike, SuspensionSet::mx450(), &cfg) else {
+        let Ok(sc) = Manoeuvre::new(&self.bike, self.suspension.clone(), &cfg) else {
             return (2.0, 100.0, 0.0);
         };
         let (t0, t1) = sc.window();
@@ -148,8 +151,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ]);
         }
     }
+    // BIKE=table: the Table 3.2.2 bike with its reference suspension and rider A's 75 kg
+    let table = std::env::var("BIKE").is_ok_and(|b| b == "table");
+    let bike = if table {
+        bike_planar::params::BikeConfig::default().check()?
+    } else {
+        presets::mx450().check()?
+    };
+    let (suspension, rider_mass) = if table {
+        (SuspensionSet::reference(&bike), 75.0)
+    } else {
+        (SuspensionSet::mx450(), presets::MX450_RIDER_MASS)
+    };
     let problem = Search {
-        bike: presets::mx450().check()?,
+        suspension,
+        rider_mass,
+        bike,
         scale,
         designs,
     };
