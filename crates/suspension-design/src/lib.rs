@@ -41,6 +41,7 @@ pub mod picks;
 pub mod problem;
 pub mod ratios;
 pub mod richer;
+pub mod rider_search;
 pub mod robust;
 pub mod settings;
 pub mod space;
