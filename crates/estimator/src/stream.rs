@@ -100,11 +100,29 @@ pub const AUTO_BATCH_PEAK_BYTES: u64 = 256 << 20;
 /// whole lap. On long logs the two agree with the truth equally well (30-minute lap: N_f
 /// 1.78 % streamed, 1.79 % batch; `docs/validation/estimator.md`).
 pub fn auto_streams(samples: usize, memory_limit: u64, rider: &RiderModel) -> bool {
+    auto_stream(samples, memory_limit, rider).is_some()
+}
+
+/// Why [`auto_streams`] streams a log: the batch's estimated peak and the bound it exceeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AutoStream {
+    /// The batch's estimated peak, [`BATCH_PEAK_BYTES_PER_SAMPLE`] per sample \[bytes\].
+    pub batch_peak_bytes: u64,
+    /// The smaller of [`AUTO_BATCH_PEAK_BYTES`] and the memory limit \[bytes\].
+    pub bound_bytes: u64,
+}
+
+/// [`auto_streams`] with its figures: `Some` when the log of `samples` is to be streamed.
+pub fn auto_stream(samples: usize, memory_limit: u64, rider: &RiderModel) -> Option<AutoStream> {
     if matches!(rider, RiderModel::A(_)) {
-        return false;
+        return None;
     }
-    let peak = (samples as u64).saturating_mul(BATCH_PEAK_BYTES_PER_SAMPLE);
-    peak > AUTO_BATCH_PEAK_BYTES.min(memory_limit)
+    let batch_peak_bytes = (samples as u64).saturating_mul(BATCH_PEAK_BYTES_PER_SAMPLE);
+    let bound_bytes = AUTO_BATCH_PEAK_BYTES.min(memory_limit);
+    (batch_peak_bytes > bound_bytes).then_some(AutoStream {
+        batch_peak_bytes,
+        bound_bytes,
+    })
 }
 
 /// Settings of a [`LapStream`] besides the preprocessing and the solve.

@@ -618,7 +618,7 @@ impl Rows {
 type McapRows = telemetry::mcap_log::McapRows<std::io::BufReader<std::fs::File>>;
 
 /// `mode = "auto"`: the log's rows, opened, when it is to be estimated as a stream, by
-/// `estimator::stream::auto_streams` on the sample count an MCAP log declares and the
+/// `estimator::stream::auto_stream` on the sample count an MCAP log declares and the
 /// experiment's memory limit (said on stderr when it streams); `None` for the batch. A CSV
 /// log, or an MCAP that cannot be streamed or declares no count, is estimated whole.
 fn auto_stream_rows(
@@ -636,17 +636,14 @@ fn auto_stream_rows(
     else {
         return Ok(None);
     };
-    let limit = ctx.limits.memory;
-    if !estimator::stream::auto_streams(n, limit, &s.rider) {
+    let Some(why) = estimator::stream::auto_stream(n, ctx.limits.memory, &s.rider) else {
         return Ok(None);
-    }
+    };
     eprintln!(
         "note: {}: {n} samples, estimated as a stream (mode = \"auto\": the whole lap would need about {} at its peak, over {}; mode = \"batch\" to hold it whole)",
         path.display(),
-        core_math::budget::format_bytes(
-            (n as u64).saturating_mul(estimator::stream::BATCH_PEAK_BYTES_PER_SAMPLE)
-        ),
-        core_math::budget::format_bytes(estimator::stream::AUTO_BATCH_PEAK_BYTES.min(limit)),
+        core_math::budget::format_bytes(why.batch_peak_bytes),
+        core_math::budget::format_bytes(why.bound_bytes),
     );
     Ok(Some(rows))
 }
